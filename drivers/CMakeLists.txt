@@ -1,0 +1,12 @@
+# evigrid_drivers: one folder per source; each turns bytes into core message types.
+add_library(evigrid_drivers STATIC common/driver_log.cpp)
+target_include_directories(evigrid_drivers PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(evigrid_drivers
+  PUBLIC evigrid_core spdlog::spdlog Boost::headers Threads::Threads PkgConfig::ARAVIS
+  PRIVATE evigrid_project_options)
+
+foreach(part ldmrs gige can replay record)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()

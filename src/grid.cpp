@@ -1,0 +1,86 @@
+// EvidenceGrid storage and the world↔cell conversion.
+#include "evigrid/grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+namespace evigrid {
+
+std::int64_t GridGeometry::axis_cell(double v_m, double origin_m, double res_m) {
+  // floor((v - o) / r) can land one cell off when v sits exactly on a border, because the
+  // division rounds. Correct it against the border positions computed the same way as
+  // centre/border coordinates are (o + k·r), so a point on a border always maps to cell k.
+  const double rel = v_m - origin_m;
+  auto k = static_cast<std::int64_t>(std::floor(rel / res_m));
+  if (origin_m + static_cast<double>(k + 1) * res_m <= v_m) {
+    ++k;
+  } else if (origin_m + static_cast<double>(k) * res_m > v_m) {
+    --k;
+  }
+  return k;
+}
+
+std::optional<CellIndex> GridGeometry::cell_of(double x_m, double y_m) const {
+  if (!std::isfinite(x_m) || !std::isfinite(y_m)) return std::nullopt;
+  const std::int64_t ix = axis_cell(x_m, origin_x_m, resolution_m);
+  const std::int64_t iy = axis_cell(y_m, origin_y_m, resolution_m);
+  if (ix < 0 || iy < 0 || ix >= width || iy >= height) return std::nullopt;
+  return CellIndex{static_cast<int>(ix), static_cast<int>(iy)};
+}
+
+void AlignedFree::operator()(float* p) const noexcept { std::free(p); }
+
+AlignedFloats make_aligned_floats(std::size_t n) {
+  constexpr std::size_t kAlign = 64;
+  const std::size_t bytes = std::max<std::size_t>(kAlign, (n * sizeof(float) + kAlign - 1) / kAlign * kAlign);
+  void* p = std::aligned_alloc(kAlign, bytes);
+  if (p == nullptr) throw std::bad_alloc();
+  return AlignedFloats(static_cast<float*>(p));
+}
+
+EvidenceGrid::EvidenceGrid(const GridGeometry& geometry)
+    : geometry_(geometry),
+      empty_(make_aligned_floats(geometry.cells())),
+      free_(make_aligned_floats(geometry.cells())),
+      occ_(make_aligned_floats(geometry.cells())),
+      omega_(make_aligned_floats(geometry.cells())) {
+  reset_vacuous();
+}
+
+EvidenceGrid::EvidenceGrid(const EvidenceGrid& other) : EvidenceGrid(other.geometry_) {
+  *this = other;
+}
+
+EvidenceGrid& EvidenceGrid::operator=(const EvidenceGrid& other) {
+  if (this == &other) return *this;
+  if (!(geometry_ == other.geometry_) || !empty_) {
+    if (geometry_.cells() != other.geometry_.cells() || !empty_) {
+      empty_ = make_aligned_floats(other.cells());
+      free_ = make_aligned_floats(other.cells());
+      occ_ = make_aligned_floats(other.cells());
+      omega_ = make_aligned_floats(other.cells());
+    }
+    geometry_ = other.geometry_;
+  }
+  const std::size_t bytes = cells() * sizeof(float);
+  if (bytes > 0) {
+    std::memcpy(empty_.get(), other.empty_.get(), bytes);
+    std::memcpy(free_.get(), other.free_.get(), bytes);
+    std::memcpy(occ_.get(), other.occ_.get(), bytes);
+    std::memcpy(omega_.get(), other.omega_.get(), bytes);
+  }
+  return *this;
+}
+
+void EvidenceGrid::reset_vacuous() {
+  const std::size_t n = cells();
+  std::fill_n(empty_.get(), n, 0.0F);
+  std::fill_n(free_.get(), n, 0.0F);
+  std::fill_n(occ_.get(), n, 0.0F);
+  std::fill_n(omega_.get(), n, 1.0F);
+}
+
+}  // namespace evigrid

@@ -1,0 +1,1 @@
+evigrid_add_test(test_config SOURCES test_config.cpp LIBS evigrid_config)

@@ -1,0 +1,90 @@
+// Config reading: errors name file, line and key; every shipped config file loads.
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tools/config/config.hpp"
+
+namespace evigrid::config {
+namespace {
+
+std::string error_of(const std::string& yaml) {
+  try {
+    ConfigNode root = parse_yaml(yaml, "test.yaml");
+    Config cfg = default_config();
+    read_config(root, cfg);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, UnknownKeyIsAnErrorNamingFileLineAndKey) {
+  const std::string e = error_of("general:\n  log_level: info\n  treads: 2\n");
+  EXPECT_NE(e.find("test.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("general.treads"), std::string::npos) << e;
+}
+
+TEST(Config, UnknownSectionIsAnError) {
+  const std::string e = error_of("nonsense:\n  a: 1\n");
+  EXPECT_NE(e.find("test.yaml:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("nonsense"), std::string::npos) << e;
+}
+
+TEST(Config, WrongTypeIsAnError) {
+  const std::string e = error_of("general:\n  threads: many\n");
+  EXPECT_NE(e.find("test.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("general.threads"), std::string::npos) << e;
+  EXPECT_NE(e.find("integer"), std::string::npos) << e;
+}
+
+TEST(Config, OutOfRangeIsAnError) {
+  const std::string e = error_of("general:\n  threads: 1000\n");
+  EXPECT_NE(e.find("out of range"), std::string::npos) << e;
+  EXPECT_NE(e.find("general.threads"), std::string::npos) << e;
+}
+
+TEST(Config, BadChoiceIsAnError) {
+  const std::string e = error_of("general:\n  log_level: loud\n");
+  EXPECT_NE(e.find("general.log_level"), std::string::npos) << e;
+  EXPECT_NE(e.find("not one of"), std::string::npos) << e;
+}
+
+TEST(Config, SyntaxErrorNamesTheLine) {
+  const std::string e = error_of("general:\n  threads: [1,\n");
+  EXPECT_NE(e.find("test.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("syntax"), std::string::npos) << e;
+}
+
+TEST(Config, ValuesOverrideDefaults) {
+  ConfigNode root = parse_yaml("general:\n  threads: 3\n  log_level: warn\n", "t.yaml");
+  Config cfg = default_config();
+  read_config(root, cfg);
+  EXPECT_EQ(cfg.general.threads, 3);
+  EXPECT_EQ(cfg.general.log_level, "warn");
+}
+
+TEST(Config, MissingFileIsAnErrorNamingIt) {
+  try {
+    load_config("/nonexistent/evigrid.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/evigrid.yaml"), std::string::npos);
+  }
+}
+
+TEST(Config, EveryShippedConfigFileLoads) {
+  const std::filesystem::path src = EVIGRID_SOURCE_DIR;
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(src / "config")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW(load_config(entry.path())) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 3) << "config/ should ship sim.yaml, robotcar.yaml and live.yaml";
+}
+
+}  // namespace
+}  // namespace evigrid::config

@@ -1,0 +1,36 @@
+// The whole configuration: YAML parsed once, here at the edge, into validated immutable structs
+// that are handed down. Nothing below tools/ reads a config file.
+//
+// Each section's struct lives with the code it configures (a core, driver or pipeline header);
+// its reader lives in tools/config/<section>_config.cpp and is called from read_config().
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "tools/config/config_node.hpp"
+
+namespace evigrid::config {
+
+/// Settings that apply to the whole run.
+struct GeneralConfig {
+  std::string log_level = "info";  // trace, debug, info, warn, error, off
+  int threads = 0;                 // 0: all cores
+};
+
+struct Config {
+  std::string source = "(built-in defaults)";  // file the config came from
+  GeneralConfig general;
+  // Sections are added here by their owners, e.g. `laser::LaserModelParams laser;`.
+};
+
+/// Reads every section of `root` into `cfg` (starting from cfg's values as defaults) and
+/// refuses unknown keys.
+void read_config(ConfigNode& root, Config& cfg);
+
+/// The built-in defaults (what an absent config file means).
+Config default_config();
+/// Loads a config file over the defaults. Throws ConfigError naming file, line and key.
+Config load_config(const std::filesystem::path& file);
+
+}  // namespace evigrid::config

@@ -1,0 +1,119 @@
+// Reading YAML config at the edge: a node that knows its file and key path, reads typed values
+// with range checks, and refuses keys nobody read. Every error names the file, line and key.
+#pragma once
+
+#include <filesystem>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+namespace evigrid::config {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A mapping node of a config file. Read keys with get(); call finish() when done so that an
+/// unknown (misspelt) key is an error rather than a silently ignored setting.
+class ConfigNode {
+ public:
+  ConfigNode(YAML::Node node, std::string file, std::string path);
+
+  [[nodiscard]] bool has(const std::string& key) const;
+  /// The sub-mapping `key`; an empty mapping when absent (so that defaults apply).
+  [[nodiscard]] ConfigNode child(const std::string& key);
+
+  /// Reads `key` into `out` when present; leaves the default otherwise. A wrong type is an error.
+  template <class T>
+  void get(const std::string& key, T& out);
+  /// As get(), and the value must lie in [lo, hi].
+  template <class T>
+  void get(const std::string& key, T& out, T lo, T hi);
+  /// As get() for a string that must be one of `choices`.
+  void get_choice(const std::string& key, std::string& out, const std::vector<std::string>& choices);
+  /// A list of values (a YAML sequence).
+  template <class T>
+  void get_list(const std::string& key, std::vector<T>& out);
+
+  /// Error for an unknown key under this node (call after every get()).
+  void finish() const;
+
+  /// An error that names the file, the line of `key` (or of this node) and the key path.
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+  [[nodiscard]] std::string where(const std::string& key) const;
+  [[nodiscard]] const std::string& file() const { return file_; }
+  [[nodiscard]] std::string key_path(const std::string& key) const;
+
+ private:
+  [[nodiscard]] YAML::Node value(const std::string& key) const;
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+/// Loads a YAML file as the root ConfigNode; a missing file or a syntax error names the file and line.
+ConfigNode load_yaml(const std::filesystem::path& file);
+/// Parses YAML text (tests, built-in defaults); `name` stands for the file in messages.
+ConfigNode parse_yaml(const std::string& text, const std::string& name);
+
+// --- template definitions ---------------------------------------------------------------------
+
+template <class T>
+void ConfigNode::get(const std::string& key, T& out) {
+  used_.insert(key);
+  const YAML::Node v = value(key);
+  if (!v) return;
+  if (!v.IsScalar()) fail(key, "expected a single value");
+  try {
+    if constexpr (std::is_same_v<T, bool>) {
+      const std::string s = v.as<std::string>();
+      if (s == "true" || s == "yes" || s == "on") {
+        out = true;
+      } else if (s == "false" || s == "no" || s == "off") {
+        out = false;
+      } else {
+        fail(key, "expected true or false, got '" + s + "'");
+      }
+    } else {
+      out = v.as<T>();
+    }
+  } catch (const YAML::BadConversion&) {
+    fail(key, "wrong type: cannot read '" + v.as<std::string>() + "' as " +
+                  (std::is_integral_v<T> ? "an integer" : std::is_floating_point_v<T> ? "a number" : "text"));
+  }
+}
+
+template <class T>
+void ConfigNode::get(const std::string& key, T& out, T lo, T hi) {
+  T v = out;
+  get(key, v);
+  if (!(v >= lo && v <= hi)) {
+    fail(key, "value " + std::to_string(v) + " out of range [" + std::to_string(lo) + ", " +
+                  std::to_string(hi) + "]");
+  }
+  out = v;
+}
+
+template <class T>
+void ConfigNode::get_list(const std::string& key, std::vector<T>& out) {
+  used_.insert(key);
+  const YAML::Node v = value(key);
+  if (!v) return;
+  if (!v.IsSequence()) fail(key, "expected a list");
+  std::vector<T> result;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    try {
+      result.push_back(v[i].as<T>());
+    } catch (const YAML::BadConversion&) {
+      fail(key, "wrong type in list element " + std::to_string(i));
+    }
+  }
+  out = std::move(result);
+}
+
+}  // namespace evigrid::config

@@ -1,0 +1,11 @@
+// Section readers. Each owner adds one line here and its reader in <section>_config.cpp.
+#pragma once
+
+#include "tools/config/config.hpp"
+
+namespace evigrid::config {
+
+/// Calls every section reader below on root.child("<section>").
+void read_sections(ConfigNode& root, Config& cfg);
+
+}  // namespace evigrid::config

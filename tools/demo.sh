@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs the main job on the built-in default:
+# a simulated drive (sim/) mapped end to end (out/).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/build.sh
+./build/tools/evigrid sim --out sim
+./build/tools/evigrid replay sim --out out
