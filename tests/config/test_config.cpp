@@ -74,6 +74,35 @@ TEST(Config, MissingFileIsAnErrorNamingIt) {
   }
 }
 
+TEST(CanSection, ReadsSignalsWithHexIdsAndByteOrder) {
+  ConfigNode root = parse_yaml(
+      "can:\n  interface: vcan1\n  odometry:\n    speed:\n      id: 0x0B4\n      start_byte: 2\n"
+      "      byte_order: little\n      signed: false\n      scale: 0.005\n",
+      "t.yaml");
+  Config cfg = default_config();
+  read_config(root, cfg);
+  EXPECT_EQ(cfg.can.interface, "vcan1");
+  EXPECT_EQ(cfg.can.odometry.speed.id, 0x0B4U);
+  EXPECT_EQ(cfg.can.odometry.speed.start_byte, 2);
+  EXPECT_EQ(cfg.can.odometry.speed.order, drivers::can::ByteOrder::kLittleEndian);
+  EXPECT_FALSE(cfg.can.odometry.speed.is_signed);
+  EXPECT_DOUBLE_EQ(cfg.can.odometry.speed.scale, 0.005);
+  // Untouched signal keeps the LD-MRS ego-motion default.
+  EXPECT_EQ(cfg.can.odometry.yaw_rate.id, 0x306U);
+}
+
+TEST(CanSection, RefusesBadSignals) {
+  EXPECT_NE(error_of("can:\n  odometry:\n    speed:\n      id: 0x900\n").find("can.odometry.speed.id"),
+            std::string::npos);
+  EXPECT_NE(error_of("can:\n  odometry:\n    speed:\n      scale: 0\n").find("can.odometry.speed.scale"),
+            std::string::npos);
+  EXPECT_NE(error_of("can:\n  odometry:\n    yaw_rate:\n      byte_order: middle\n").find("not one of"),
+            std::string::npos);
+  EXPECT_NE(error_of("can:\n  odometry:\n    yaw_rate:\n      start_byte: 63\n      length_bytes: 2\n")
+                .find("past the end"),
+            std::string::npos);
+}
+
 TEST(Config, EveryShippedConfigFileLoads) {
   const std::filesystem::path src = EVIGRID_SOURCE_DIR;
   int count = 0;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "drivers/can/can_config.hpp"
 #include "tools/config/config_node.hpp"
 
 namespace evigrid::config {
@@ -22,6 +23,7 @@ struct Config {
   std::string source = "(built-in defaults)";  // file the config came from
   GeneralConfig general;
   // Sections are added here by their owners, e.g. `laser::LaserModelParams laser;`.
+  drivers::can::CanConfig can;
 };
 
 /// Reads every section of `root` into `cfg` (starting from cfg's values as defaults) and

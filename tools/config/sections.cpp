@@ -4,9 +4,7 @@
 namespace evigrid::config {
 
 void read_sections(ConfigNode& root, Config& cfg) {
-  (void)root;
-  (void)cfg;
-  // e.g. read_laser(root.child("laser"), cfg.laser);
+  read_can(root.child("can"), cfg.can);
 }
 
 }  // namespace evigrid::config

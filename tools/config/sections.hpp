@@ -3,9 +3,13 @@
 
 #include "tools/config/config.hpp"
 
+#include <cmath>
+
 namespace evigrid::config {
 
 /// Calls every section reader below on root.child("<section>").
 void read_sections(ConfigNode& root, Config& cfg);
+
+void read_can(ConfigNode node, drivers::can::CanConfig& out);
 
 }  // namespace evigrid::config

@@ -1,0 +1,157 @@
+// candump -l log parsing.
+#include "drivers/can/candump_log.hpp"
+
+#include <charconv>
+#include <fstream>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+namespace evigrid::drivers::can {
+
+namespace {
+
+constexpr std::uint32_t kCanErrFlag = 0x20000000U;
+
+int hex_value(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+bool fail(std::string* error, const std::string& what) {
+  if (error != nullptr) *error = what;
+  return false;
+}
+
+bool parse_stamp(std::string_view s, Timestamp& out, std::string* error) {
+  // "(SECONDS.MICROS)"
+  if (s.size() < 3 || s.front() != '(' || s.back() != ')') return fail(error, "timestamp must be (seconds.micros)");
+  s = s.substr(1, s.size() - 2);
+  const auto dot = s.find('.');
+  if (dot == std::string_view::npos) return fail(error, "timestamp has no fractional part");
+  std::int64_t sec = 0;
+  auto r = std::from_chars(s.data(), s.data() + dot, sec);
+  if (r.ec != std::errc{} || r.ptr != s.data() + dot || sec < 0) return fail(error, "bad timestamp seconds");
+  std::string_view frac = s.substr(dot + 1);
+  if (frac.empty() || frac.size() > 9) return fail(error, "bad timestamp fraction");
+  std::int64_t micros = 0;
+  int digits = 0;
+  for (char c : frac) {
+    if (c < '0' || c > '9') return fail(error, "bad timestamp fraction");
+    if (digits < 6) {
+      micros = micros * 10 + (c - '0');
+      ++digits;
+    }
+  }
+  for (; digits < 6; ++digits) micros *= 10;
+  out = from_micros(sec * 1000000 + micros);
+  return true;
+}
+
+bool parse_frame(std::string_view s, CanFrame& f, std::string* error) {
+  const auto hash = s.find('#');
+  if (hash == std::string_view::npos) return fail(error, "frame has no '#'");
+  const std::string_view id = s.substr(0, hash);
+  if (id.size() != 3 && id.size() != 8) return fail(error, "identifier must have 3 or 8 hex digits");
+  std::uint32_t v = 0;
+  for (char c : id) {
+    const int h = hex_value(c);
+    if (h < 0) return fail(error, "identifier is not hexadecimal");
+    v = (v << 4) | static_cast<std::uint32_t>(h);
+  }
+  f.extended = id.size() == 8;
+  f.error = f.extended && (v & kCanErrFlag) != 0;
+  f.id = f.extended ? (v & 0x1FFFFFFFU) : v;
+  if (!f.extended && f.id > 0x7FF) return fail(error, "standard identifier above 0x7FF");
+  std::string_view data = s.substr(hash + 1);
+  std::size_t max_len = 8;
+  if (!data.empty() && data.front() == '#') {  // CAN FD: "##<flags><data>"
+    f.fd = true;
+    max_len = 64;
+    if (data.size() < 2 || hex_value(data[1]) < 0) return fail(error, "CAN FD frame needs a flags digit");
+    data = data.substr(2);
+  } else if (!data.empty() && (data.front() == 'R' || data.front() == 'r')) {
+    f.remote = true;
+    f.len = 0;
+    if (data.size() == 2 && data[1] >= '0' && data[1] <= '8') f.len = static_cast<std::uint8_t>(data[1] - '0');
+    else if (data.size() != 1) return fail(error, "bad remote frame length");
+    return true;
+  }
+  if (data.size() % 2 != 0) return fail(error, "odd number of data hex digits");
+  if (data.size() / 2 > max_len) return fail(error, "too many data bytes");
+  f.len = static_cast<std::uint8_t>(data.size() / 2);
+  for (std::size_t i = 0; i < f.len; ++i) {
+    const int hi = hex_value(data[2 * i]);
+    const int lo = hex_value(data[2 * i + 1]);
+    if (hi < 0 || lo < 0) return fail(error, "data is not hexadecimal");
+    f.data[i] = static_cast<std::uint8_t>((hi << 4) | lo);
+  }
+  return true;
+}
+
+std::vector<std::string_view> split_ws(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
+    if (i > start) out.push_back(line.substr(start, i - start));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<CanFrame> parse_candump_line(std::string_view line, std::string* error) {
+  const auto fields = split_ws(line);
+  // Some candump versions append a trailing flag field (e.g. " T" / " R"); accept and ignore it.
+  if (fields.size() < 3 || fields.size() > 4) {
+    fail(error, "expected '(seconds.micros) interface id#data'");
+    return std::nullopt;
+  }
+  CanFrame f;
+  if (!parse_stamp(fields[0], f.stamp, error)) return std::nullopt;
+  if (!parse_frame(fields[2], f, error)) return std::nullopt;
+  return f;
+}
+
+CandumpStats read_candump_log(const std::filesystem::path& file, const std::string& interface,
+                              const std::function<void(const CanFrame&)>& on_frame) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open candump log");
+  CandumpStats stats;
+  std::string line;
+  std::optional<Timestamp> previous;
+  while (std::getline(in, line)) {
+    ++stats.lines;
+    if (line.empty() || line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::string error;
+    auto frame = parse_candump_line(line, &error);
+    if (!frame) {
+      ++stats.malformed;
+      spdlog::warn("{}:{}: skipped malformed candump line: {}", file.string(), stats.lines, error);
+      continue;
+    }
+    if (!interface.empty()) {
+      const auto fields = split_ws(line);
+      if (fields[1] != interface) {
+        ++stats.other_interface;
+        continue;
+      }
+    }
+    if (previous && frame->stamp < *previous) {
+      ++stats.non_monotonic;
+      spdlog::warn("{}:{}: timestamp goes backwards", file.string(), stats.lines);
+    }
+    previous = frame->stamp;
+    ++stats.frames;
+    on_frame(*frame);
+  }
+  if (in.bad()) throw std::runtime_error(file.string() + ": read error after line " + std::to_string(stats.lines));
+  return stats;
+}
+
+}  // namespace evigrid::drivers::can

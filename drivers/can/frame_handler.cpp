@@ -1,0 +1,90 @@
+// CanFrameHandler: odometry and LD-MRS status from CAN frames.
+#include "drivers/can/frame_handler.hpp"
+
+#include <spdlog/spdlog.h>
+
+
+namespace evigrid::drivers::can {
+
+namespace {
+std::string describe_ldmrs_status(std::uint16_t e1, std::uint16_t e2, std::uint16_t w1, std::uint16_t w2) {
+  return fmt::format("error1=0x{:04X} error2=0x{:04X} warning1=0x{:04X} warning2=0x{:04X}", e1, e2, w1, w2);
+}
+}  // namespace
+
+CanFrameHandler::CanFrameHandler(CanConfig config, Publisher<Odometry>* odometry, std::string source)
+    : config_(std::move(config)), odometry_(odometry), source_(std::move(source)) {}
+
+void CanFrameHandler::handle(const CanFrame& frame) {
+  frames_.fetch_add(1, std::memory_order_relaxed);
+  if (frame.error) {
+    count_fault(error_frames_, source_, "CAN error frame id 0x" + fmt::format("{:08X}", frame.id));
+    return;
+  }
+  if (config_.decode_ldmrs) {
+    if (auto status = decode_ldmrs_status(frame, config_.ldmrs_base_id)) {
+      last_status_ = status;
+      if (status->any()) {
+        count_fault(ldmrs_status_, source_,
+                    "LD-MRS reports " + describe_ldmrs_status(status->error1, status->error2,
+                                                              status->warning1, status->warning2));
+      }
+      return;
+    }
+  }
+  if (!config_.odometry.enabled) return;
+  bool updated = false;
+  if (auto v = decode_signal(frame, config_.odometry.speed)) {
+    speed_mps_ = *v;
+    updated = true;
+  }
+  if (config_.odometry.use_yaw_rate) {
+    if (auto w = decode_signal(frame, config_.odometry.yaw_rate)) {
+      yaw_rate_radps_ = *w;
+      updated = true;
+    }
+  }
+  // Publish on every update once each wanted signal has been seen: the latest of both.
+  if (updated && speed_mps_ && (!config_.odometry.use_yaw_rate || yaw_rate_radps_)) {
+    publish_odometry(frame.stamp);
+    maybe_send_ego_motion(frame.stamp);
+  }
+}
+
+void CanFrameHandler::publish_odometry(Timestamp stamp) {
+  if (odometry_ == nullptr) return;
+  Odometry* msg = odometry_->acquire();
+  if (msg == nullptr) {
+    odometry_dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  msg->stamp = stamp;
+  msg->seq = seq_++;
+  msg->speed_mps = *speed_mps_;
+  msg->yaw_rate_radps = yaw_rate_radps_.value_or(0.0);
+  odometry_->publish(msg);
+  odometry_published_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void CanFrameHandler::maybe_send_ego_motion(Timestamp stamp) {
+  if (!config_.send_ego_motion || !send_) return;
+  if (last_sent_ && to_seconds(stamp - *last_sent_) < config_.ego_motion_min_interval_s) return;
+  last_sent_ = stamp;
+  if (send_(encode_ego_velocity(*speed_mps_))) ego_motion_sent_.fetch_add(1, std::memory_order_relaxed);
+  if (config_.odometry.use_yaw_rate && send_(encode_ego_yaw_rate(yaw_rate_radps_.value_or(0.0)))) {
+    ego_motion_sent_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+CanCounters CanFrameHandler::counters() const {
+  CanCounters c;
+  c.frames = frames_.load(std::memory_order_relaxed);
+  c.odometry_published = odometry_published_.load(std::memory_order_relaxed);
+  c.odometry_dropped = odometry_dropped_.load(std::memory_order_relaxed);
+  c.error_frames = error_frames_.count();
+  c.ldmrs_status_frames = ldmrs_status_.count();
+  c.ego_motion_sent = ego_motion_sent_.load(std::memory_order_relaxed);
+  return c;
+}
+
+}  // namespace evigrid::drivers::can

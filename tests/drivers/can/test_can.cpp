@@ -1,0 +1,242 @@
+// CAN decoding: signals in both byte orders and signedness, candump logs, LD-MRS frames, the
+// frame handler's odometry, and the error for a missing interface.
+#include <filesystem>
+#include <fstream>
+
+#include <net/if.h>
+
+#include <gtest/gtest.h>
+
+#include "drivers/can/candump_log.hpp"
+#include "drivers/can/frame_handler.hpp"
+#include "drivers/can/ldmrs_can.hpp"
+#include "drivers/can/signal.hpp"
+#include "drivers/can/socketcan_driver.hpp"
+
+namespace evigrid::drivers::can {
+namespace {
+
+CanFrame frame_of(const std::string& line) {
+  std::string error;
+  auto f = parse_candump_line(line, &error);
+  EXPECT_TRUE(f.has_value()) << line << ": " << error;
+  return f.value_or(CanFrame{});
+}
+
+TEST(CandumpLine, ParsesClassicFrame) {
+  const CanFrame f = frame_of("(1436509052.249713) can0 123#DEADBEEF");
+  EXPECT_EQ(to_micros(f.stamp), 1436509052249713);
+  EXPECT_EQ(f.id, 0x123U);
+  EXPECT_FALSE(f.extended);
+  ASSERT_EQ(f.len, 4);
+  EXPECT_EQ(f.data[0], 0xDE);
+  EXPECT_EQ(f.data[3], 0xEF);
+}
+
+TEST(CandumpLine, ParsesExtendedRemoteFdAndErrorFrames) {
+  const CanFrame ext = frame_of("(1.000001) vcan0 18FEF100#0102");
+  EXPECT_TRUE(ext.extended);
+  EXPECT_EQ(ext.id, 0x18FEF100U);
+  const CanFrame rtr = frame_of("(1.5) can0 321#R");
+  EXPECT_TRUE(rtr.remote);
+  EXPECT_EQ(to_micros(rtr.stamp), 1500000);
+  const CanFrame fd = frame_of("(2.000000) can0 0AB##1" + std::string(24, 'A'));
+  EXPECT_TRUE(fd.fd);
+  EXPECT_EQ(fd.len, 12);
+  const CanFrame err = frame_of("(3.000000) can0 20000004#0004000000000000");
+  EXPECT_TRUE(err.error);
+}
+
+TEST(CandumpLine, RejectsMalformedLinesSayingWhy) {
+  for (const char* bad : {"", "(1.0) can0", "(1.0) can0 12#00", "1.0 can0 123#00", "(1.0) can0 123#0",
+                          "(1.0) can0 123#GG", "(1.0) can0 123#000102030405060708", "(x.0) can0 123#00",
+                          "(1.0) can0 800#00"}) {
+    std::string error;
+    EXPECT_FALSE(parse_candump_line(bad, &error).has_value()) << bad;
+    EXPECT_FALSE(error.empty()) << bad;
+  }
+}
+
+TEST(CanSignal, DecodesBigEndianSigned) {
+  CanFrame f = frame_of("(0.0) can0 303#02FF38000000");  // 0xFF38 = -200
+  SignalSpec s{0x303, false, 1, 2, ByteOrder::kBigEndian, true, 0.01, 0.0};
+  EXPECT_DOUBLE_EQ(*decode_signal(f, s), -2.0);
+  s.is_signed = false;
+  EXPECT_DOUBLE_EQ(*decode_signal(f, s), 65336 * 0.01);
+}
+
+TEST(CanSignal, DecodesLittleEndianWithOffset) {
+  CanFrame f = frame_of("(0.0) can0 0B4#0000E8030000");  // bytes 2..3 LE = 0x03E8 = 1000
+  SignalSpec s{0x0B4, false, 2, 2, ByteOrder::kLittleEndian, false, 0.01, -5.0};
+  EXPECT_DOUBLE_EQ(*decode_signal(f, s), 5.0);
+  s.order = ByteOrder::kBigEndian;  // 0xE803 = 59395
+  EXPECT_DOUBLE_EQ(*decode_signal(f, s), 59395 * 0.01 - 5.0);
+}
+
+TEST(CanSignal, SignExtendsOddLengths) {
+  CanFrame f = frame_of("(0.0) can0 100#FFFFFE");  // 3 bytes BE = -2
+  SignalSpec s{0x100, false, 0, 3, ByteOrder::kBigEndian, true, 1.0, 0.0};
+  EXPECT_EQ(*decode_raw(f, s), -2);
+  SignalSpec one{0x100, false, 2, 1, ByteOrder::kLittleEndian, true, 1.0, 0.0};
+  EXPECT_EQ(*decode_raw(f, one), -2);
+}
+
+TEST(CanSignal, WrongIdOrShortFrameIsNotDecoded) {
+  CanFrame f = frame_of("(0.0) can0 303#02FF");
+  SignalSpec s{0x303, false, 1, 2, ByteOrder::kBigEndian, true, 0.01, 0.0};
+  EXPECT_FALSE(decode_signal(f, s).has_value());  // needs bytes 1..2, only 0..1 present
+  s.id = 0x304;
+  EXPECT_FALSE(decode_signal(frame_of("(0.0) can0 303#02FF38"), s).has_value());
+}
+
+TEST(CanSignal, EncodeDecodeRoundTripSaturates) {
+  SignalSpec s{0x200, false, 0, 2, ByteOrder::kLittleEndian, true, 0.001, 0.0};
+  CanFrame f;
+  encode_signal(f, s, -1.234);
+  EXPECT_NEAR(*decode_signal(f, s), -1.234, 1e-9);
+  encode_signal(f, s, 1e9);
+  EXPECT_DOUBLE_EQ(*decode_signal(f, s), 32.767);
+}
+
+TEST(LdmrsCan, DecodesStatusRegistersLittleEndian) {
+  const CanFrame f = frame_of("(0.0) can0 50F#0001020000002000");
+  auto st = decode_ldmrs_status(f, 0x500);
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->error1, 0x0100);   // bit 8: APD under-temperature
+  EXPECT_EQ(st->error2, 0x0002);
+  EXPECT_EQ(st->warning1, 0x0000);
+  EXPECT_EQ(st->warning2, 0x0020);  // bit 5: incorrect or forbidden command
+  EXPECT_FALSE(decode_ldmrs_status(f, 0x600));
+}
+
+TEST(LdmrsCan, EgoMotionFramesRoundTrip) {
+  const CanFrame v = encode_ego_velocity(-3.21);
+  EXPECT_EQ(v.id, 0x303U);
+  EXPECT_EQ(v.data[0], 2);
+  EXPECT_EQ(v.data[1], 0xFE);  // -321 = 0xFEBF big-endian
+  EXPECT_EQ(v.data[2], 0xBF);
+  EgoMotionInput in;
+  ASSERT_TRUE(decode_ego_motion(v, in));
+  EXPECT_NEAR(*in.velocity_mps, -3.21, 1e-9);
+  ASSERT_TRUE(decode_ego_motion(encode_ego_yaw_rate(0.1234), in));
+  EXPECT_NEAR(*in.yaw_rate_radps, 0.1234, 1e-9);
+  CanFrame wrong_version = v;
+  wrong_version.data[0] = 1;
+  EXPECT_FALSE(decode_ego_motion(wrong_version, in));
+}
+
+class CandumpLog : public ::testing::Test {
+ protected:
+  std::filesystem::path write(const std::string& text) {
+    path_ = std::filesystem::temp_directory_path() /
+            ("evigrid_candump_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".log");
+    std::ofstream(path_) << text;
+    return path_;
+  }
+  void TearDown() override { std::filesystem::remove(path_); }
+  std::filesystem::path path_;
+};
+
+TEST_F(CandumpLog, OdometryFromConfiguredSignalsBothByteOrders) {
+  // Vehicle speed little-endian unsigned on 0x0B4, yaw rate big-endian signed on 0x0B5.
+  const auto file = write(
+      "(100.000000) can0 0B4#E803\n"        // 1000 · 0.01 = 10 m/s (no yaw rate yet: nothing published)
+      "(100.010000) can0 0B5#FF9C\n"        // -100 · 0.001 = -0.1 rad/s -> publish (10, -0.1)
+      "(100.020000) can1 0B4#D007\n"        // other interface: skipped
+      "(100.030000) can0 0B4#garbage\n"     // malformed: counted
+      "(100.040000) can0 0B4#D007\n");      // 2000 · 0.01 = 20 m/s -> publish (20, -0.1)
+  CanConfig cfg;
+  cfg.odometry.speed = SignalSpec{0x0B4, false, 0, 2, ByteOrder::kLittleEndian, false, 0.01, 0.0};
+  cfg.odometry.yaw_rate = SignalSpec{0x0B5, false, 0, 2, ByteOrder::kBigEndian, true, 0.001, 0.0};
+  RecordingPublisher<Odometry> out;
+  CanFrameHandler handler(cfg, &out, "test");
+  const CandumpStats stats = read_candump_log(file, "can0", [&](const CanFrame& f) { handler.handle(f); });
+  EXPECT_EQ(stats.frames, 3U);
+  EXPECT_EQ(stats.malformed, 1U);
+  EXPECT_EQ(stats.other_interface, 1U);
+  ASSERT_EQ(out.size(), 2U);
+  EXPECT_DOUBLE_EQ(out.messages()[0]->speed_mps, 10.0);
+  EXPECT_DOUBLE_EQ(out.messages()[0]->yaw_rate_radps, -0.1);
+  EXPECT_EQ(to_micros(out.messages()[0]->stamp), 100010000);
+  EXPECT_DOUBLE_EQ(out.messages()[1]->speed_mps, 20.0);
+  EXPECT_EQ(out.messages()[1]->seq, 1U);
+}
+
+TEST_F(CandumpLog, DefaultDecodesLdmrsEgoFramesAndCountsStatus) {
+  const auto file = write(
+      "(5.000000) can0 303#02012C0000000000\n"   // 300 · 0.01 = 3 m/s
+      "(5.010000) can0 306#02FC180000000000\n"   // -1000 · 0.0001 = -0.1 rad/s
+      "(5.020000) can0 50F#0002000000000000\n"   // error1 bit 9: APD over-temperature
+      "(5.030000) can0 50F#0000000000000000\n"); // all clear: not a fault
+  RecordingPublisher<Odometry> out;
+  CanFrameHandler handler(CanConfig{}, &out, "test");
+  read_candump_log(file, "", [&](const CanFrame& f) { handler.handle(f); });
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_DOUBLE_EQ(out.messages()[0]->speed_mps, 3.0);
+  EXPECT_DOUBLE_EQ(out.messages()[0]->yaw_rate_radps, -0.1);
+  EXPECT_EQ(handler.counters().ldmrs_status_frames, 1U);
+  ASSERT_TRUE(handler.last_ldmrs_status());
+  EXPECT_FALSE(handler.last_ldmrs_status()->any());
+}
+
+TEST_F(CandumpLog, EgoMotionIsSentWhenConfiguredAndRateLimited) {
+  const auto file = write(
+      "(1.000000) can0 0B4#03E8\n"
+      "(1.005000) can0 0B4#03E8\n"  // 5 ms later: within the 20 ms interval, not sent
+      "(1.030000) can0 0B4#07D0\n");
+  CanConfig cfg;
+  cfg.odometry.speed = SignalSpec{0x0B4, false, 0, 2, ByteOrder::kBigEndian, false, 0.01, 0.0};
+  cfg.odometry.use_yaw_rate = false;
+  cfg.send_ego_motion = true;
+  CanFrameHandler handler(cfg, nullptr, "test");
+  std::vector<CanFrame> sent;
+  handler.set_sender([&](const CanFrame& f) {
+    sent.push_back(f);
+    return true;
+  });
+  read_candump_log(file, "", [&](const CanFrame& f) { handler.handle(f); });
+  ASSERT_EQ(sent.size(), 2U);
+  EgoMotionInput in;
+  ASSERT_TRUE(decode_ego_motion(sent[1], in));
+  EXPECT_NEAR(*in.velocity_mps, 20.0, 1e-9);
+  EXPECT_EQ(handler.counters().ego_motion_sent, 2U);
+}
+
+TEST_F(CandumpLog, MissingFileIsAnErrorNamingIt) {
+  try {
+    read_candump_log("/nonexistent/drive.log", "", [](const CanFrame&) {});
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/drive.log"), std::string::npos);
+  }
+}
+
+TEST(SocketCan, MissingInterfaceIsAnErrorNamingIt) {
+  try {
+    SocketCan s("evicannope0");
+    FAIL() << "opened a CAN interface that does not exist";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'evicannope0' does not exist"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SocketCan, LiveVirtualBusRoundTrip) {
+  if (if_nametoindex("vcan0") == 0) {
+    GTEST_SKIP() << "needs a vcan0 interface (modprobe vcan; ip link add vcan0 type vcan; ip link set vcan0 up); "
+                    "this kernel has no vcan module";
+  }
+  SocketCan tx("vcan0");
+  SocketCan rx("vcan0");
+  ASSERT_TRUE(tx.write(encode_ego_velocity(1.5)));
+  CanFrame got;
+  bool received = false;
+  for (int i = 0; i < 50 && !received; ++i) received = rx.read(got, 100);
+  ASSERT_TRUE(received);
+  EgoMotionInput in;
+  ASSERT_TRUE(decode_ego_motion(got, in));
+  EXPECT_NEAR(*in.velocity_mps, 1.5, 1e-9);
+}
+
+}  // namespace
+}  // namespace evigrid::drivers::can
