@@ -1,1 +1,2 @@
 evigrid_add_test(test_grid SOURCES test_grid.cpp LIBS evigrid_core)
+evigrid_add_test(test_ldmrs_geometry SOURCES test_ldmrs_geometry.cpp LIBS evigrid_core)

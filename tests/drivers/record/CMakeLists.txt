@@ -1,0 +1,1 @@
+evigrid_add_test(test_robotcar_writer SOURCES test_robotcar_writer.cpp LIBS evigrid_drivers)
