@@ -118,6 +118,21 @@ std::optional<CanFrame> parse_candump_line(std::string_view line, std::string* e
   return f;
 }
 
+std::string format_candump_line(const CanFrame& frame, const std::string& interface) {
+  const std::int64_t us = to_micros(frame.stamp);
+  std::string id = frame.extended || frame.error
+                       ? fmt::format("{:08X}", frame.id | (frame.error ? kCanErrFlag : 0U))
+                       : fmt::format("{:03X}", frame.id);
+  std::string data;
+  if (frame.remote) {
+    data = "R";
+  } else {
+    if (frame.fd) data = "#0";
+    for (std::size_t i = 0; i < frame.len; ++i) data += fmt::format("{:02X}", frame.data[i]);
+  }
+  return fmt::format("({}.{:06d}) {} {}#{}", us / 1000000, us % 1000000, interface, id, data);
+}
+
 CandumpStats read_candump_log(const std::filesystem::path& file, const std::string& interface,
                               const std::function<void(const CanFrame&)>& on_frame) {
   std::ifstream in(file);

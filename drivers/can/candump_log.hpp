@@ -17,6 +17,9 @@ namespace evigrid::drivers::can {
 /// Parses one log line; nullopt with `error` set (what is wrong, and at which column) otherwise.
 std::optional<CanFrame> parse_candump_line(std::string_view line, std::string* error);
 
+/// Formats a frame as `candump -l` writes it, so a recorded bus reads back with read_candump_log().
+std::string format_candump_line(const CanFrame& frame, const std::string& interface);
+
 struct CandumpStats {
   std::uint64_t lines = 0;
   std::uint64_t frames = 0;

@@ -57,6 +57,15 @@ TEST(CandumpLine, RejectsMalformedLinesSayingWhy) {
   }
 }
 
+TEST(CandumpLine, FormatRoundTrips) {
+  for (const char* line : {"(1436509052.249713) can0 123#DEADBEEF", "(1.000001) can0 18FEF100#0102",
+                           "(1.500000) can0 321#R", "(7.000042) can0 0AB##0" "00112233445566778899",
+                           "(3.000000) can0 20000004#0004000000000000", "(0.000000) can0 7FF#"}) {
+    const CanFrame f = frame_of(line);
+    EXPECT_EQ(format_candump_line(f, "can0"), line);
+  }
+}
+
 TEST(CanSignal, DecodesBigEndianSigned) {
   CanFrame f = frame_of("(0.0) can0 303#02FF38000000");  // 0xFF38 = -200
   SignalSpec s{0x303, false, 1, 2, ByteOrder::kBigEndian, true, 0.01, 0.0};
