@@ -1,0 +1,9 @@
+# tools/output: files a run writes for the user (rasters, geometry, images). A library so that
+# tests can read and check what the executable writes. Add your files to the list.
+add_library(evigrid_output STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/npy.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/raster_geometry.cpp
+)
+target_include_directories(evigrid_output PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(evigrid_output PUBLIC evigrid_core spdlog::spdlog PRIVATE evigrid_project_options)
+target_link_libraries(evigrid PRIVATE evigrid_output)
