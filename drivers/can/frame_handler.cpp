@@ -6,12 +6,6 @@
 
 namespace evigrid::drivers::can {
 
-namespace {
-std::string describe_ldmrs_status(std::uint16_t e1, std::uint16_t e2, std::uint16_t w1, std::uint16_t w2) {
-  return fmt::format("error1=0x{:04X} error2=0x{:04X} warning1=0x{:04X} warning2=0x{:04X}", e1, e2, w1, w2);
-}
-}  // namespace
-
 CanFrameHandler::CanFrameHandler(CanConfig config, Publisher<Odometry>* odometry, std::string source)
     : config_(std::move(config)), odometry_(odometry), source_(std::move(source)) {}
 
@@ -24,10 +18,8 @@ void CanFrameHandler::handle(const CanFrame& frame) {
   if (config_.decode_ldmrs) {
     if (auto status = decode_ldmrs_status(frame, config_.ldmrs_base_id)) {
       last_status_ = status;
-      if (status->any()) {
-        count_fault(ldmrs_status_, source_,
-                    "LD-MRS reports " + describe_ldmrs_status(status->error1, status->error2,
-                                                              status->warning1, status->warning2));
+      if (any_bit(*status)) {
+        count_fault(ldmrs_status_, source_, "LD-MRS reports " + describe_ldmrs_status(*status));
       }
       return;
     }

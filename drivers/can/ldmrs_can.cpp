@@ -22,6 +22,17 @@ CanFrame ego_frame(std::uint32_t id, double scale, double value) {
 }
 }  // namespace
 
+std::string describe_ldmrs_status(const LdmrsStatusRegisters& r) {
+  std::string out;
+  for (int bit = 0; bit < ldmrs::kErrorWarningBits; ++bit) {
+    if ((r.reg(bit / 16) >> (bit % 16)) & 1U) {
+      if (!out.empty()) out += ", ";
+      out += ldmrs::error_warning_bit_name(bit);
+    }
+  }
+  return out.empty() ? "no bits set" : out;
+}
+
 std::optional<LdmrsStatusRegisters> decode_ldmrs_status(const CanFrame& frame, std::uint32_t base_id) {
   if (frame.error || frame.remote || frame.extended || frame.id != base_id + kLdmrsErrorOffset ||
       frame.len < 8) {

@@ -5,8 +5,10 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "drivers/can/can_frame.hpp"
+#include "drivers/ldmrs/protocol.hpp"
 
 namespace evigrid::drivers::can {
 
@@ -18,14 +20,11 @@ inline constexpr std::uint32_t kEgoSteeringId = 0x305;      // 0.001 rad, left p
 inline constexpr std::uint32_t kEgoYawRateId = 0x306;       // 0.0001 rad/s
 inline constexpr std::uint8_t kEgoMotionVersion = 2;
 
-/// The four registers of an LD-MRS error/warning message (same layout as Ethernet 0x2030).
-struct LdmrsStatusRegisters {
-  std::uint16_t error1 = 0;
-  std::uint16_t error2 = 0;
-  std::uint16_t warning1 = 0;
-  std::uint16_t warning2 = 0;
-  [[nodiscard]] bool any() const { return (error1 | error2 | warning1 | warning2) != 0; }
-};
+/// The four registers of an LD-MRS error/warning message: the same layout as Ethernet 0x2030.
+using LdmrsStatusRegisters = ldmrs::ErrorWarning;
+inline bool any_bit(const LdmrsStatusRegisters& r) { return (r.error1 | r.error2 | r.warning1 | r.warning2) != 0; }
+/// The names of the set bits, e.g. "error1.apd_over_temperature, warning2.bit11".
+std::string describe_ldmrs_status(const LdmrsStatusRegisters& r);
 
 /// Decodes base+0xF; nullopt for another id or a frame shorter than 8 bytes.
 std::optional<LdmrsStatusRegisters> decode_ldmrs_status(const CanFrame& frame,

@@ -116,6 +116,9 @@ TEST(LdmrsCan, DecodesStatusRegistersLittleEndian) {
   EXPECT_EQ(st->warning1, 0x0000);
   EXPECT_EQ(st->warning2, 0x0020);  // bit 5: incorrect or forbidden command
   EXPECT_FALSE(decode_ldmrs_status(f, 0x600));
+  const std::string names = describe_ldmrs_status(*st);
+  EXPECT_NE(names.find("error1.apd_under_temperature"), std::string::npos) << names;
+  EXPECT_NE(names.find("warning2."), std::string::npos) << names;
 }
 
 TEST(LdmrsCan, EgoMotionFramesRoundTrip) {
@@ -186,7 +189,7 @@ TEST_F(CandumpLog, DefaultDecodesLdmrsEgoFramesAndCountsStatus) {
   EXPECT_DOUBLE_EQ(out.messages()[0]->yaw_rate_radps, -0.1);
   EXPECT_EQ(handler.counters().ldmrs_status_frames, 1U);
   ASSERT_TRUE(handler.last_ldmrs_status());
-  EXPECT_FALSE(handler.last_ldmrs_status()->any());
+  EXPECT_FALSE(any_bit(*handler.last_ldmrs_status()));
 }
 
 TEST_F(CandumpLog, EgoMotionIsSentWhenConfiguredAndRateLimited) {
