@@ -1,3 +1,6 @@
 evigrid_add_test(test_grid SOURCES test_grid.cpp LIBS evigrid_core)
+evigrid_add_test(test_bba SOURCES test_bba.cpp LIBS evigrid_core)
+evigrid_add_test(test_fusion_kernel SOURCES test_fusion_kernel.cpp LIBS evigrid_core TIMEOUT 300)
+evigrid_add_test(test_quality SOURCES test_quality.cpp LIBS evigrid_core TIMEOUT 300)
 evigrid_add_test(test_ldmrs_geometry SOURCES test_ldmrs_geometry.cpp LIBS evigrid_core)
 evigrid_add_test(test_laser_model SOURCES test_laser_model.cpp LIBS evigrid_core)
