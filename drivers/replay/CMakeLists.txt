@@ -1,0 +1,4 @@
+# drivers/replay: reading RobotCar-format logs and replaying them as one time-ordered stream.
+target_sources(evigrid_drivers PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/robotcar_reader.cpp
+)

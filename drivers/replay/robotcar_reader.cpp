@@ -1,0 +1,510 @@
+// RobotCar log reader: indexing, ins.csv/vo.csv parsing, calibration, and the per-sample reads.
+// The error policy is documented in robotcar_reader.hpp.
+#include "drivers/replay/robotcar_reader.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <string_view>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <spdlog/spdlog.h>
+
+#include "evigrid/ldmrs_geometry.hpp"
+
+namespace evigrid::drivers::replay {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::size_t kLoggedDiagnostics = 20;  // logged at warn level; the rest only counted
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '\n')) {
+    s.remove_suffix(1);
+  }
+  return s;
+}
+
+bool parse_int(std::string_view s, std::int64_t& out) {
+  s = trim(s);
+  if (s.empty()) return false;
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc{} && ptr == s.data() + s.size();
+}
+
+bool parse_double(std::string_view s, double& out) {
+  s = trim(s);
+  if (s.empty()) return false;
+  if (s.front() == '+') s.remove_prefix(1);
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc{} && ptr == s.data() + s.size() && std::isfinite(out);
+}
+
+/// Splits on `sep` into at most `max_fields` + 1 fields (the extra one signals too many columns).
+std::size_t split(std::string_view line, char sep, std::string_view* fields, std::size_t max_fields) {
+  std::size_t n = 0;
+  while (n <= max_fields) {
+    const std::size_t pos = line.find(sep);
+    if (n == max_fields) return n + 1;
+    fields[n++] = line.substr(0, pos);
+    if (pos == std::string_view::npos) return n;
+    line.remove_prefix(pos + 1);
+  }
+  return n;
+}
+
+/// Splits on runs of blanks.
+std::vector<std::string_view> split_blank(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
+    if (i > start) out.push_back(line.substr(start, i - start));
+  }
+  return out;
+}
+
+double f64_le(const unsigned char* p) {
+  std::uint64_t bits = 0;
+  for (int i = 7; i >= 0; --i) bits = (bits << 8U) | p[i];
+  return std::bit_cast<double>(bits);
+}
+
+std::string loc(const fs::path& file, std::size_t line) { return file.string() + ":" + std::to_string(line); }
+
+/// Reads `count` numbers from one line of a calibration file.
+void numbers_on_line(const fs::path& file, std::size_t line_no, const std::string& line, std::size_t count,
+                     double* out, const char* expected) {
+  const auto tok = split_blank(line);
+  if (tok.size() != count) {
+    throw LogError(loc(file, line_no) + ": expected " + expected + " (" + std::to_string(count) +
+                   " numbers), found " + std::to_string(tok.size()) + " fields");
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!parse_double(tok[i], out[i])) {
+      throw LogError(loc(file, line_no) + ": '" + std::string(tok[i]) + "' is not a number");
+    }
+  }
+}
+
+std::vector<std::string> non_empty_lines(const fs::path& file, const char* what) {
+  std::ifstream in(file);
+  if (!in) {
+    throw LogError(file.string() + ": cannot open " + what +
+                   " (for a downloaded RobotCar log set replay.calibration_dir to the SDK folder)");
+  }
+  std::vector<std::string> lines;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!trim(line).empty()) lines.push_back(line);
+  }
+  return lines;
+}
+
+void load_lut(const fs::path& file, cv::Size size, cv::Mat& map_x, cv::Mat& map_y) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return;
+  const auto bytes = fs::file_size(file, ec);
+  const auto n = static_cast<std::uintmax_t>(size.area());
+  if (ec || bytes != 16 * n) {
+    throw LogError(file.string() + ": size " + std::to_string(ec ? 0 : bytes) + " bytes, expected 2*" +
+                   std::to_string(size.width) + "*" + std::to_string(size.height) + " float64 = " +
+                   std::to_string(16 * n));
+  }
+  std::ifstream in(file, std::ios::binary);
+  std::vector<unsigned char> raw(static_cast<std::size_t>(bytes));
+  if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size()))) {
+    throw LogError(file.string() + ": read failed");
+  }
+  map_x.create(size, CV_32FC1);
+  map_y.create(size, CV_32FC1);
+  auto* px = map_x.ptr<float>();
+  auto* py = map_y.ptr<float>();
+  for (std::size_t i = 0; i < n; ++i) {
+    px[i] = static_cast<float>(f64_le(raw.data() + 8 * i));
+    py[i] = static_cast<float>(f64_le(raw.data() + 8 * (n + i)));
+  }
+}
+
+}  // namespace
+
+// --- calibration ----------------------------------------------------------------------------------
+
+robotcar::XyzRpy read_extrinsics(const fs::path& file) {
+  const auto lines = non_empty_lines(file, "extrinsics");
+  if (lines.empty()) throw LogError(file.string() + ":1: empty; expected 'x y z roll pitch yaw'");
+  double v[6];
+  numbers_on_line(file, 1, lines[0], 6, v, "'x y z roll pitch yaw'");
+  return robotcar::XyzRpy{v[0], v[1], v[2], v[3], v[4], v[5]};
+}
+
+robotcar::CameraModel read_camera_model(const fs::path& file) {
+  const auto lines = non_empty_lines(file, "camera model");
+  if (lines.size() < 5) {
+    throw LogError(file.string() + ":" + std::to_string(lines.size() + 1) +
+                   ": expected 'fx fy cx cy' and four rows of G_camera_image, file ends early");
+  }
+  robotcar::CameraModel m;
+  double k[4];
+  numbers_on_line(file, 1, lines[0], 4, k, "'fx fy cx cy'");
+  m.fx_px = k[0];
+  m.fy_px = k[1];
+  m.cx_px = k[2];
+  m.cy_px = k[3];
+  for (int r = 0; r < 4; ++r) {
+    double row[4];
+    numbers_on_line(file, static_cast<std::size_t>(r) + 2, lines[static_cast<std::size_t>(r) + 1], 4, row,
+                    "a row of G_camera_image");
+    for (int c = 0; c < 4; ++c) m.G_camera_image(r, c) = row[c];
+  }
+  if (!(m.fx_px > 0.0 && m.fy_px > 0.0)) throw LogError(file.string() + ":1: focal lengths must be positive");
+  return m;
+}
+
+Calibration load_calibration(const fs::path& folder, cv::Size image_size) {
+  Calibration c;
+  c.folder = folder;
+  const fs::path ext = folder / robotcar::kExtrinsicsDir;
+  const fs::path models = folder / robotcar::kModelsDir;
+  c.ldmrs_xyzrpy = read_extrinsics(ext / "ldmrs.txt");
+  c.ins_xyzrpy = read_extrinsics(ext / "ins.txt");
+  c.T_vehicle_ldmrs = c.ldmrs_xyzrpy.pose();
+  c.T_vehicle_ins = c.ins_xyzrpy.pose();
+  std::error_code ec;
+  if (fs::exists(ext / "stereo.txt", ec)) c.T_vehicle_stereo = read_extrinsics(ext / "stereo.txt").pose();
+  c.left = read_camera_model(models / "stereo_wide_left.txt");
+  c.right = read_camera_model(models / "stereo_wide_right.txt");
+  c.baseline_m = c.right.G_camera_image(1, 3) - c.left.G_camera_image(1, 3);
+  if (!(c.baseline_m > 0.0)) {
+    throw LogError((models / "stereo_wide_right.txt").string() +
+                   ":3: the right camera must sit to the right of the left one (positive baseline)");
+  }
+  load_lut(models / "stereo_wide_left_distortion_lut.bin", image_size, c.left_map_x, c.left_map_y);
+  load_lut(models / "stereo_wide_right_distortion_lut.bin", image_size, c.right_map_x, c.right_map_y);
+  if (c.left_map_x.empty() != c.right_map_x.empty()) {
+    throw LogError(models.string() + ": a distortion LUT for only one of the two wide cameras");
+  }
+  return c;
+}
+
+// --- indexing -------------------------------------------------------------------------------------
+
+void RobotcarLog::note(const std::string& message) {
+  if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+  static_assert(kLoggedDiagnostics > 0);
+  if (diagnostics_logged_ < kLoggedDiagnostics) {
+    spdlog::warn("replay: {}", message);
+    if (++diagnostics_logged_ == kLoggedDiagnostics) {
+      spdlog::warn("replay: further faults are counted but not logged");
+    }
+  }
+}
+
+void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>& out, StreamStats& stats) {
+  std::ifstream in(file);
+  if (!in) return;  // absent: the stream is empty
+  std::string line;
+  std::size_t line_no = 0;
+  std::int64_t last = INT64_MIN;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (trim(line).empty()) continue;
+    const auto tok = split_blank(line);
+    std::int64_t ts = 0;
+    std::int64_t chunk = 0;
+    if (tok.empty() || tok.size() > 2 || !parse_int(tok[0], ts) || (tok.size() == 2 && !parse_int(tok[1], chunk))) {
+      ++stats.skipped_lines;
+      note(loc(file, line_no) + ": expected '<timestamp> <chunk>', got '" + std::string(trim(line)) +
+           "': line skipped");
+      continue;
+    }
+    if (ts <= last) {
+      ++stats.skipped_lines;
+      note(loc(file, line_no) + ": timestamp " + std::to_string(ts) + " does not increase (previous " +
+           std::to_string(last) + "): line skipped");
+      continue;
+    }
+    last = ts;
+    out.push_back(from_micros(ts));
+  }
+  stats.listed = out.size();
+}
+
+void RobotcarLog::load_ins(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) return;
+  std::string line;
+  std::size_t line_no = 1;
+  if (!std::getline(in, line) || trim(line) != robotcar::kInsHeader) {
+    throw LogError(loc(file, 1) + ": expected the 15-column header '" + std::string(robotcar::kInsHeader) + "'");
+  }
+  std::int64_t last = INT64_MIN;
+  std::size_t last_line = 0;
+  std::string_view f[robotcar::kInsColumns + 1];
+  while (std::getline(in, line)) {
+    ++line_no;
+    const std::string_view row = trim(line);
+    if (row.empty()) continue;
+    const std::size_t n = split(row, ',', f, robotcar::kInsColumns);
+    const auto bad = [&](const std::string& why) {
+      ++ins_stats_.skipped_lines;
+      note(loc(file, line_no) + ": " + why + ": row skipped");
+    };
+    if (n != static_cast<std::size_t>(robotcar::kInsColumns)) {
+      bad("expected 15 columns, found " + (n > static_cast<std::size_t>(robotcar::kInsColumns)
+                                                ? std::string("more")
+                                                : std::to_string(n)));
+      continue;
+    }
+    std::int64_t ts = 0;
+    double v[15];
+    bool ok = parse_int(f[0], ts);
+    int bad_col = ok ? -1 : 0;
+    for (int c = 2; ok && c < 15; ++c) {
+      if (c == 8) continue;  // utm_zone (text)
+      if (!parse_double(f[c], v[c])) {
+        ok = false;
+        bad_col = c;
+      }
+    }
+    if (!ok) {
+      bad("column " + std::to_string(bad_col + 1) + " ('" + std::string(trim(f[bad_col])) + "') is not a number");
+      continue;
+    }
+    if (ts <= last) {
+      bad("timestamp " + std::to_string(ts) + " does not increase (previous " + std::to_string(last) + ")");
+      continue;
+    }
+    if (last != INT64_MIN && Micros{ts - last} > options_.ins_gap_warn) {
+      ++ins_gaps_;
+      note(file.string() + ":" + std::to_string(last_line) + "-" + std::to_string(line_no) + ": INS gap of " +
+           std::to_string(static_cast<double>(ts - last) * 1e-6) + " s (rows kept; no pose inside the gap "
+           "beyond poses.max_gap)");
+    }
+    last = ts;
+    last_line = line_no;
+    InsPose p;
+    p.stamp = from_micros(ts);
+    p.seq = ins_.size();
+    p.solution_good = trim(f[1]) == robotcar::kInsSolutionGood;
+    p.northing_m = v[5];
+    p.easting_m = v[6];
+    p.down_m = v[7];
+    p.vel_north_mps = v[9];
+    p.vel_east_mps = v[10];
+    p.vel_down_mps = v[11];
+    p.roll_rad = v[12];
+    p.pitch_rad = v[13];
+    p.yaw_rad = v[14];
+    ins_.push_back(p);
+  }
+  ins_stats_.listed = ins_.size();
+  ins_stats_.read = ins_.size();
+}
+
+void RobotcarLog::load_vo(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) return;
+  std::string line;
+  std::size_t line_no = 1;
+  std::getline(in, line);  // header (its spelling varies between releases; not checked)
+  std::string_view f[robotcar::kVoColumns + 1];
+  std::int64_t last = INT64_MIN;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const std::string_view row = trim(line);
+    if (row.empty()) continue;
+    std::int64_t src = 0;
+    std::int64_t dst = 0;
+    double v[6];
+    bool ok = split(row, ',', f, robotcar::kVoColumns) == static_cast<std::size_t>(robotcar::kVoColumns) &&
+              parse_int(f[0], src) && parse_int(f[1], dst);
+    for (int c = 0; ok && c < 6; ++c) ok = parse_double(f[c + 2], v[c]);
+    if (!ok || src <= last) {
+      ++vo_stats_.skipped_lines;
+      note(loc(file, line_no) + (ok ? ": source timestamp does not increase" : ": malformed row (8 columns expected)") +
+           ": row skipped");
+      continue;
+    }
+    last = src;
+    vo_.push_back(VoRow{from_micros(src), from_micros(dst), robotcar::XyzRpy{v[0], v[1], v[2], v[3], v[4], v[5]}});
+  }
+  vo_stats_.listed = vo_.size();
+  vo_stats_.read = vo_.size();
+}
+
+RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw LogError(folder.string() + ": not a folder");
+  const bool any = fs::exists(folder / robotcar::kStereoTimestamps, ec) ||
+                   fs::exists(folder / robotcar::kLdmrsTimestamps, ec) || fs::exists(folder / robotcar::kInsCsv, ec);
+  if (!any) {
+    throw LogError(folder.string() + ": not a RobotCar log folder (no stereo.timestamps, ldmrs.timestamps or gps/ins.csv)");
+  }
+  RobotcarLog log;
+  log.folder_ = folder;
+  log.options_ = options;
+  log.calibration_ = load_calibration(options.calibration_dir.empty() ? folder : options.calibration_dir,
+                                     options.image_size);
+  log.index_timestamps(folder / robotcar::kLdmrsTimestamps, log.ldmrs_stamps_, log.ldmrs_stats_);
+  log.index_timestamps(folder / robotcar::kStereoTimestamps, log.stereo_stamps_, log.stereo_stats_);
+  log.load_ins(folder / robotcar::kInsCsv);
+  log.load_vo(folder / robotcar::kVoCsv);
+  return log;
+}
+
+// --- reading samples ------------------------------------------------------------------------------
+
+fs::path RobotcarLog::ldmrs_file(std::size_t index) const {
+  return folder_ / robotcar::kLdmrsDir / (std::to_string(to_micros(ldmrs_stamps_.at(index))) + ".bin");
+}
+
+fs::path RobotcarLog::stereo_file(std::size_t index, bool right) const {
+  return folder_ / (right ? robotcar::kStereoRightDir : robotcar::kStereoLeftDir) /
+         (std::to_string(to_micros(stereo_stamps_.at(index))) + ".png");
+}
+
+bool RobotcarLog::read_file(const fs::path& file, std::string& why, bool& missing) {
+  missing = false;
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    missing = errno == ENOENT;
+    why = file.string() + (missing ? ": listed but absent (chunk not downloaded?)" : ": cannot open: " +
+                                                                                     std::string(std::strerror(errno)));
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    why = file.string() + ": cannot stat: " + std::strerror(errno);
+    ::close(fd);
+    return false;
+  }
+  buffer_.resize(static_cast<std::size_t>(st.st_size));
+  std::size_t done = 0;
+  while (done < buffer_.size()) {
+    const ssize_t n = ::read(fd, buffer_.data() + done, buffer_.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      why = file.string() + ": byte offset " + std::to_string(done) + ": read failed";
+      ::close(fd);
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  return true;
+}
+
+ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::string* why_out) {
+  const fs::path file = ldmrs_file(index);
+  std::string why;
+  bool missing = false;
+  ReadStatus status = ReadStatus::kOk;
+  if (!read_file(file, why, missing)) {
+    status = missing ? ReadStatus::kMissing : ReadStatus::kBad;
+  } else if (buffer_.size() % robotcar::kLdmrsPointBytes != 0) {
+    const std::size_t whole = buffer_.size() / robotcar::kLdmrsPointBytes * robotcar::kLdmrsPointBytes;
+    why = file.string() + ": byte offset " + std::to_string(whole) + ": size " + std::to_string(buffer_.size()) +
+          " is not a multiple of 24 (" + std::to_string(buffer_.size() - whole) + " trailing bytes): scan skipped";
+    status = ReadStatus::kBad;
+  }
+  if (status != ReadStatus::kOk) {
+    ++(status == ReadStatus::kMissing ? ldmrs_stats_.skipped_missing : ldmrs_stats_.skipped_bad);
+    note(why);
+    if (why_out != nullptr) *why_out = why;
+    return status;
+  }
+  const Timestamp t = ldmrs_stamps_[index];
+  out.stamp = out.start = out.end = t;
+  out.seq = index;
+  out.scan_number = static_cast<std::uint32_t>(index);
+  out.scanner_status = 0;
+  out.scan_flags = 0;
+  const std::size_t n = buffer_.size() / robotcar::kLdmrsPointBytes;
+  out.points.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char* p = buffer_.data() + i * robotcar::kLdmrsPointBytes;
+    const double x = f64_le(p);
+    const double y = f64_le(p + 8);
+    const double z = f64_le(p + 16);
+    LaserPoint& lp = out.points[i];
+    lp = LaserPoint{};
+    lp.x_m = static_cast<float>(x);
+    lp.y_m = static_cast<float>(y);
+    lp.z_m = static_cast<float>(z);
+    lp.layer = layer_from_elevation(x, y, z);
+  }
+  ++ldmrs_stats_.read;
+  return ReadStatus::kOk;
+}
+
+bool RobotcarLog::decode_png(const fs::path& file, cv::Mat& into, std::string& why) {
+  bool missing = false;
+  if (!read_file(file, why, missing)) return false;
+  decoded_.release();
+  try {
+    cv::imdecode(buffer_, cv::IMREAD_UNCHANGED, &decoded_);
+  } catch (const cv::Exception&) {  // libpng errors surface as exceptions in some builds
+    decoded_.release();
+  }
+  if (decoded_.empty()) {
+    why = file.string() + ": truncated or undecodable PNG (" + std::to_string(buffer_.size()) + " bytes)";
+    return false;
+  }
+  if (decoded_.type() != CV_8UC1) {
+    why = file.string() + ": expected an 8-bit single-channel image, got " + std::to_string(decoded_.channels()) +
+          " channel(s) of depth " + std::to_string(decoded_.depth());
+    return false;
+  }
+  decoded_.copyTo(into);  // reuses `into`'s buffer when the size matches (the slot's pixels)
+  return true;
+}
+
+ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::string* why_out) {
+  std::string why;
+  ReadStatus status = ReadStatus::kOk;
+  for (const bool right : {false, true}) {
+    const fs::path file = stereo_file(index, right);
+    std::error_code ec;
+    if (!fs::exists(file, ec)) {
+      why = file.string() + ": listed but absent (chunk not downloaded?)";
+      status = ReadStatus::kMissing;
+      break;
+    }
+    if (!decode_png(file, right ? out.right : out.left, why)) {
+      status = ReadStatus::kBad;
+      break;
+    }
+  }
+  if (status == ReadStatus::kOk && out.left.size() != out.right.size()) {
+    why = stereo_file(index, true).string() + ": right image size differs from the left one";
+    status = ReadStatus::kBad;
+  }
+  if (status != ReadStatus::kOk) {
+    ++(status == ReadStatus::kMissing ? stereo_stats_.skipped_missing : stereo_stats_.skipped_bad);
+    note(why);
+    if (why_out != nullptr) *why_out = why;
+    return status;
+  }
+  out.stamp = stereo_stamps_[index];
+  out.seq = index;
+  out.format = options_.stereo_format;
+  out.exposure_us = 0;
+  out.pair_skew_us = 0;
+  ++stereo_stats_.read;
+  return ReadStatus::kOk;
+}
+
+}  // namespace evigrid::drivers::replay

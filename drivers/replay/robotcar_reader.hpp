@@ -1,0 +1,161 @@
+// Reads a RobotCar log folder exactly as downloaded (robotcar-format.md) into core messages:
+// stereo.timestamps + stereo/left|right/<ts>.png (raw Bayer GBRG), ldmrs.timestamps +
+// ldmrs/<ts>.bin, gps/ins.csv, optionally vo/vo.csv; and the calibration (extrinsics/*.txt,
+// models/*.txt, models/*_distortion_lut.bin) from a configurable folder.
+//
+// Error policy (documented, tested in tests/drivers/replay/test_robotcar_reader.cpp):
+//  * fatal, LogError naming the file (and line): the folder has neither stereo.timestamps,
+//    ldmrs.timestamps nor gps/ins.csv; ins.csv's header is not the 15-column one; a calibration file
+//    is missing or malformed; a LUT whose size does not match the image size.
+//  * counted skips, each logged (rate limited) and kept in diagnostics() as "<file>:<line>: why":
+//    - index lines that do not parse, or whose timestamp does not increase strictly
+//      (`skipped_lines`), in .timestamps, ins.csv and vo.csv;
+//    - a listed sample whose file is absent (chunk not downloaded): `skipped_missing`;
+//    - a .bin whose size is not a multiple of 24 bytes ("<file>: byte offset N: ..."), a PNG that
+//      is truncated or does not decode, left/right of different sizes: `skipped_bad`.
+//  * INS gaps: consecutive ins.csv rows further apart than Options::ins_gap_warn are reported
+//    (`ins_gaps`, with both line numbers); the rows are kept — PoseTrack decides which times have
+//    no pose.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "drivers/common/robotcar_format.hpp"
+#include "evigrid/geometry.hpp"
+#include "evigrid/messages.hpp"
+#include "evigrid/time.hpp"
+
+namespace evigrid::drivers::replay {
+
+/// A log or calibration file that cannot be used at all; the message names the file (and line).
+class LogError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// What other parts need of the calibration: sensor -> vehicle poses, the wide pair's intrinsics
+/// and baseline, and the rectification LUTs when the folder has them.
+struct Calibration {
+  Pose3 T_vehicle_ldmrs = Pose3::Identity();   // p_vehicle = T · p_ldmrs (extrinsics/ldmrs.txt)
+  Pose3 T_vehicle_ins = Pose3::Identity();     // p_vehicle = T · p_ins (extrinsics/ins.txt)
+  Pose3 T_vehicle_stereo = Pose3::Identity();  // extrinsics/stereo.txt (identity in the SDK)
+  robotcar::XyzRpy ldmrs_xyzrpy;
+  robotcar::XyzRpy ins_xyzrpy;
+  robotcar::CameraModel left;   // models/stereo_wide_left.txt
+  robotcar::CameraModel right;  // models/stereo_wide_right.txt
+  double baseline_m = 0.0;      // right minus left camera-y translation of G_camera_image
+  /// Rectification maps (CV_32FC1, image size) for cv::remap: source column / row per output
+  /// pixel. Empty when models/stereo_wide_<side>_distortion_lut.bin is absent (images are then
+  /// already rectified, as the simulator writes them).
+  cv::Mat left_map_x, left_map_y, right_map_x, right_map_y;
+  std::filesystem::path folder;  // where it was read from
+
+  [[nodiscard]] bool has_lut() const { return !left_map_x.empty() && !right_map_x.empty(); }
+};
+
+/// Reads extrinsics/{ldmrs,ins}.txt (stereo.txt optional), models/stereo_wide_{left,right}.txt and
+/// the LUTs when present. `image_size` is what a LUT must cover (XB3: 1280 x 960). Throws LogError.
+Calibration load_calibration(const std::filesystem::path& folder,
+                             cv::Size image_size = {robotcar::kXb3Width, robotcar::kXb3Height});
+/// One extrinsics file: `x y z roll pitch yaw`. Throws LogError naming the file.
+robotcar::XyzRpy read_extrinsics(const std::filesystem::path& file);
+/// One camera model file: `fx fy cx cy`, then four rows of G_camera_image. Throws LogError.
+robotcar::CameraModel read_camera_model(const std::filesystem::path& file);
+
+/// One vo/vo.csv row: the transform from the source to the destination frame.
+struct VoRow {
+  Timestamp source;
+  Timestamp destination;
+  robotcar::XyzRpy relative;
+};
+
+/// Counts per stream.
+struct StreamStats {
+  std::uint64_t listed = 0;           // samples in the index (after skipped lines)
+  std::uint64_t skipped_lines = 0;    // index lines refused (unparsable, not increasing)
+  std::uint64_t skipped_missing = 0;  // listed, file absent
+  std::uint64_t skipped_bad = 0;      // file present but corrupt
+  std::uint64_t read = 0;             // read successfully
+};
+
+enum class ReadStatus : std::uint8_t { kOk, kMissing, kBad };
+
+class RobotcarLog {
+ public:
+  struct Options {
+    /// Where extrinsics/ and models/ are; empty: the log folder itself (where `evigrid sim` writes
+    /// them). For a downloaded RobotCar log point it at the SDK folder.
+    std::filesystem::path calibration_dir;
+    /// Pixel format the stereo PNGs hold (RobotCar: raw Bayer GBRG).
+    PixelFormat stereo_format = PixelFormat::kBayerGB8;
+    /// Consecutive INS rows further apart than this are reported as a gap [us].
+    Micros ins_gap_warn{100'000};
+    /// Image size a distortion LUT must cover (XB3: 1280 x 960).
+    cv::Size image_size{robotcar::kXb3Width, robotcar::kXb3Height};
+    /// How many diagnostic lines to keep (all are counted).
+    std::size_t max_diagnostics = 200;
+  };
+
+  /// Indexes the log: parses the .timestamps files and loads ins.csv and vo.csv completely, and
+  /// loads the calibration. Data files are opened only when read. Throws LogError.
+  static RobotcarLog open(const std::filesystem::path& folder, const Options& options);
+  static RobotcarLog open(const std::filesystem::path& folder) { return open(folder, Options{}); }
+
+  [[nodiscard]] const std::filesystem::path& folder() const { return folder_; }
+  [[nodiscard]] const Calibration& calibration() const { return calibration_; }
+  [[nodiscard]] const std::vector<Timestamp>& ldmrs_stamps() const { return ldmrs_stamps_; }
+  [[nodiscard]] const std::vector<Timestamp>& stereo_stamps() const { return stereo_stamps_; }
+  [[nodiscard]] const std::vector<InsPose>& ins() const { return ins_; }
+  [[nodiscard]] const std::vector<VoRow>& vo() const { return vo_; }
+
+  /// Reads scan `index` into `out` (points in the scanner frame, x fwd / y right / z down, layer
+  /// from layer_from_elevation; stamp = start = end = the listed time; seq = index). Reuses
+  /// out.points' capacity. On kMissing / kBad, `out` is unspecified and the stats and diagnostics
+  /// are updated; `why` (if given) receives the reason naming the file.
+  ReadStatus read_ldmrs(std::size_t index, LaserScan& out, std::string* why = nullptr);
+  /// Reads pair `index` into `out` (left/right CV_8UC1, reusing their buffers when the size matches).
+  ReadStatus read_stereo(std::size_t index, StereoPair& out, std::string* why = nullptr);
+
+  [[nodiscard]] const StreamStats& ldmrs_stats() const { return ldmrs_stats_; }
+  [[nodiscard]] const StreamStats& stereo_stats() const { return stereo_stats_; }
+  [[nodiscard]] const StreamStats& ins_stats() const { return ins_stats_; }
+  [[nodiscard]] const StreamStats& vo_stats() const { return vo_stats_; }
+  /// INS gaps longer than Options::ins_gap_warn.
+  [[nodiscard]] std::uint64_t ins_gaps() const { return ins_gaps_; }
+  /// "<file>:<line>: reason" (or "<file>: byte offset N: reason"), in the order found.
+  [[nodiscard]] const std::vector<std::string>& diagnostics() const { return diagnostics_; }
+
+  [[nodiscard]] std::filesystem::path ldmrs_file(std::size_t index) const;
+  [[nodiscard]] std::filesystem::path stereo_file(std::size_t index, bool right) const;
+
+ private:
+  RobotcarLog() = default;
+  void note(const std::string& message);
+  void index_timestamps(const std::filesystem::path& file, std::vector<Timestamp>& out, StreamStats& stats);
+  void load_ins(const std::filesystem::path& file);
+  void load_vo(const std::filesystem::path& file);
+  bool read_file(const std::filesystem::path& file, std::string& why, bool& missing);
+  bool decode_png(const std::filesystem::path& file, cv::Mat& into, std::string& why);
+
+  std::filesystem::path folder_;
+  Options options_;
+  Calibration calibration_;
+  std::vector<Timestamp> ldmrs_stamps_;
+  std::vector<Timestamp> stereo_stamps_;
+  std::vector<InsPose> ins_;
+  std::vector<VoRow> vo_;
+  StreamStats ldmrs_stats_, stereo_stats_, ins_stats_, vo_stats_;
+  std::uint64_t ins_gaps_ = 0;
+  std::vector<std::string> diagnostics_;
+  std::size_t diagnostics_logged_ = 0;
+  std::vector<unsigned char> buffer_;  // file bytes, reused between reads
+  cv::Mat decoded_;                    // PNG decode target, reused
+};
+
+}  // namespace evigrid::drivers::replay

@@ -1,0 +1,1 @@
+evigrid_add_test(test_robotcar_reader SOURCES test_robotcar_reader.cpp LIBS evigrid_drivers)
