@@ -1,0 +1,96 @@
+// The evidential stereo sensor model of the seed (Valente et al., Sec. III-B), as free functions
+// over OpenCV matrices and spans, one per step:
+//   1. V-disparity (per image row, a histogram of disparities) and a robust ground-line fit;
+//   2. obstacle pixels between a minimum and a maximum height above that ground;
+//   3. U-disparity (per image column, a histogram of obstacle disparities), cells over a count;
+//   4. each kept (u, d) projected by G_D with the Jacobian-linearised Gaussian, accumulated into
+//      C_total per grid cell, and m(O) = conf·tanh(α_a·C_total) (the seed's Eq. for m_SG).
+//
+// Flat-ground geometry used throughout (derived here, the paper leaves it to ref. [vdisparity]):
+// a camera at height h above a plane, optical axis pitched down by θ, sees the road at image row v
+// with disparity d_g(v) = (b/h)·(cosθ·(v − v0) + f·sinθ) — a line d = a·v + c in V-disparity with
+// a = b·cosθ/h and horizon row v_h = −c/a = v0 − f·tanθ. A pixel (v, d) lies
+// H = h·(d − d_g(v))/d above that plane (exact for the plane, any θ).
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include <opencv2/core/mat.hpp>
+
+#include "evigrid/grid.hpp"
+#include "evigrid/stereo_params.hpp"
+
+namespace evigrid {
+
+enum class GroundSource : std::uint8_t { kFitted, kNominal };
+
+/// The ground as a V-disparity line d = slope·v + intercept (processing-resolution pixels).
+struct GroundLine {
+  double slope = 0.0;      // a [px of disparity per row]
+  double intercept = 0.0;  // c [px]
+  double height_m = 0.0;   // camera height above the ground it implies
+  double pitch_rad = 0.0;  // optical axis below the horizon it implies (+ = down)
+  int inlier_rows = 0;     // rows supporting the fit (0 for the nominal line)
+  GroundSource source = GroundSource::kNominal;
+  [[nodiscard]] double disparity_at(double v) const { return slope * v + intercept; }
+};
+
+/// The line a camera at `height_m` and `pitch_rad` sees (the fallback when no ground is found).
+GroundLine ground_line_from_mounting(const ScaledCamera& cam, double height_m, double pitch_rad);
+/// Height and pitch implied by a line (inverse of the above); false for a non-physical slope ≤ 0.
+bool mounting_from_line(const ScaledCamera& cam, double slope, double intercept, double& height_m,
+                        double& pitch_rad);
+
+/// V-disparity: vdisp (rows × num_disparities, CV_32SC1) counts, per row, the valid pixels of each
+/// integer disparity (rounded). Returns the number of valid pixels.
+int compute_v_disparity(const cv::Mat& disparity16, int num_disparities, cv::Mat& vdisp);
+
+/// Robust ground fit on the V-disparity rows [row_begin, row_end): RANSAC over cells with at least
+/// vdisp_min_count pixels (two-cell hypotheses, scored by the pixels within ±tolerance of the line
+/// in each row), then a count-weighted least-squares refinement on the inliers. The line is
+/// accepted only when it implies a camera height and pitch within max_*_dev of the nominal mounting
+/// and at least min_inlier_frac of the rows where that ground is matchable support it; otherwise
+/// the nominal line (source kNominal) — documented fallback, the caller counts it.
+/// Deterministic: the RANSAC generator is seeded from params.ransac_seed.
+GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const StereoCamera& nominal,
+                           const StereoModelParams& params, int row_begin, int row_end);
+
+/// Classifies the valid pixels of rows [row_begin, row_end) by their height above `ground`:
+/// ground_mask = 255 where |H| < min_height, obstacle_mask = 255 where min ≤ H ≤ max; and
+/// accumulates the U-disparity of the obstacle pixels with disparity in
+/// [udisp_min_disparity, udisp_max_disparity]: ucount (num_disparities × width, CV_32SC1) counts
+/// them per (integer d, u), usum (CV_32FC1) sums their sub-pixel disparities so that a kept cell
+/// is projected at its mean disparity rather than at the bin centre. Returns the obstacle pixels.
+int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& ground, const StereoModelParams& params,
+                             int num_disparities, int row_begin, int row_end, cv::Mat& ground_mask,
+                             cv::Mat& obstacle_mask, cv::Mat& ucount, cv::Mat& usum);
+
+/// G_D of the seed (Sec. III-B-3) for a left-image column u and disparity d > 0, in the left
+/// camera frame (x forward, y right): forward = f·b/d, lateral = (u − u0)·b/d. The seed writes
+/// x = b/2 + (u − u0)·b/d about the baseline midpoint O_S; the b/2 is only the shift between O_S
+/// and the camera whose image u is read in: here u is the left image (OpenCV's reference view)
+/// and the vehicle origin is the left camera, so no offset remains. J = ∂(forward, lateral)/∂(u, d).
+struct ProjectedCell {
+  double forward_m = 0.0, lateral_m = 0.0;
+  double j[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // rows: forward, lateral; columns: u, d
+};
+ProjectedCell project_gd(const ScaledCamera& cam, double u, double d);
+
+/// Projects every U-disparity cell with more than the count threshold (Sec. III-B-3) into C_total
+/// over `geometry` (vehicle frame), adding to c_total (size geometry.cells()): the mean of each
+/// cell goes to the vehicle frame through camera_to_vehicle (z = 0 in the camera frame, i.e. the
+/// seed's detection plane through the cameras), its covariance K = J·diag(σu², σd²)·Jᵀ
+/// (rotated likewise), and its count is spread over the window of cells around the mean with
+/// weights ∝ exp(−½·‖c_k − μ‖²_K) normalised over the window (the seed's f(U_i, c_k), Eq. of
+/// C_TOTAL): each obstacle pixel brings one unit of evidence, so C_total reads "pixels per cell".
+/// Returns the number of U-disparity cells projected.
+int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const ScaledCamera& cam,
+                        const Pose3& camera_to_vehicle, const StereoModelParams& params,
+                        const GridGeometry& geometry, std::span<float> c_total);
+
+/// The seed's BBA per cell: m(O) = conf·tanh(α_a·C_total), m(Ω) = 1 − m(O), m(F) = m(∅) = 0.
+/// Writes every cell of sg (vacuous where C_total = 0). Returns the cells with m(O) > 0.
+int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& params, EvidenceGrid& sg);
+
+}  // namespace evigrid

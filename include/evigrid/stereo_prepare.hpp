@@ -1,0 +1,80 @@
+// Stereo image preparation: demosaic raw Bayer to grey, rectify (a RobotCar distortion LUT or
+// OpenCV calibration maps; identity for images already rectified), downscale to the processing
+// resolution. Buffers live in the preparer, so after the first frame nothing is allocated.
+#pragma once
+
+#include <filesystem>
+#include <span>
+
+#include <opencv2/core/mat.hpp>
+
+#include "evigrid/messages.hpp"
+#include "evigrid/stereo_params.hpp"
+
+namespace evigrid {
+
+/// Remap tables at the input resolution (CV_32FC1 source column x and row y for every output
+/// pixel), one pair per camera. Empty when the images are already rectified.
+struct RemapTables {
+  cv::Mat left_x, left_y, right_x, right_y;
+  [[nodiscard]] bool empty() const { return left_x.empty(); }
+};
+
+/// A RobotCar `models/<name>_distortion_lut.bin` as two remap planes: 2·W·H float64, first the
+/// source columns, then the source rows, row-major over the output image (robotcar-format.md).
+/// Empty planes when the value count is not 2·W·H.
+void lut_to_maps(std::span<const double> values, int width, int height, cv::Mat& map_x, cv::Mat& map_y);
+/// Explicit load function (the only file access of this part). Throws std::runtime_error naming
+/// the file when it is missing or its size is not 2·W·H·8 bytes.
+void load_robotcar_lut(const std::filesystem::path& file, int width, int height, cv::Mat& map_x,
+                       cv::Mat& map_y);
+
+/// Live cameras: OpenCV calibration (per-camera intrinsics and distortion, right-from-left R, T)
+/// → rectification maps and the rectified camera (shared f, principal point, baseline = |T|).
+struct StereoCalibration {
+  int width = 0, height = 0;
+  cv::Mat k_left, d_left, k_right, d_right;  // 3×3, 1×N (CV_64F)
+  cv::Mat r, t;                              // 3×3, 3×1: right camera from left camera
+};
+RemapTables maps_from_calibration(const StereoCalibration& calib, StereoCamera& rectified);
+
+/// OpenCV colour-conversion code turning `format` into grey (-1 for mono, which needs none).
+/// OpenCV names a Bayer pattern by the 2nd and 3rd pixel of its 2nd row: GBRG → BayerGR.
+int bayer_to_gray_code(PixelFormat format);
+/// The same pattern to BGR (for debug images and the demosaic test).
+int bayer_to_bgr_code(PixelFormat format);
+/// The pixel format a configured pattern means for a frame of `message_format`.
+PixelFormat resolve_pattern(BayerPattern pattern, PixelFormat message_format);
+
+enum class PrepStatus : std::uint8_t { kOk, kEmptyImage, kWrongImageSize, kWrongPixelType };
+
+class ImagePreparer {
+ public:
+  ImagePreparer(const StereoCamera& camera, const ImagePrepParams& params, RemapTables maps = {});
+
+  /// Demosaic → rectify → downscale, into left()/right() at the processing resolution.
+  PrepStatus prepare(const cv::Mat& left_raw, const cv::Mat& right_raw, PixelFormat format);
+
+  // The stages alone (bench): each reads the previous stage's buffer (with mono input, the
+  // caller's image, which must stay alive until downscale()).
+  PrepStatus demosaic(const cv::Mat& left_raw, const cv::Mat& right_raw, PixelFormat format);
+  void rectify();
+  void downscale();
+
+  [[nodiscard]] const cv::Mat& left() const { return small_left_; }
+  [[nodiscard]] const cv::Mat& right() const { return small_right_; }
+  [[nodiscard]] const ScaledCamera& processing_camera() const { return scaled_; }
+
+ private:
+  StereoCamera camera_;
+  ImagePrepParams params_;
+  RemapTables maps_;
+  ScaledCamera scaled_;
+  cv::Mat grey_left_, grey_right_;    // after demosaic, input resolution
+  cv::Mat rect_left_, rect_right_;    // after rectification
+  cv::Mat small_left_, small_right_;  // processing resolution
+  const cv::Mat* stage_left_ = &grey_left_;  // output of the last stage run
+  const cv::Mat* stage_right_ = &grey_right_;
+};
+
+}  // namespace evigrid

@@ -1,0 +1,342 @@
+// The evidential stereo sensor model (see stereo_model.hpp for the geometry and the equations).
+#include "evigrid/stereo_model.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <random>
+
+#include "evigrid/stereo_disparity.hpp"
+
+namespace evigrid {
+
+GroundLine ground_line_from_mounting(const ScaledCamera& cam, double height_m, double pitch_rad) {
+  GroundLine g;
+  const double k = cam.baseline_m / height_m;
+  g.slope = k * std::cos(pitch_rad);
+  g.intercept = k * (cam.f_px * std::sin(pitch_rad) - cam.cy_px * std::cos(pitch_rad));
+  g.height_m = height_m;
+  g.pitch_rad = pitch_rad;
+  g.inlier_rows = 0;
+  g.source = GroundSource::kNominal;
+  return g;
+}
+
+bool mounting_from_line(const ScaledCamera& cam, double slope, double intercept, double& height_m,
+                        double& pitch_rad) {
+  if (!(slope > 0.0) || !std::isfinite(intercept)) return false;
+  const double v_horizon = -intercept / slope;
+  pitch_rad = std::atan((cam.cy_px - v_horizon) / cam.f_px);
+  height_m = cam.baseline_m * std::cos(pitch_rad) / slope;
+  return std::isfinite(height_m) && height_m > 0.0;
+}
+
+int compute_v_disparity(const cv::Mat& disparity16, int num_disparities, cv::Mat& vdisp) {
+  vdisp.create(disparity16.rows, num_disparities, CV_32SC1);
+  vdisp.setTo(0);
+  int valid = 0;
+  for (int v = 0; v < disparity16.rows; ++v) {
+    const auto* row = disparity16.ptr<std::int16_t>(v);
+    auto* hist = vdisp.ptr<std::int32_t>(v);
+    for (int u = 0; u < disparity16.cols; ++u) {
+      const std::int16_t raw = row[u];
+      if (!disparity_valid(raw)) continue;
+      ++valid;
+      const int bin = (raw + kDisparityScale / 2) / kDisparityScale;
+      if (bin < num_disparities) ++hist[bin];
+    }
+  }
+  return valid;
+}
+
+namespace {
+
+struct Candidate {
+  std::int16_t v;
+  std::int16_t d;
+};
+
+/// Pixels of row v within ±tol of disparity dl (integer bins), and whether dl is matchable at all.
+int row_support(const cv::Mat& vdisp, int v, double dl, double tol) {
+  const int lo = std::max(1, static_cast<int>(std::ceil(dl - tol)));
+  const int hi = std::min(vdisp.cols - 1, static_cast<int>(std::floor(dl + tol)));
+  const auto* hist = vdisp.ptr<std::int32_t>(v);
+  int s = 0;
+  for (int d = lo; d <= hi; ++d) s += hist[d];
+  return s;
+}
+
+bool plausible(const ScaledCamera& cam, const StereoCamera& nominal, const StereoModelParams& p, double slope,
+               double intercept, double& h, double& pitch) {
+  if (!mounting_from_line(cam, slope, intercept, h, pitch)) return false;
+  return std::abs(h - nominal.nominal_height_m) <= p.max_height_dev_m &&
+         std::abs(pitch - nominal.nominal_pitch_rad) <= p.max_pitch_dev_rad;
+}
+
+struct LineScore {
+  long long pixels = 0;
+  int rows = 0;           // rows whose support reaches vdisp_min_count
+  int matchable_rows = 0;  // rows where the line's disparity is in [1, num_disparities − 1]
+};
+
+LineScore score_line(const cv::Mat& vdisp, double slope, double intercept, const StereoModelParams& p,
+                     int row_begin, int row_end) {
+  LineScore s;
+  const double dmax = vdisp.cols - 1;
+  for (int v = row_begin; v < row_end; ++v) {
+    const double dl = slope * v + intercept;
+    if (dl < 1.0 || dl > dmax) continue;
+    ++s.matchable_rows;
+    const int support = row_support(vdisp, v, dl, p.ransac_tolerance_px);
+    if (support >= p.vdisp_min_count) {
+      s.pixels += support;
+      ++s.rows;
+    }
+  }
+  return s;
+}
+
+/// Count-weighted least squares d = a·v + c over the cells within tolerance of the current line.
+bool refine_line(const cv::Mat& vdisp, const StereoModelParams& p, int row_begin, int row_end, double& slope,
+                 double& intercept) {
+  double sw = 0, sv = 0, sd = 0, svv = 0, svd = 0;
+  const double dmax = vdisp.cols - 1;
+  for (int v = row_begin; v < row_end; ++v) {
+    const double dl = slope * v + intercept;
+    if (dl < 1.0 || dl > dmax) continue;
+    const int lo = std::max(1, static_cast<int>(std::ceil(dl - p.ransac_tolerance_px)));
+    const int hi = std::min(vdisp.cols - 1, static_cast<int>(std::floor(dl + p.ransac_tolerance_px)));
+    const auto* hist = vdisp.ptr<std::int32_t>(v);
+    for (int d = lo; d <= hi; ++d) {
+      const double w = hist[d];
+      sw += w;
+      sv += w * v;
+      sd += w * d;
+      svv += w * v * v;
+      svd += w * v * d;
+    }
+  }
+  const double den = sw * svv - sv * sv;
+  if (sw <= 0.0 || std::abs(den) < 1e-9) return false;
+  slope = (sw * svd - sv * sd) / den;
+  intercept = (sd - slope * sv) / sw;
+  return true;
+}
+
+}  // namespace
+
+GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const StereoCamera& nominal,
+                           const StereoModelParams& params, int row_begin, int row_end) {
+  const GroundLine fallback = ground_line_from_mounting(cam, nominal.nominal_height_m, nominal.nominal_pitch_rad);
+  row_begin = std::clamp(row_begin, 0, vdisp.rows);
+  row_end = std::clamp(row_end, row_begin, vdisp.rows);
+
+  // Hypothesis seeds: per row, the two fullest disparity bins (d ≥ 1) with enough pixels. Fixed
+  // capacity on the stack: no allocation per frame.
+  constexpr int kMaxCandidates = 4096;
+  std::array<Candidate, kMaxCandidates> cand{};
+  int n = 0;
+  for (int v = row_begin; v < row_end && n + 2 <= kMaxCandidates; ++v) {
+    const auto* hist = vdisp.ptr<std::int32_t>(v);
+    int best = -1, second = -1;
+    for (int d = 1; d < vdisp.cols; ++d) {
+      if (hist[d] < params.vdisp_min_count) continue;
+      if (best < 0 || hist[d] > hist[best]) {
+        second = best;
+        best = d;
+      } else if (second < 0 || hist[d] > hist[second]) {
+        second = d;
+      }
+    }
+    if (best >= 0) cand[static_cast<std::size_t>(n++)] = {static_cast<std::int16_t>(v), static_cast<std::int16_t>(best)};
+    if (second >= 0) cand[static_cast<std::size_t>(n++)] = {static_cast<std::int16_t>(v), static_cast<std::int16_t>(second)};
+  }
+  if (n < 2) return fallback;
+
+  std::mt19937 rng(params.ransac_seed);
+  double best_slope = 0, best_intercept = 0;
+  long long best_pixels = -1;
+  for (int it = 0; it < params.ransac_iterations; ++it) {
+    const Candidate a = cand[rng() % static_cast<unsigned>(n)];
+    const Candidate b = cand[rng() % static_cast<unsigned>(n)];
+    if (std::abs(a.v - b.v) < 8) continue;  // too close to give a slope
+    const double slope = static_cast<double>(b.d - a.d) / static_cast<double>(b.v - a.v);
+    const double intercept = a.d - slope * a.v;
+    double h = 0, pitch = 0;
+    if (!plausible(cam, nominal, params, slope, intercept, h, pitch)) continue;
+    const LineScore s = score_line(vdisp, slope, intercept, params, row_begin, row_end);
+    if (s.pixels > best_pixels) {
+      best_pixels = s.pixels;
+      best_slope = slope;
+      best_intercept = intercept;
+    }
+  }
+  if (best_pixels <= 0) return fallback;
+
+  double slope = best_slope, intercept = best_intercept;
+  for (int pass = 0; pass < 2; ++pass) {
+    double s2 = slope, c2 = intercept;
+    if (!refine_line(vdisp, params, row_begin, row_end, s2, c2)) break;
+    double h = 0, pitch = 0;
+    if (!plausible(cam, nominal, params, s2, c2, h, pitch)) break;
+    slope = s2;
+    intercept = c2;
+  }
+  GroundLine g;
+  if (!plausible(cam, nominal, params, slope, intercept, g.height_m, g.pitch_rad)) return fallback;
+  const LineScore s = score_line(vdisp, slope, intercept, params, row_begin, row_end);
+  if (s.matchable_rows < 10 || s.rows < params.min_inlier_frac * s.matchable_rows) return fallback;
+  g.slope = slope;
+  g.intercept = intercept;
+  g.inlier_rows = s.rows;
+  g.source = GroundSource::kFitted;
+  return g;
+}
+
+int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& ground, const StereoModelParams& params,
+                             int num_disparities, int row_begin, int row_end, cv::Mat& ground_mask,
+                             cv::Mat& obstacle_mask, cv::Mat& ucount, cv::Mat& usum) {
+  ground_mask.create(disparity16.size(), CV_8UC1);
+  obstacle_mask.create(disparity16.size(), CV_8UC1);
+  ucount.create(num_disparities, disparity16.cols, CV_32SC1);
+  usum.create(num_disparities, disparity16.cols, CV_32FC1);
+  ground_mask.setTo(0);
+  obstacle_mask.setTo(0);
+  ucount.setTo(0);
+  usum.setTo(0);
+  row_begin = std::clamp(row_begin, 0, disparity16.rows);
+  row_end = std::clamp(row_end, row_begin, disparity16.rows);
+
+  const auto h = static_cast<float>(ground.height_m);
+  const auto min_h = static_cast<float>(params.min_height_m);
+  const auto max_h = static_cast<float>(params.max_height_m);
+  const auto dmin = static_cast<float>(params.udisp_min_disparity);
+  const auto dmax = static_cast<float>(std::min(params.udisp_max_disparity, num_disparities - 1));
+  constexpr float kInvScale = 1.0F / kDisparityScale;
+  int obstacles = 0;
+  for (int v = row_begin; v < row_end; ++v) {
+    const auto dg = static_cast<float>(ground.disparity_at(v));
+    const auto* row = disparity16.ptr<std::int16_t>(v);
+    auto* gm = ground_mask.ptr<std::uint8_t>(v);
+    auto* om = obstacle_mask.ptr<std::uint8_t>(v);
+    for (int u = 0; u < disparity16.cols; ++u) {
+      const std::int16_t raw = row[u];
+      if (!disparity_valid(raw)) continue;  // invalid: neither ground nor obstacle, never a range
+      const float d = static_cast<float>(raw) * kInvScale;
+      const float height = h * (d - dg) / d;  // H = h·(d − d_g(v))/d above the ground plane
+      if (std::abs(height) < min_h) {
+        gm[u] = 255;
+      } else if (height >= min_h && height <= max_h) {
+        om[u] = 255;
+        ++obstacles;
+        if (d >= dmin && d <= dmax) {
+          const int bin = static_cast<int>(d + 0.5F);
+          ++ucount.ptr<std::int32_t>(bin)[u];
+          usum.ptr<float>(bin)[u] += d;
+        }
+      }
+    }
+  }
+  return obstacles;
+}
+
+ProjectedCell project_gd(const ScaledCamera& cam, double u, double d) {
+  ProjectedCell p;
+  const double fb = cam.f_px * cam.baseline_m;
+  const double du = u - cam.cx_px;
+  p.forward_m = fb / d;
+  p.lateral_m = du * cam.baseline_m / d;
+  p.j[0][0] = 0.0;                                // ∂forward/∂u
+  p.j[0][1] = -fb / (d * d);                      // ∂forward/∂d
+  p.j[1][0] = cam.baseline_m / d;                 // ∂lateral/∂u
+  p.j[1][1] = -du * cam.baseline_m / (d * d);     // ∂lateral/∂d
+  return p;
+}
+
+int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const ScaledCamera& cam,
+                        const Pose3& camera_to_vehicle, const StereoModelParams& params,
+                        const GridGeometry& geometry, std::span<float> c_total) {
+  if (c_total.size() != geometry.cells()) return 0;
+  const Eigen::Matrix2d r2 = camera_to_vehicle.linear().topLeftCorner<2, 2>();
+  const double su2 = params.sigma_u_px * params.sigma_u_px;
+  const double sd2 = params.sigma_d_px * params.sigma_d_px;
+  const int hf = std::clamp(params.window_forward_cells / 2, 0, 31);  // the window fits w[]
+  const int hl = std::clamp(params.window_lateral_cells / 2, 0, 31);
+  const double res = geometry.resolution_m;
+  constexpr int kMaxWindow = 64 * 64;
+  std::array<double, kMaxWindow> w{};
+  const int dmax = std::min(params.udisp_max_disparity, ucount.rows - 1);
+  int projected = 0;
+  for (int bin = std::max(1, params.udisp_min_disparity); bin <= dmax; ++bin) {
+    const auto* cnt = ucount.ptr<std::int32_t>(bin);
+    const auto* sum = usum.ptr<float>(bin);
+    for (int u = 0; u < ucount.cols; ++u) {
+      if (cnt[u] < params.udisp_min_count) continue;
+      const double d = static_cast<double>(sum[u]) / cnt[u];  // mean sub-pixel disparity
+      const ProjectedCell pc = project_gd(cam, u, d);
+      if (pc.forward_m > params.max_range_m) continue;
+      // μ = G_D(U_i), then into the vehicle frame (z = 0 in the camera frame).
+      const Eigen::Vector3d mu = camera_to_vehicle * Eigen::Vector3d(pc.forward_m, pc.lateral_m, 0.0);
+      // K = J·diag(σu², σd²)·Jᵀ, J rotated into the vehicle frame with the camera's yaw part.
+      Eigen::Matrix2d j;
+      j << pc.j[0][0], pc.j[0][1], pc.j[1][0], pc.j[1][1];
+      j = r2 * j;
+      const Eigen::Matrix2d k = j * Eigen::Vector2d(su2, sd2).asDiagonal() * j.transpose();
+      const double det = k.determinant();
+      if (!(det > 1e-12)) continue;
+      const Eigen::Matrix2d kinv = k.inverse();
+      const std::int64_t cx = GridGeometry::axis_cell(mu.x(), geometry.origin_x_m, res);
+      const std::int64_t cy = GridGeometry::axis_cell(mu.y(), geometry.origin_y_m, res);
+      // f(U_i, c_k) ∝ exp(−½·‖c_k − μ‖²_K) over the window, normalised to sum 1.
+      double total = 0.0;
+      int idx = 0;
+      for (int dx = -hf; dx <= hf; ++dx) {
+        for (int dy = -hl; dy <= hl; ++dy, ++idx) {
+          const double ex = geometry.origin_x_m + (static_cast<double>(cx + dx) + 0.5) * res - mu.x();
+          const double ey = geometry.origin_y_m + (static_cast<double>(cy + dy) + 0.5) * res - mu.y();
+          const double m2 = ex * (kinv(0, 0) * ex + kinv(0, 1) * ey) + ey * (kinv(1, 0) * ex + kinv(1, 1) * ey);
+          w[static_cast<std::size_t>(idx)] = std::exp(-0.5 * m2);
+          total += w[static_cast<std::size_t>(idx)];
+        }
+      }
+      if (!(total > 0.0)) continue;
+      const double scale = static_cast<double>(cnt[u]) / total;  // I_obst(U_i): the bin's pixels
+      idx = 0;
+      for (int dx = -hf; dx <= hf; ++dx) {
+        for (int dy = -hl; dy <= hl; ++dy, ++idx) {
+          const std::int64_t ix = cx + dx, iy = cy + dy;
+          if (ix < 0 || iy < 0 || ix >= geometry.width || iy >= geometry.height) continue;
+          const std::size_t cell = static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
+                                   static_cast<std::size_t>(ix);
+          c_total[cell] += static_cast<float>(w[static_cast<std::size_t>(idx)] * scale);
+        }
+      }
+      ++projected;
+    }
+  }
+  return projected;
+}
+
+int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& params, EvidenceGrid& sg) {
+  const std::size_t n = std::min(c_total.size(), sg.cells());
+  auto e = sg.empty();
+  auto f = sg.free();
+  auto o = sg.occ();
+  auto om = sg.omega();
+  const auto conf = static_cast<float>(params.confidence);
+  const auto alpha = static_cast<float>(params.alpha_a);
+  int occupied = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float c = c_total[i];
+    const float m_occ = c > 0.0F ? conf * std::tanh(alpha * c) : 0.0F;
+    e[i] = 0.0F;
+    f[i] = 0.0F;
+    o[i] = m_occ;
+    om[i] = 1.0F - m_occ;
+    occupied += m_occ > 0.0F ? 1 : 0;
+  }
+  return occupied;
+}
+
+}  // namespace evigrid

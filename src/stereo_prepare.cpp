@@ -1,0 +1,183 @@
+// Stereo image preparation: demosaic, rectify, downscale (see stereo_prepare.hpp).
+#include "evigrid/stereo_prepare.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace evigrid {
+
+ScaledCamera scale_camera(const StereoCamera& cam, double scale) {
+  ScaledCamera s;
+  s.width = static_cast<int>(std::lround(cam.width * scale));
+  s.height = static_cast<int>(std::lround(cam.height * scale));
+  s.f_px = cam.f_px * scale;
+  // cv::resize maps pixel centres: u' + 0.5 = s·(u + 0.5).
+  s.cx_px = (cam.cx_px + 0.5) * scale - 0.5;
+  s.cy_px = (cam.cy_px + 0.5) * scale - 0.5;
+  s.baseline_m = cam.baseline_m;
+  return s;
+}
+
+void lut_to_maps(std::span<const double> values, int width, int height, cv::Mat& map_x, cv::Mat& map_y) {
+  const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  if (width <= 0 || height <= 0 || values.size() != 2 * n) {
+    map_x.release();
+    map_y.release();
+    return;
+  }
+  map_x.create(height, width, CV_32FC1);
+  map_y.create(height, width, CV_32FC1);
+  for (int r = 0; r < height; ++r) {
+    auto* px = map_x.ptr<float>(r);
+    auto* py = map_y.ptr<float>(r);
+    const std::size_t row = static_cast<std::size_t>(r) * static_cast<std::size_t>(width);
+    for (int c = 0; c < width; ++c) {
+      px[c] = static_cast<float>(values[row + static_cast<std::size_t>(c)]);
+      py[c] = static_cast<float>(values[n + row + static_cast<std::size_t>(c)]);
+    }
+  }
+}
+
+void load_robotcar_lut(const std::filesystem::path& file, int width, int height, cv::Mat& map_x,
+                       cv::Mat& map_y) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open the distortion LUT");
+  const std::size_t n = 2 * static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  std::vector<double> values(n);
+  in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(n * sizeof(double)));
+  const bool short_read = static_cast<std::size_t>(in.gcount()) != n * sizeof(double);
+  const bool extra = in.peek() != std::ifstream::traits_type::eof();
+  if (short_read || extra) {
+    throw std::runtime_error(file.string() + ": distortion LUT size is not 2*" + std::to_string(width) +
+                             "*" + std::to_string(height) + " float64 values");
+  }
+  // The file is little-endian; this code targets little-endian hosts (x86-64, aarch64).
+  lut_to_maps(values, width, height, map_x, map_y);
+}
+
+RemapTables maps_from_calibration(const StereoCalibration& calib, StereoCamera& rectified) {
+  const cv::Size size(calib.width, calib.height);
+  cv::Mat r1, r2, p1, p2, q;
+  // alpha = 0: only valid pixels in the rectified view; CALIB_ZERO_DISPARITY: same principal
+  // point in both views, so disparity 0 means infinity, as the stereo model assumes.
+  cv::stereoRectify(calib.k_left, calib.d_left, calib.k_right, calib.d_right, size, calib.r, calib.t,
+                    r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY, 0.0, size);
+  RemapTables maps;
+  cv::initUndistortRectifyMap(calib.k_left, calib.d_left, r1, p1, size, CV_32FC1, maps.left_x, maps.left_y);
+  cv::initUndistortRectifyMap(calib.k_right, calib.d_right, r2, p2, size, CV_32FC1, maps.right_x,
+                              maps.right_y);
+  rectified.width = calib.width;
+  rectified.height = calib.height;
+  rectified.f_px = p1.at<double>(0, 0);
+  rectified.cx_px = p1.at<double>(0, 2);
+  rectified.cy_px = p1.at<double>(1, 2);
+  rectified.baseline_m = cv::norm(calib.t);
+  return maps;
+}
+
+int bayer_to_gray_code(PixelFormat format) {
+  switch (format) {
+    case PixelFormat::kMono8: return -1;
+    case PixelFormat::kBayerGB8: return cv::COLOR_BayerGR2GRAY;  // row 0 G B, row 1 R G
+    case PixelFormat::kBayerGR8: return cv::COLOR_BayerGB2GRAY;  // row 0 G R, row 1 B G
+    case PixelFormat::kBayerRG8: return cv::COLOR_BayerBG2GRAY;  // row 0 R G, row 1 G B
+    case PixelFormat::kBayerBG8: return cv::COLOR_BayerRG2GRAY;  // row 0 B G, row 1 G R
+  }
+  return -1;
+}
+
+int bayer_to_bgr_code(PixelFormat format) {
+  switch (format) {
+    case PixelFormat::kMono8: return cv::COLOR_GRAY2BGR;
+    case PixelFormat::kBayerGB8: return cv::COLOR_BayerGR2BGR;
+    case PixelFormat::kBayerGR8: return cv::COLOR_BayerGB2BGR;
+    case PixelFormat::kBayerRG8: return cv::COLOR_BayerBG2BGR;
+    case PixelFormat::kBayerBG8: return cv::COLOR_BayerRG2BGR;
+  }
+  return cv::COLOR_GRAY2BGR;
+}
+
+PixelFormat resolve_pattern(BayerPattern pattern, PixelFormat message_format) {
+  switch (pattern) {
+    case BayerPattern::kFromMessage: return message_format;
+    case BayerPattern::kMono: return PixelFormat::kMono8;
+    case BayerPattern::kGBRG: return PixelFormat::kBayerGB8;
+    case BayerPattern::kGRBG: return PixelFormat::kBayerGR8;
+    case BayerPattern::kRGGB: return PixelFormat::kBayerRG8;
+    case BayerPattern::kBGGR: return PixelFormat::kBayerBG8;
+  }
+  return message_format;
+}
+
+ImagePreparer::ImagePreparer(const StereoCamera& camera, const ImagePrepParams& params, RemapTables maps)
+    : camera_(camera), params_(params), maps_(std::move(maps)), scaled_(scale_camera(camera, params.scale)) {
+  // Warm-up: allocate every buffer once so that the first frame does not.
+  const cv::Size full(camera.width, camera.height);
+  grey_left_.create(full, CV_8UC1);
+  grey_right_.create(full, CV_8UC1);
+  if (params_.rectification == Rectification::kMaps && !maps_.empty()) {
+    rect_left_.create(full, CV_8UC1);
+    rect_right_.create(full, CV_8UC1);
+  }
+  small_left_.create(scaled_.height, scaled_.width, CV_8UC1);
+  small_right_.create(scaled_.height, scaled_.width, CV_8UC1);
+}
+
+PrepStatus ImagePreparer::demosaic(const cv::Mat& left_raw, const cv::Mat& right_raw, PixelFormat format) {
+  if (left_raw.empty() || right_raw.empty()) return PrepStatus::kEmptyImage;
+  if (left_raw.type() != CV_8UC1 || right_raw.type() != CV_8UC1) return PrepStatus::kWrongPixelType;
+  if (left_raw.cols != camera_.width || left_raw.rows != camera_.height || right_raw.size() != left_raw.size()) {
+    return PrepStatus::kWrongImageSize;
+  }
+  const int code = bayer_to_gray_code(resolve_pattern(params_.pattern, format));
+  if (code < 0) {
+    // Mono: no copy, the next stage reads the input (valid for the duration of prepare()).
+    stage_left_ = &left_raw;
+    stage_right_ = &right_raw;
+  } else {
+    cv::cvtColor(left_raw, grey_left_, code);
+    cv::cvtColor(right_raw, grey_right_, code);
+    stage_left_ = &grey_left_;
+    stage_right_ = &grey_right_;
+  }
+  return PrepStatus::kOk;
+}
+
+void ImagePreparer::rectify() {
+  if (params_.rectification != Rectification::kMaps || maps_.empty()) return;
+  // Bilinear sampling at the LUT / calibration coordinates (robotcar-format.md: demosaic first).
+  cv::remap(*stage_left_, rect_left_, maps_.left_x, maps_.left_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::remap(*stage_right_, rect_right_, maps_.right_x, maps_.right_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  stage_left_ = &rect_left_;
+  stage_right_ = &rect_right_;
+}
+
+void ImagePreparer::downscale() {
+  const cv::Size size(scaled_.width, scaled_.height);
+  if (stage_left_->size() == size) {
+    stage_left_->copyTo(small_left_);
+    stage_right_->copyTo(small_right_);
+  } else {
+    // INTER_AREA averages the source pixels (no aliasing for the block matcher); at exactly half
+    // size it is a 2×2 box filter.
+    cv::resize(*stage_left_, small_left_, size, 0.0, 0.0, cv::INTER_AREA);
+    cv::resize(*stage_right_, small_right_, size, 0.0, 0.0, cv::INTER_AREA);
+  }
+}
+
+PrepStatus ImagePreparer::prepare(const cv::Mat& left_raw, const cv::Mat& right_raw, PixelFormat format) {
+  const PrepStatus s = demosaic(left_raw, right_raw, format);
+  if (s != PrepStatus::kOk) return s;
+  rectify();
+  downscale();
+  stage_left_ = &grey_left_;  // never keep a pointer to the caller's image
+  stage_right_ = &grey_right_;
+  return PrepStatus::kOk;
+}
+
+}  // namespace evigrid

@@ -1,0 +1,305 @@
+// Stereo model on rendered pairs of known geometry: ground line ↔ camera height and pitch, a box
+// in the right cells, obstacles above the laser planes occupied in SG, flat road empty, and bad
+// input skipped with a status. Images from tests/stereo/stereo_test_scene.hpp (exact ray casting).
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "evigrid/stereo_processor.hpp"
+#include "tests/stereo/stereo_test_scene.hpp"
+
+namespace evigrid {
+namespace {
+
+using test::render_test_pair;
+using test::TestBox;
+using test::TestScene;
+
+/// The local grid of the mapping core's defaults (0.4 m, x −10…50 m, y ±25 m).
+GridGeometry local_geometry() {
+  GridGeometry g;
+  g.resolution_m = 0.4;
+  g.origin_x_m = -10.0;
+  g.origin_y_m = -25.0;
+  g.width = 150;
+  g.height = 125;
+  return g;
+}
+
+StereoParams params_for(const StereoCamera& cam) {
+  StereoParams p;
+  p.camera = cam;
+  return p;
+}
+
+struct SgRun {
+  StereoFrameStats stats;
+  EvidenceGrid sg;
+  std::vector<float> c_total;
+};
+
+const std::vector<float>& proc_c_total(const SgRun& r) { return r.c_total; }
+
+SgRun run(const TestScene& sc, bool bayer = true, StereoParams p = {}, bool use_given = false) {
+  if (!use_given) p = params_for(sc.camera);
+  StereoProcessor proc(p);
+  SgRun r{{}, EvidenceGrid(local_geometry()), {}};
+  r.stats = proc.process(render_test_pair(sc, bayer), r.sg);
+  r.c_total.assign(proc.c_total().begin(), proc.c_total().end());
+  return r;
+}
+
+double max_occ(const EvidenceGrid& sg) {
+  const auto o = sg.occ();
+  return *std::max_element(o.begin(), o.end());
+}
+
+/// Occupied mass summed over the cells whose centre lies in [x0, x1] × [y0, y1].
+double occ_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
+  const GridGeometry& g = sg.geometry();
+  double s = 0;
+  for (int iy = 0; iy < g.height; ++iy) {
+    for (int ix = 0; ix < g.width; ++ix) {
+      const double x = g.centre_x(ix), y = g.centre_y(iy);
+      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) s += sg.at(CellIndex{ix, iy}).occ;
+    }
+  }
+  return s;
+}
+
+TEST(StereoGround, FittedLineGivesTrueCameraHeightAndPitch) {
+  for (const double pitch : {0.0, 0.04}) {
+    TestScene sc;
+    sc.camera = test::test_camera(1280, 1.8, pitch);
+    const SgRun r = run(sc);
+    ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+    EXPECT_EQ(r.stats.ground.source, GroundSource::kFitted);
+    EXPECT_NEAR(r.stats.ground.height_m, 1.8, 0.08) << "pitch " << pitch;
+    EXPECT_NEAR(r.stats.ground.pitch_rad, pitch, 0.01) << "pitch " << pitch;
+  }
+}
+
+TEST(StereoGround, FitFindsTheTrueMountingWhenTheNominalOneIsOff) {
+  // The truth is 1.6 m / 0.03 rad; the configured nominal mounting is 1.9 m / 0: the fit must
+  // follow the image, not the configuration.
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.6, 0.03);
+  StereoParams p = params_for(sc.camera);
+  p.camera.nominal_height_m = 1.9;
+  p.camera.nominal_pitch_rad = 0.0;
+  const SgRun r = run(sc, true, p, true);
+  ASSERT_EQ(r.stats.ground.source, GroundSource::kFitted);
+  EXPECT_NEAR(r.stats.ground.height_m, 1.6, 0.08);
+  EXPECT_NEAR(r.stats.ground.pitch_rad, 0.03, 0.01);
+}
+
+TEST(StereoGround, NoGroundFallsBackToTheNominalLine) {
+  // Untextured road: no ground disparities, the nominal mounting line is used and reported.
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.textured_ground = false;
+  sc.boxes.push_back(TestBox{15.0, 16.0, -4.0, 4.0, 0.0, 3.0});
+  const SgRun r = run(sc);
+  ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+  EXPECT_EQ(r.stats.ground.source, GroundSource::kNominal);
+  EXPECT_DOUBLE_EQ(r.stats.ground.height_m, 1.8);
+}
+
+TEST(StereoGround, LineFromMountingRoundTrips) {
+  const ScaledCamera cam = scale_camera(test::test_camera(1280, 1.8, 0.0), 0.5);
+  const GroundLine g = ground_line_from_mounting(cam, 1.7, 0.05);
+  double h = 0, pitch = 0;
+  ASSERT_TRUE(mounting_from_line(cam, g.slope, g.intercept, h, pitch));
+  EXPECT_NEAR(h, 1.7, 1e-9);
+  EXPECT_NEAR(pitch, 0.05, 1e-9);
+  EXPECT_FALSE(mounting_from_line(cam, 0.0, 3.0, h, pitch));  // a vertical obstacle's line
+}
+
+TEST(StereoModel, BoxAt20mLandsInTheRightCells) {
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{20.0, 21.5, -1.0, 1.0, 0.0, 1.5});
+  const SgRun r = run(sc);
+  ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+  const GridGeometry& g = r.sg.geometry();
+  // Along the box's lateral extent, the cell of largest C_total, and the m(O)-weighted centre of
+  // each row, are within 2 cells of the front face (x = 20 m). (m(O) saturates at the camera
+  // confidence over the Gaussian's width, so the accumulation locates the peak.)
+  const int ix_face = g.cell_of(20.0, 0.0)->ix;
+  const auto c = proc_c_total(r);
+  int rows_checked = 0;
+  for (double y = -0.8; y <= 0.8; y += 0.4) {
+    const int iy = g.cell_of(0.0, y)->iy;
+    int best_ix = -1;
+    float best = 0.0F;
+    double wsum = 0, wx = 0;
+    for (int ix = 0; ix < g.width; ++ix) {
+      const std::size_t i = g.index(CellIndex{ix, iy});
+      if (c[i] > best) {
+        best = c[i];
+        best_ix = ix;
+      }
+      wsum += r.sg.occ()[i];
+      wx += r.sg.occ()[i] * ix;
+    }
+    ASSERT_GT(r.sg.occ()[g.index(CellIndex{best_ix, iy})], 0.5F) << "y " << y;
+    EXPECT_LE(std::abs(best_ix - ix_face), 2) << "y " << y;
+    EXPECT_LE(std::abs(wx / wsum - ix_face), 2.0) << "y " << y;
+    ++rows_checked;
+  }
+  EXPECT_EQ(rows_checked, 5);
+  // Nothing occupied away from the box (beyond the Gaussian window around it).
+  EXPECT_LT(occ_in(r.sg, -10, 15, -25, 25), 0.05);
+  EXPECT_LT(occ_in(r.sg, 15, 30, 3.5, 25) + occ_in(r.sg, 15, 30, -25, -3.5), 0.05);
+}
+
+TEST(StereoModel, BoxAtTheSideLandsAtItsLateralOffset) {
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{10.0, 11.0, 2.0, 3.0, 0.0, 1.2});  // 2–3 m to the right
+  const SgRun r = run(sc);
+  ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+  EXPECT_GT(occ_in(r.sg, 9.0, 11.5, 1.6, 3.4), 1.0);
+  EXPECT_LT(occ_in(r.sg, 5.0, 15.0, -25.0, 1.0), 0.05);  // not on the left, not in the middle
+}
+
+TEST(StereoModel, RaisedGateArmAboveTheLaserPlanesIsOccupied) {
+  // A barrier arm across the road 8 m ahead, 2.0–2.3 m above the road: the LD-MRS planes (the
+  // scanner 1.38 m below the camera, pitched 4.4° up) pass under it at that range.
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{8.0, 8.3, -3.0, 3.0, 2.0, 2.3});
+  const SgRun r = run(sc);
+  ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+  EXPECT_GT(occ_in(r.sg, 7.0, 9.5, -2.5, 2.5), 2.0);
+  EXPECT_GT(max_occ(r.sg), 0.5);
+}
+
+TEST(StereoModel, OpenDoorAboveTheLaserPlanesIsOccupied) {
+  // A van's open door: a thin panel 12 m ahead, 2–3 m to the right, 1.9–2.7 m above the road.
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{12.0, 12.05, 2.0, 3.0, 1.9, 2.7});
+  const SgRun r = run(sc);
+  ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+  EXPECT_GT(occ_in(r.sg, 10.5, 13.5, 1.6, 3.4), 0.5);
+  // Nothing beyond the Gaussian window (±2 cells) around the door's edge at y = 2 m.
+  EXPECT_LT(occ_in(r.sg, 5.0, 30.0, -25.0, 0.6), 0.05);
+}
+
+TEST(StereoModel, FlatEmptyRoadGivesNoOccupiedCell) {
+  for (const double pitch : {0.0, 0.04}) {
+    TestScene sc;
+    sc.camera = test::test_camera(1280, 1.8, pitch);
+    const SgRun r = run(sc);
+    ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+    EXPECT_EQ(r.stats.occupied_cells, 0) << "pitch " << pitch;
+    EXPECT_EQ(max_occ(r.sg), 0.0F);
+    EXPECT_GT(r.stats.valid_disparities, 10000);  // the road was matched, not ignored
+  }
+}
+
+TEST(StereoModel, OverheadStructureAboveMaxHeightIsIgnored) {
+  // A bridge deck 4.5–5 m above the road is above max_height_m (3.5 m): no evidence.
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{12.0, 14.0, -6.0, 6.0, 4.5, 5.0});
+  const SgRun r = run(sc);
+  ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+  EXPECT_EQ(r.stats.occupied_cells, 0);
+}
+
+TEST(StereoModel, MassesFollowTheSeedsActivation) {
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{10.0, 11.0, -1.0, 1.0, 0.0, 1.5});
+  StereoParams p = params_for(sc.camera);
+  StereoProcessor proc(p);
+  EvidenceGrid sg(local_geometry());
+  ASSERT_EQ(proc.process(render_test_pair(sc), sg).status, StereoStatus::kOk);
+  const auto c = proc.c_total();
+  for (std::size_t i = 0; i < sg.cells(); ++i) {
+    const Bba m = sg.at(i);
+    EXPECT_EQ(m.free, 0.0F);
+    EXPECT_EQ(m.empty, 0.0F);
+    EXPECT_NEAR(m.occ, 0.7 * std::tanh(0.3 * c[i]), 1e-6);
+    EXPECT_NEAR(m.occ + m.omega, 1.0F, 1e-6);
+    EXPECT_LT(m.occ, 0.7F + 1e-6F);  // never above the camera confidence
+  }
+}
+
+// --- bad input --------------------------------------------------------------------------------
+
+TEST(StereoBadInput, WrongImageSizeIsSkippedWithAStatus) {
+  TestScene sc;
+  sc.camera = test::test_camera(640, 1.8, 0.0);
+  StereoPair pair = render_test_pair(sc, true);
+  StereoProcessor proc(params_for(test::test_camera(1280, 1.8, 0.0)));
+  EvidenceGrid sg(local_geometry());
+  sg.set(std::size_t{0}, Bba{0.0F, 0.0F, 0.5F, 0.5F});
+  const StereoFrameStats st = proc.process(pair, sg);
+  EXPECT_EQ(st.status, StereoStatus::kWrongImageSize);
+  EXPECT_EQ(max_occ(sg), 0.0F);  // SG left vacuous
+  EXPECT_EQ(to_string(st.status), "wrong image size");
+}
+
+TEST(StereoBadInput, EmptyAndWrongTypeImagesAreSkipped) {
+  StereoProcessor proc(params_for(test::test_camera(1280, 1.8, 0.0)));
+  EvidenceGrid sg(local_geometry());
+  StereoPair pair;
+  EXPECT_EQ(proc.process(pair, sg).status, StereoStatus::kEmptyImage);
+  pair.left = cv::Mat(960, 1280, CV_16UC1, cv::Scalar(0));
+  pair.right = pair.left.clone();
+  EXPECT_EQ(proc.process(pair, sg).status, StereoStatus::kWrongPixelType);
+}
+
+TEST(StereoBadInput, FrameWithoutTextureIsSkipped) {
+  StereoProcessor proc(params_for(test::test_camera(1280, 1.8, 0.0)));
+  EvidenceGrid sg(local_geometry());
+  StereoPair pair;
+  pair.format = PixelFormat::kBayerGB8;
+  pair.left = cv::Mat(960, 1280, CV_8UC1, cv::Scalar(128));
+  pair.right = pair.left.clone();
+  EXPECT_EQ(proc.process(pair, sg).status, StereoStatus::kNoTexture);
+  EXPECT_EQ(max_occ(sg), 0.0F);
+}
+
+TEST(StereoBadInput, AllInvalidDisparityIsSkipped) {
+  // Texture only in the left border strip that block matching cannot match (x < numDisparities):
+  // the image passes the texture check, every disparity is invalid.
+  StereoProcessor proc(params_for(test::test_camera(1280, 1.8, 0.0)));
+  EvidenceGrid sg(local_geometry());
+  StereoPair pair;
+  pair.format = PixelFormat::kMono8;
+  pair.left = cv::Mat(960, 1280, CV_8UC1, cv::Scalar(128));
+  cv::Mat strip = pair.left(cv::Rect(0, 0, 40, 960));
+  cv::randu(strip, 0, 255);
+  pair.right = pair.left.clone();
+  const StereoFrameStats st = proc.process(pair, sg);
+  EXPECT_EQ(st.status, StereoStatus::kNoValidDisparity);
+  EXPECT_EQ(max_occ(sg), 0.0F);
+}
+
+TEST(StereoBadInput, AllInvalidDisparityImageFeedsNothingToTheModel) {
+  // The model steps alone on an all-invalid disparity (OpenCV's −16) and on d = 0 (infinity):
+  // no V-disparity count, the nominal ground, no obstacle pixel, no U-disparity cell.
+  const ScaledCamera cam = scale_camera(test::test_camera(1280, 1.8, 0.0), 0.5);
+  for (const std::int16_t raw : {std::int16_t{-16}, std::int16_t{0}}) {
+    cv::Mat disp(cam.height, cam.width, CV_16SC1, cv::Scalar(raw));
+    cv::Mat vdisp;
+    EXPECT_EQ(compute_v_disparity(disp, 32, vdisp), 0);
+    EXPECT_EQ(cv::countNonZero(vdisp), 0);
+    StereoModelParams mp;
+    const GroundLine g = fit_ground_line(vdisp, cam, test::test_camera(1280, 1.8, 0.0), mp, 0, cam.height);
+    EXPECT_EQ(g.source, GroundSource::kNominal);
+    cv::Mat gm, om, uc, us;
+    EXPECT_EQ(classify_and_u_disparity(disp, g, mp, 32, 0, cam.height, gm, om, uc, us), 0);
+    EXPECT_EQ(cv::countNonZero(uc), 0);
+    EXPECT_EQ(cv::countNonZero(gm), 0);
+  }
+}
+
+}  // namespace
+}  // namespace evigrid
