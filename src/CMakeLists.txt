@@ -10,7 +10,7 @@ target_link_libraries(evigrid_core
   PRIVATE evigrid_project_options)
 
 # Each topic adds its sources in its own file so that the list stays explicit per topic.
-foreach(part algebra laser stereo mapping metrics persistence)
+foreach(part algebra laser stereo mapping metrics persistence poses)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
   endif()

@@ -4,3 +4,5 @@ evigrid_add_test(test_fusion_kernel SOURCES test_fusion_kernel.cpp LIBS evigrid_
 evigrid_add_test(test_quality SOURCES test_quality.cpp LIBS evigrid_core TIMEOUT 300)
 evigrid_add_test(test_ldmrs_geometry SOURCES test_ldmrs_geometry.cpp LIBS evigrid_core)
 evigrid_add_test(test_laser_model SOURCES test_laser_model.cpp LIBS evigrid_core)
+evigrid_add_test(test_global_map SOURCES test_global_map.cpp LIBS evigrid_core)
+evigrid_add_test(test_pose_track SOURCES test_pose_track.cpp LIBS evigrid_core)

@@ -1,0 +1,103 @@
+// Vehicle poses from INS fixes (RobotCar gps/ins.csv rows): world = north-east-down on the UTM grid,
+// held relative to a local origin so that doubles keep millimetre precision; interpolated at any
+// sensor time (linear in position, shortest-path slerp in rotation, as the RobotCar SDK's MATLAB
+// code does — not the Python SDK's floor). A time outside the record, or inside a gap between fixes
+// longer than PoseTrackParams::max_gap, has no pose: the caller skips the frame and counts the reason.
+// No I/O, no threads.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+
+#include <Eigen/Geometry>
+
+#include "evigrid/geometry.hpp"
+#include "evigrid/messages.hpp"
+#include "evigrid/time.hpp"
+
+namespace evigrid {
+
+/// The local world origin: world x = northing − northing_m, world y = easting − easting_m,
+/// world z = down (not offset).
+struct LocalOrigin {
+  double northing_m = 0.0;
+  double easting_m = 0.0;
+  friend bool operator==(const LocalOrigin&, const LocalOrigin&) = default;
+};
+
+/// The team rule: the first INS fix of the log, each coordinate floored to a multiple of 1000 m.
+LocalOrigin origin_from_first_fix(double northing_m, double easting_m);
+
+/// T_world_ins of one fix relative to `origin`: T(n − n0, e − e0, down, roll, pitch, yaw) with
+/// R = Rz(yaw)·Ry(pitch)·Rx(roll).
+Pose3 world_from_ins(const InsPose& fix, const LocalOrigin& origin);
+
+struct PoseTrackParams {
+  /// Fixes further apart than this bound a gap: no pose strictly between them [us]. The INS runs at
+  /// 50 Hz (20 ms), so the default tolerates a few lost rows.
+  Micros max_gap{100'000};
+  /// When true, rows whose ins_status is not INS_SOLUTION_GOOD are refused by add().
+  bool require_good_solution = false;
+};
+
+enum class PoseStatus : std::uint8_t {
+  kOk,
+  kNoData,        // no fix yet
+  kBeforeRecord,  // earlier than the first fix
+  kAfterRecord,   // later than the last fix (more fixes may still come)
+  kInGap,         // between two fixes further apart than max_gap
+};
+const char* to_string(PoseStatus s);
+
+struct PoseLookup {
+  PoseStatus status = PoseStatus::kNoData;
+  Pose3 pose = Pose3::Identity();
+  [[nodiscard]] bool ok() const { return status == PoseStatus::kOk; }
+};
+
+class PoseTrack {
+ public:
+  enum class AddResult : std::uint8_t { kAdded, kNotIncreasing, kNotFinite, kBadSolution };
+
+  /// `T_vehicle_ins` is extrinsics/ins.txt (p_vehicle = T · p_ins).
+  explicit PoseTrack(const PoseTrackParams& params = {}, const Pose3& T_vehicle_ins = Pose3::Identity());
+
+  /// Fixes the local origin (a loaded map's). Must be called before the first add(); throws
+  /// std::logic_error otherwise (start-up only).
+  void set_origin(const LocalOrigin& origin);
+  /// The origin: the fixed one, or the first fix's once a fix was added.
+  [[nodiscard]] std::optional<LocalOrigin> origin() const { return origin_; }
+
+  /// Appends a fix; stamps must increase strictly. Allocation-free in steady state when old fixes
+  /// are dropped with forget_before().
+  AddResult add(const InsPose& fix);
+
+  /// T_world_ins at `t` (the INS frame -> local world).
+  [[nodiscard]] PoseLookup ins_pose(Timestamp t) const;
+  /// T_world_vehicle at `t` = T_world_ins · T(ins.txt)⁻¹ (robotcar-format.md, Extrinsics).
+  [[nodiscard]] PoseLookup vehicle_pose(Timestamp t) const;
+
+  /// Drops fixes no query at or after `t` needs (keeps the last fix at or before `t`).
+  void forget_before(Timestamp t);
+
+  [[nodiscard]] std::size_t size() const { return samples_.size(); }
+  [[nodiscard]] std::optional<Timestamp> first_stamp() const;
+  [[nodiscard]] std::optional<Timestamp> last_stamp() const;
+  [[nodiscard]] const PoseTrackParams& params() const { return params_; }
+  [[nodiscard]] const Pose3& T_vehicle_ins() const { return T_vehicle_ins_; }
+
+ private:
+  struct Sample {
+    std::int64_t t_us;
+    Eigen::Vector3d position;  // local world [m]
+    Eigen::Quaterniond rotation;
+  };
+  PoseTrackParams params_;
+  Pose3 T_vehicle_ins_;
+  Pose3 T_ins_vehicle_;
+  std::optional<LocalOrigin> origin_;
+  std::deque<Sample> samples_;
+};
+
+}  // namespace evigrid

@@ -1,0 +1,178 @@
+// PoseTrack against hand-computed values: at a sample, midway, across the ±π yaw wrap, outside the
+// record, inside a gap; the origin rule; the vehicle pose through the INS extrinsics.
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "evigrid/pose_track.hpp"
+
+namespace evigrid {
+namespace {
+
+constexpr std::int64_t kT0 = 1'400'000'000'000'000;
+
+InsPose fix(std::int64_t t_us, double n, double e, double down, double roll, double pitch, double yaw) {
+  InsPose p;
+  p.stamp = from_micros(t_us);
+  p.northing_m = n;
+  p.easting_m = e;
+  p.down_m = down;
+  p.roll_rad = roll;
+  p.pitch_rad = pitch;
+  p.yaw_rad = yaw;
+  return p;
+}
+
+double heading(const Pose3& p) { return to_pose2(p).yaw_rad; }
+
+TEST(PoseTrack, OriginIsTheFirstFixFlooredToAKilometre) {
+  EXPECT_EQ(origin_from_first_fix(5735834.25, 620153.5), (LocalOrigin{5735000.0, 620000.0}));
+  PoseTrack track;
+  EXPECT_FALSE(track.origin());
+  track.add(fix(kT0, 5735834.25, 620153.5, -100.0, 0, 0, 0));
+  track.add(fix(kT0 + 20'000, 5736001.0, 619999.0, -100.0, 0, 0, 0));  // crosses both kilometre lines
+  EXPECT_EQ(*track.origin(), (LocalOrigin{5735000.0, 620000.0}));
+  const PoseLookup p = track.ins_pose(from_micros(kT0 + 20'000));
+  ASSERT_TRUE(p.ok());
+  EXPECT_DOUBLE_EQ(p.pose.translation().x(), 1001.0);
+  EXPECT_DOUBLE_EQ(p.pose.translation().y(), -1.0);
+}
+
+TEST(PoseTrack, AFixedOriginIsUsedAndCannotChangeAfterTheFirstFix) {
+  PoseTrack track;
+  track.set_origin({5734000.0, 621000.0});
+  track.add(fix(kT0, 5735834.25, 620153.5, -100.0, 0, 0, 0));
+  const PoseLookup p = track.ins_pose(from_micros(kT0));
+  ASSERT_TRUE(p.ok());
+  EXPECT_DOUBLE_EQ(p.pose.translation().x(), 1834.25);
+  EXPECT_DOUBLE_EQ(p.pose.translation().y(), -846.5);
+  EXPECT_DOUBLE_EQ(p.pose.translation().z(), -100.0);
+  EXPECT_THROW(track.set_origin({0.0, 0.0}), std::logic_error);
+}
+
+TEST(PoseTrack, AtASampleReturnsItsPoseWithRzRyRx) {
+  PoseTrack track;
+  track.add(fix(kT0, 5735500.0, 620500.0, -50.0, 0.1, 0.2, 0.3));
+  track.add(fix(kT0 + 20'000, 5735501.0, 620500.0, -50.0, 0.1, 0.2, 0.3));
+  const PoseLookup p = track.ins_pose(from_micros(kT0));
+  ASSERT_TRUE(p.ok());
+  const Eigen::Matrix3d& r = p.pose.linear();
+  // R = Rz(0.3)·Ry(0.2)·Rx(0.1), element by element (cos/sin written out).
+  const double cr = std::cos(0.1), sr = std::sin(0.1), cp = std::cos(0.2), sp = std::sin(0.2);
+  const double cy = std::cos(0.3), sy = std::sin(0.3);
+  EXPECT_NEAR(r(0, 0), cy * cp, 1e-12);
+  EXPECT_NEAR(r(0, 1), cy * sp * sr - sy * cr, 1e-12);
+  EXPECT_NEAR(r(1, 0), sy * cp, 1e-12);
+  EXPECT_NEAR(r(2, 0), -sp, 1e-12);
+  EXPECT_NEAR(r(2, 1), cp * sr, 1e-12);
+  EXPECT_NEAR(r(2, 2), cp * cr, 1e-12);
+  EXPECT_DOUBLE_EQ(p.pose.translation().x(), 500.0);
+  EXPECT_DOUBLE_EQ(p.pose.translation().y(), 500.0);
+}
+
+TEST(PoseTrack, MidwayIsLinearInPositionAndSlerpInRotation) {
+  PoseTrack track;
+  track.add(fix(kT0, 5735100.0, 620200.0, -10.0, 0.0, 0.0, 0.0));
+  track.add(fix(kT0 + 20'000, 5735102.0, 620201.0, -11.0, 0.0, 0.0, 0.2));
+  const PoseLookup mid = track.ins_pose(from_micros(kT0 + 10'000));
+  ASSERT_TRUE(mid.ok());
+  EXPECT_NEAR(mid.pose.translation().x(), 101.0, 1e-9);
+  EXPECT_NEAR(mid.pose.translation().y(), 200.5, 1e-9);
+  EXPECT_NEAR(mid.pose.translation().z(), -10.5, 1e-9);
+  EXPECT_NEAR(heading(mid.pose), 0.1, 1e-12);
+  // A quarter of the way (not floored to the earlier sample as the Python SDK does).
+  const PoseLookup q = track.ins_pose(from_micros(kT0 + 5'000));
+  ASSERT_TRUE(q.ok());
+  EXPECT_NEAR(q.pose.translation().x(), 100.5, 1e-9);
+  EXPECT_NEAR(heading(q.pose), 0.05, 1e-12);
+}
+
+TEST(PoseTrack, InterpolatesAcrossTheYawWrapTheShortWay) {
+  PoseTrack track;
+  track.add(fix(kT0, 5735000.0, 620000.0, 0.0, 0.0, 0.0, 3.1));
+  track.add(fix(kT0 + 20'000, 5735000.0, 620000.0, 0.0, 0.0, 0.0, -3.1));
+  const PoseLookup mid = track.ins_pose(from_micros(kT0 + 10'000));
+  ASSERT_TRUE(mid.ok());
+  // Shortest path: through ±π (facing south), not through 0 (facing north).
+  EXPECT_NEAR(std::abs(heading(mid.pose)), std::numbers::pi, 1e-9);
+  EXPECT_NEAR(mid.pose.linear()(0, 0), -1.0, 1e-9);
+  const PoseLookup quarter = track.ins_pose(from_micros(kT0 + 5'000));
+  EXPECT_NEAR(heading(quarter.pose), 3.1 + (2 * std::numbers::pi - 6.2) / 4.0, 1e-9);
+}
+
+TEST(PoseTrack, OutsideTheRecordThereIsNoPose) {
+  PoseTrack track;
+  EXPECT_EQ(track.ins_pose(from_micros(kT0)).status, PoseStatus::kNoData);
+  track.add(fix(kT0, 5735000.0, 620000.0, 0.0, 0, 0, 0));
+  track.add(fix(kT0 + 20'000, 5735001.0, 620000.0, 0.0, 0, 0, 0));
+  EXPECT_EQ(track.ins_pose(from_micros(kT0 - 1)).status, PoseStatus::kBeforeRecord);
+  EXPECT_EQ(track.ins_pose(from_micros(kT0 + 20'001)).status, PoseStatus::kAfterRecord);
+  EXPECT_TRUE(track.ins_pose(from_micros(kT0 + 20'000)).ok()) << "the last fix itself has a pose";
+  EXPECT_STREQ(to_string(PoseStatus::kAfterRecord), "after the last INS fix");
+}
+
+TEST(PoseTrack, InsideAGapLongerThanMaxGapThereIsNoPose) {
+  PoseTrackParams params;
+  params.max_gap = Micros{100'000};
+  PoseTrack track(params);
+  track.add(fix(kT0, 5735000.0, 620000.0, 0.0, 0, 0, 0));
+  track.add(fix(kT0 + 20'000, 5735000.1, 620000.0, 0.0, 0, 0, 0));
+  track.add(fix(kT0 + 320'000, 5735003.0, 620000.0, 0.0, 0, 0, 0));  // 300 ms gap
+  track.add(fix(kT0 + 340'000, 5735003.1, 620000.0, 0.0, 0, 0, 0));
+  EXPECT_EQ(track.ins_pose(from_micros(kT0 + 100'000)).status, PoseStatus::kInGap);
+  EXPECT_TRUE(track.ins_pose(from_micros(kT0 + 20'000)).ok()) << "the fixes bounding the gap have poses";
+  EXPECT_TRUE(track.ins_pose(from_micros(kT0 + 320'000)).ok());
+  EXPECT_TRUE(track.ins_pose(from_micros(kT0 + 330'000)).ok());
+
+  // poses.max_gap changes behaviour: a longer limit bridges the same gap.
+  params.max_gap = Micros{500'000};
+  PoseTrack lenient(params);
+  for (const std::int64_t t : {0, 20'000, 320'000}) lenient.add(fix(kT0 + t, 5735000.0 + t * 1e-5, 620000.0, 0, 0, 0, 0));
+  const PoseLookup p = lenient.ins_pose(from_micros(kT0 + 170'000));
+  ASSERT_TRUE(p.ok());
+  EXPECT_NEAR(p.pose.translation().x(), 1.7, 1e-9);
+}
+
+TEST(PoseTrack, VehiclePoseChainsTheInsExtrinsicsInverse) {
+  // ins.txt: the INS is 1.7132 m behind, 0.1181 m right of and 1.1948 m below the camera.
+  const Pose3 T_vehicle_ins = pose_from_xyzrpy(-1.7132, 0.1181, 1.1948, 0.0, 0.0, 0.0);
+  PoseTrack track({}, T_vehicle_ins);
+  track.add(fix(kT0, 5735100.0, 620200.0, -10.0, 0.0, 0.0, std::numbers::pi / 2));  // facing east
+  const PoseLookup v = track.vehicle_pose(from_micros(kT0));
+  ASSERT_TRUE(v.ok());
+  // Facing east (vehicle y, right, points south), the camera is 1.7132 m east of the INS, 0.1181 m
+  // north (to its left) and 1.1948 m up.
+  EXPECT_NEAR(v.pose.translation().x(), 100.0 + 0.1181, 1e-9);
+  EXPECT_NEAR(v.pose.translation().y(), 200.0 + 1.7132, 1e-9);
+  EXPECT_NEAR(v.pose.translation().z(), -10.0 - 1.1948, 1e-9);
+  EXPECT_NEAR(heading(v.pose), std::numbers::pi / 2, 1e-12);
+  EXPECT_EQ(track.vehicle_pose(from_micros(kT0 - 1)).status, PoseStatus::kBeforeRecord);
+}
+
+TEST(PoseTrack, RefusesOutOfOrderNonFiniteAndOptionallyBadSolutions) {
+  PoseTrackParams params;
+  params.require_good_solution = true;
+  PoseTrack track(params);
+  EXPECT_EQ(track.add(fix(kT0, 5735000.0, 620000.0, 0, 0, 0, 0)), PoseTrack::AddResult::kAdded);
+  EXPECT_EQ(track.add(fix(kT0, 5735000.0, 620000.0, 0, 0, 0, 0)), PoseTrack::AddResult::kNotIncreasing);
+  EXPECT_EQ(track.add(fix(kT0 + 1, std::nan(""), 620000.0, 0, 0, 0, 0)), PoseTrack::AddResult::kNotFinite);
+  InsPose bad = fix(kT0 + 2, 5735000.0, 620000.0, 0, 0, 0, 0);
+  bad.solution_good = false;
+  EXPECT_EQ(track.add(bad), PoseTrack::AddResult::kBadSolution);
+  EXPECT_EQ(PoseTrack().add(bad), PoseTrack::AddResult::kAdded) << "accepted unless required";
+  EXPECT_EQ(track.size(), 1U);
+}
+
+TEST(PoseTrack, ForgetBeforeKeepsWhatLaterQueriesNeed) {
+  PoseTrack track;
+  for (int k = 0; k < 10; ++k) track.add(fix(kT0 + 20'000 * k, 5735000.0 + k, 620000.0, 0, 0, 0, 0));
+  track.forget_before(from_micros(kT0 + 50'000));
+  EXPECT_EQ(track.size(), 8U);  // keeps the fix at 40 ms
+  const PoseLookup p = track.ins_pose(from_micros(kT0 + 50'000));
+  ASSERT_TRUE(p.ok());
+  EXPECT_NEAR(p.pose.translation().x(), 2.5, 1e-9);
+}
+
+}  // namespace
+}  // namespace evigrid
