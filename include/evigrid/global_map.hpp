@@ -75,6 +75,12 @@ struct TileCoord {
   friend auto operator<=>(const TileCoord&, const TileCoord&) = default;
 };
 
+/// Tile arithmetic on the tiling alone (GlobalMap and LifelongLayer share it).
+[[nodiscard]] TileCoord tile_of(WorldCell c, const GlobalMapParams& tiling);
+[[nodiscard]] std::size_t index_in_tile(WorldCell c, const GlobalMapParams& tiling);
+/// The world cell of a world point [m] (exact at borders, GridGeometry::axis_cell).
+[[nodiscard]] WorldCell world_cell_of(double x_m, double y_m, const GlobalMapParams& tiling);
+
 /// One tile: plain arrays of tile_cells² cells each, row-major.
 struct MapTile {
   TileCoord coord;

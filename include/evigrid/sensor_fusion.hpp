@@ -32,8 +32,9 @@ void stereo_discount_table(const GridGeometry& g, double sensor_x_m, double sens
 /// In place, per cell: m'(A) = α·m(A) for A ≠ Ω, m'(Ω) = 1 − Σ_{A≠Ω} m'(A) (Eq. 8).
 void discount_stereo_by_distance(EvidenceGrid& sg, std::span<const float> alpha);
 
-/// Convenience: the table for this call and the discount, out = SG' (out is resized to sg's
-/// geometry when it differs; no allocation when it matches).
+/// Convenience: out = SG' for a sensor at (sensor_x_m, sensor_y_m). alpha_scratch holds the table
+/// when it has ≥ sg.cells() floats; otherwise α is computed cell by cell (same result). `out`
+/// takes sg's geometry, reallocating only when it differs.
 void discount_stereo_by_distance(const EvidenceGrid& sg, double sensor_x_m, double sensor_y_m, const FusionParams& p,
                                  EvidenceGrid& out, std::span<float> alpha_scratch);
 

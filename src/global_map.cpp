@@ -1,0 +1,222 @@
+// The tiled global map and the temporal merge GG_t = GG_{t−1} ⊕ FG (the seed's Eq. 12) with the
+// saturation bound and conflict-driven re-initialisation documented in global_map.hpp.
+#include "evigrid/global_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace evigrid {
+
+namespace {
+
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+  const std::int64_t q = a / b;
+  return (a % b != 0 && (a < 0) != (b < 0)) ? q - 1 : q;
+}
+
+}  // namespace
+
+EvidenceGrid& MapTile::layer(MapLayer l) {
+  switch (l) {
+    case MapLayer::kLaser:
+      return laser;
+    case MapLayer::kStereo:
+      return stereo;
+    case MapLayer::kFused:
+      break;
+  }
+  return fused;
+}
+
+const EvidenceGrid& MapTile::layer(MapLayer l) const { return const_cast<MapTile&>(*this).layer(l); }
+
+void MergeReport::clear() {
+  tiles.clear();
+  cells.clear();
+  changed_cells = 0;
+  tiles_created = 0;
+}
+
+GlobalMap::GlobalMap(const GlobalMapParams& params) : params_(params) {}
+
+std::vector<TileCoord> GlobalMap::tile_coords() const {
+  std::vector<TileCoord> out;
+  out.reserve(tiles_.size());
+  for (const auto& [c, t] : tiles_) out.push_back(c);
+  return out;
+}
+
+const MapTile* GlobalMap::find_tile(TileCoord c) const {
+  const auto it = tiles_.find(c);
+  return it == tiles_.end() ? nullptr : it->second.get();
+}
+
+MapTile* GlobalMap::find_tile(TileCoord c) {
+  const auto it = tiles_.find(c);
+  return it == tiles_.end() ? nullptr : it->second.get();
+}
+
+MapTile& GlobalMap::insert_tile(TileCoord c) {
+  auto& slot = tiles_[c];
+  if (!slot) {
+    auto t = std::make_unique<MapTile>();
+    t->coord = c;
+    const GridGeometry g = tile_geometry(c);
+    t->fused = EvidenceGrid(g);
+    t->laser = EvidenceGrid(g);
+    t->stereo = EvidenceGrid(g);
+    t->conflict_arrived.assign(g.cells(), 0.0F);
+    t->conflict_left.assign(g.cells(), 0.0F);
+    slot = std::move(t);
+  }
+  return *slot;
+}
+
+GridGeometry GlobalMap::tile_geometry(TileCoord c) const {
+  const double side_m = params_.tile_cells * params_.resolution_m;
+  return GridGeometry{params_.resolution_m, c.tx * side_m, c.ty * side_m, params_.tile_cells, params_.tile_cells,
+                      Frame::kWorld};
+}
+
+TileCoord tile_of(WorldCell c, const GlobalMapParams& tiling) {
+  return TileCoord{static_cast<std::int32_t>(floor_div(c.gx, tiling.tile_cells)),
+                   static_cast<std::int32_t>(floor_div(c.gy, tiling.tile_cells))};
+}
+
+std::size_t index_in_tile(WorldCell c, const GlobalMapParams& tiling) {
+  const std::int64_t n = tiling.tile_cells;
+  const std::int64_t lx = c.gx - floor_div(c.gx, n) * n;
+  const std::int64_t ly = c.gy - floor_div(c.gy, n) * n;
+  return static_cast<std::size_t>(ly * n + lx);
+}
+
+WorldCell world_cell_of(double x_m, double y_m, const GlobalMapParams& tiling) {
+  return WorldCell{GridGeometry::axis_cell(x_m, 0.0, tiling.resolution_m),
+                   GridGeometry::axis_cell(y_m, 0.0, tiling.resolution_m)};
+}
+
+WorldCell GlobalMap::cell_of(double x_m, double y_m) const { return world_cell_of(x_m, y_m, params_); }
+TileCoord GlobalMap::tile_of(WorldCell c) const { return evigrid::tile_of(c, params_); }
+std::size_t GlobalMap::index_in_tile(WorldCell c) const { return evigrid::index_in_tile(c, params_); }
+
+Bba GlobalMap::at(WorldCell c, MapLayer layer) const {
+  const MapTile* t = find_tile(tile_of(c));
+  return t == nullptr ? kVacuous : t->layer(layer).at(index_in_tile(c));
+}
+
+Bba saturate(const Bba& m, float cap) {
+  Bba s = m;
+  if (s.free > cap) {
+    s.omega += s.free - cap;
+    s.free = cap;
+  }
+  if (s.occ > cap) {
+    s.omega += s.occ - cap;
+    s.occ = cap;
+  }
+  return s;
+}
+
+bool merge_cell(const Bba& prior, const Bba& evidence, const TemporalParams& params, Bba& out, float& arrived,
+                float& left) {
+  arrived = conflict_free_occ(prior, evidence);
+  left = conflict_occ_free(prior, evidence);
+  const Combination d = dempster(prior, evidence);  // K = 1 gives conflict 1 (bba.hpp)
+  if (d.conflict > params.conflict_threshold || d.conflict >= 1.0F) {
+    // Something arrived or left: the old belief is stale, start again from the observation.
+    out = saturate(evidence, params.mass_cap);
+    return true;
+  }
+  out = saturate(d.m, params.mass_cap);
+  return false;
+}
+
+void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& world_T_vehicle,
+                       const TemporalParams& params, MapLayer layer, MergeReport& report) {
+  report.clear();
+  report.layer = layer;
+  const GridGeometry& lg = local.geometry();
+  if (lg.cells() == 0) return;
+  const GlobalMapParams& mp = map.params();
+  const double res = mp.resolution_m;
+  const double c = std::cos(world_T_vehicle.yaw_rad);
+  const double s = std::sin(world_T_vehicle.yaw_rad);
+  const double tx_w = world_T_vehicle.x_m;
+  const double ty_w = world_T_vehicle.y_m;
+
+  // World bounding box of the local rectangle.
+  double min_x = std::numeric_limits<double>::infinity();
+  double min_y = min_x;
+  double max_x = -min_x;
+  double max_y = -min_x;
+  const double lx0 = lg.origin_x_m;
+  const double ly0 = lg.origin_y_m;
+  const double lx1 = lx0 + lg.width * lg.resolution_m;
+  const double ly1 = ly0 + lg.height * lg.resolution_m;
+  for (const double lx : {lx0, lx1}) {
+    for (const double ly : {ly0, ly1}) {
+      const double wx = tx_w + c * lx - s * ly;
+      const double wy = ty_w + s * lx + c * ly;
+      min_x = std::min(min_x, wx);
+      max_x = std::max(max_x, wx);
+      min_y = std::min(min_y, wy);
+      max_y = std::max(max_y, wy);
+    }
+  }
+  if (!std::isfinite(min_x) || !std::isfinite(min_y) || !std::isfinite(max_x) || !std::isfinite(max_y)) return;
+  const WorldCell lo = map.cell_of(min_x, min_y);
+  const WorldCell hi = map.cell_of(max_x, max_y);
+  const TileCoord tlo = map.tile_of(lo);
+  const TileCoord thi = map.tile_of(hi);
+  const std::int64_t n = mp.tile_cells;
+  const float min_evidence = params.min_evidence;
+
+  for (std::int32_t tx = tlo.tx; tx <= thi.tx; ++tx) {
+    for (std::int32_t ty = tlo.ty; ty <= thi.ty; ++ty) {
+      const TileCoord tc{tx, ty};
+      MapTile* tile = map.find_tile(tc);
+      bool listed = false;
+      const std::int64_t gx0 = std::max<std::int64_t>(lo.gx, std::int64_t{tx} * n);
+      const std::int64_t gx1 = std::min<std::int64_t>(hi.gx, std::int64_t{tx} * n + n - 1);
+      const std::int64_t gy0 = std::max<std::int64_t>(lo.gy, std::int64_t{ty} * n);
+      const std::int64_t gy1 = std::min<std::int64_t>(hi.gy, std::int64_t{ty} * n + n - 1);
+      for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
+        const double wy = (static_cast<double>(gy) + 0.5) * res - ty_w;
+        for (std::int64_t gx = gx0; gx <= gx1; ++gx) {
+          const double wx = (static_cast<double>(gx) + 0.5) * res - tx_w;
+          // World cell centre in the vehicle frame: R(yaw)ᵀ·(w − t).
+          const auto lc = lg.cell_of(c * wx + s * wy, -s * wx + c * wy);
+          if (!lc) continue;
+          const std::size_t li = lg.index(*lc);
+          const Bba ev = local.at(li);
+          if (!(1.0F - ev.omega > min_evidence)) continue;
+          if (tile == nullptr) {
+            tile = &map.insert_tile(tc);
+            ++report.tiles_created;
+          }
+          if (!listed) {
+            report.tiles.push_back(tc);
+            listed = true;
+          }
+          const std::size_t ti = static_cast<std::size_t>((gy - std::int64_t{ty} * n) * n + (gx - std::int64_t{tx} * n));
+          EvidenceGrid& g = tile->layer(layer);
+          MergeReport::Cell cell;
+          cell.tile_slot = static_cast<std::uint32_t>(report.tiles.size() - 1);
+          cell.index = static_cast<std::uint32_t>(ti);
+          cell.evidence = ev;
+          cell.changed = merge_cell(g.at(ti), ev, params, cell.combined, cell.arrived, cell.left);
+          g.set(ti, cell.combined);
+          if (layer == MapLayer::kFused) {
+            tile->conflict_arrived[ti] = cell.arrived;
+            tile->conflict_left[ti] = cell.left;
+          }
+          if (cell.changed) ++report.changed_cells;
+          report.cells.push_back(cell);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace evigrid

@@ -1,0 +1,290 @@
+// The tiled global map and the temporal merge: resampling, saturation, conflict split and
+// re-initialisation, layers, determinism (rules in global_map.hpp).
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "evigrid/global_map.hpp"
+
+namespace evigrid {
+namespace {
+
+using Rows = std::vector<std::string>;
+
+constexpr float kLambda = 0.7F;
+const Bba kO{0.0F, 0.0F, kLambda, 1.0F - kLambda};
+const Bba kF{0.0F, kLambda, 0.0F, 1.0F - kLambda};
+
+// A local grid from a literal: 'O' occupied, 'F' free, '.' vacuous; row iy = string iy, 1 m cells,
+// origin (0, 0) in the vehicle frame.
+EvidenceGrid local_from(const Rows& rows, double res = 1.0) {
+  EvidenceGrid g(GridGeometry{res, 0.0, 0.0, static_cast<int>(rows[0].size()), static_cast<int>(rows.size()),
+                              Frame::kVehicle});
+  for (int iy = 0; iy < static_cast<int>(rows.size()); ++iy) {
+    for (int ix = 0; ix < static_cast<int>(rows[0].size()); ++ix) {
+      const char ch = rows[static_cast<std::size_t>(iy)][static_cast<std::size_t>(ix)];
+      if (ch == 'O') g.set(CellIndex{ix, iy}, kO);
+      if (ch == 'F') g.set(CellIndex{ix, iy}, kF);
+    }
+  }
+  return g;
+}
+
+// World cells [gx0, gx0+w) × [gy0, gy0+h) of one layer, rendered like the literal above.
+Rows world(const GlobalMap& map, std::int64_t gx0, std::int64_t gy0, int w, int h,
+           MapLayer layer = MapLayer::kFused) {
+  Rows rows;
+  for (int y = 0; y < h; ++y) {
+    std::string r;
+    for (int x = 0; x < w; ++x) {
+      const Bba m = map.at(WorldCell{gx0 + x, gy0 + y}, layer);
+      r += m.occ > m.free ? 'O' : (m.free > m.occ ? 'F' : (m.omega == 1.0F ? '.' : '?'));
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+GlobalMapParams unit_tiling(int tile_cells = 4) { return GlobalMapParams{1.0, tile_cells}; }
+
+TEST(GlobalMap, TilesAreCreatedOnFirstTouchOnlyWhereThereIsEvidence) {
+  GlobalMap map(unit_tiling(4));
+  MergeReport report;
+  // 8 × 2 local cells at world x ∈ [0, 8): evidence only in the first 3 columns → one tile.
+  merge_into_global(map, local_from({"OFF.....", "FFF....."}), Pose2{0.0, 0.0, 0.0}, TemporalParams{},
+                    MapLayer::kFused, report);
+  EXPECT_EQ(map.tile_count(), 1U);
+  EXPECT_EQ(report.tiles_created, 1U);
+  EXPECT_EQ(report.cells.size(), 6U);
+  ASSERT_EQ(report.tiles.size(), 1U);
+  EXPECT_EQ(report.tiles[0], (TileCoord{0, 0}));
+  // Negative coordinates land in negative tiles (floor, not truncation).
+  merge_into_global(map, local_from({"O"}), Pose2{-0.5, -4.5, 0.0}, TemporalParams{}, MapLayer::kFused, report);
+  EXPECT_EQ(report.tiles[0], (TileCoord{-1, -2}));
+  EXPECT_EQ(map.tile_of(WorldCell{-1, -5}), (TileCoord{-1, -2}));
+  EXPECT_EQ(map.index_in_tile(WorldCell{-1, -5}), 3U * 4U + 3U);
+  EXPECT_EQ(map.at(WorldCell{-1, -5}), kO);
+  EXPECT_EQ(map.tile_coords(), (std::vector<TileCoord>{{-1, -2}, {0, 0}}));
+  EXPECT_EQ(map.tile_geometry(TileCoord{-1, -2}).origin_y_m, -8.0);
+}
+
+TEST(GlobalMap, ResamplingTakesTheLocalCellHoldingEachWorldCentre) {
+  // Yaw +90°: vehicle x points along world y (east), vehicle y along world −x. Local cell (ix, iy)
+  // covers vehicle [ix, ix+1) × [iy, iy+1) → world x ∈ (10 − iy − 1, 10 − iy], y ∈ [20 + ix, 21 + ix).
+  const Rows local = {
+      "OFF",
+      "...",
+      "F.O",
+  };
+  GlobalMap map(unit_tiling(8));
+  MergeReport report;
+  merge_into_global(map, local_from(local), Pose2{10.0, 20.0, std::numbers::pi / 2}, TemporalParams{},
+                    MapLayer::kFused, report);
+  // World rows are gy = 20..22 (vehicle x), columns gx = 7..9 (vehicle y reversed).
+  EXPECT_EQ(world(map, 7, 20, 3, 3), (Rows{
+                                         "F.O",
+                                         "..F",
+                                         "O.F",
+                                     }));
+  // A half-cell shift moves every world centre onto a local border: it belongs to the upper cell.
+  GlobalMap shifted(unit_tiling(8));
+  merge_into_global(shifted, local_from({"OF"}), Pose2{0.5, 0.5, 0.0}, TemporalParams{}, MapLayer::kFused, report);
+  // World centre (0.5, 0.5) → local (0, 0): cell 0 ('O'); (1.5, 0.5) → local (1, 0): 'F'.
+  EXPECT_EQ(world(shifted, 0, 0, 3, 1), (Rows{"OF."}));
+}
+
+TEST(GlobalMap, RepeatedEvidenceSaturatesAtTheCap) {
+  GlobalMap map(unit_tiling());
+  MergeReport report;
+  TemporalParams p;
+  p.mass_cap = 0.95F;
+  for (int k = 0; k < 30; ++k) merge_into_global(map, local_from({"O"}), Pose2{}, p, MapLayer::kFused, report);
+  const Bba m = map.at(WorldCell{0, 0});
+  EXPECT_FLOAT_EQ(m.occ, 0.95F);
+  EXPECT_NEAR(m.omega, 0.05F, 1e-6F);
+  EXPECT_EQ(m.free, 0.0F);
+  p.mass_cap = 1.0F;  // no cap: saturates to 1 (in float)
+  GlobalMap uncapped(unit_tiling());
+  for (int k = 0; k < 60; ++k) merge_into_global(uncapped, local_from({"O"}), Pose2{}, p, MapLayer::kFused, report);
+  EXPECT_GT(uncapped.at(WorldCell{0, 0}).occ, 0.9999F);
+}
+
+TEST(GlobalMap, ConflictIsSplitIntoArrivedAndLeft) {
+  TemporalParams p;  // cap 0.99, threshold 0.5
+  Bba out;
+  float arrived = 0;
+  float left = 0;
+  const Bba saturated_free{0.0F, 0.99F, 0.0F, 0.01F};
+  EXPECT_TRUE(merge_cell(saturated_free, kO, p, out, arrived, left));
+  EXPECT_FLOAT_EQ(arrived, 0.99F * 0.7F);
+  EXPECT_EQ(left, 0.0F);
+  EXPECT_EQ(out, kO);  // re-initialised from the new evidence
+  const Bba saturated_occ{0.0F, 0.0F, 0.99F, 0.01F};
+  EXPECT_TRUE(merge_cell(saturated_occ, kF, p, out, arrived, left));
+  EXPECT_EQ(arrived, 0.0F);
+  EXPECT_FLOAT_EQ(left, 0.99F * 0.7F);
+  EXPECT_EQ(out, kF);
+  // Agreeing evidence: Dempster, no conflict.
+  EXPECT_FALSE(merge_cell(kO, kO, p, out, arrived, left));
+  EXPECT_FLOAT_EQ(out.occ, 0.91F);
+  EXPECT_FLOAT_EQ(out.omega, 0.09F);
+  // Total conflict (certain F vs certain O) always re-initialises, whatever the threshold.
+  TemporalParams never = p;
+  never.conflict_threshold = 1.0F;
+  const Bba certain_occ{0.0F, 0.0F, 1.0F, 0.0F};
+  EXPECT_TRUE(merge_cell(Bba{0.0F, 1.0F, 0.0F, 0.0F}, certain_occ, never, out, arrived, left));
+  EXPECT_EQ(out, saturate(certain_occ, never.mass_cap));
+}
+
+TEST(GlobalMap, ConflictThresholdDecidesBetweenCombiningAndReinitialising) {
+  // One F observation then one O: K = 0.7 · 0.7 = 0.49.
+  Bba out;
+  float arrived = 0;
+  float left = 0;
+  TemporalParams p;
+  p.conflict_threshold = 0.5F;
+  EXPECT_FALSE(merge_cell(kF, kO, p, out, arrived, left));
+  EXPECT_NEAR(out.free, 0.21F / 0.51F, 1e-6F);  // Dempster: F = O = 0.21/(1 − 0.49)
+  EXPECT_NEAR(out.occ, 0.21F / 0.51F, 1e-6F);
+  p.conflict_threshold = 0.45F;
+  EXPECT_TRUE(merge_cell(kF, kO, p, out, arrived, left));
+  EXPECT_EQ(out, kO);
+}
+
+TEST(GlobalMap, MinEvidenceLeavesWeakCellsUnmerged) {
+  GlobalMap map(unit_tiling());
+  MergeReport report;
+  EvidenceGrid weak(GridGeometry{1.0, 0.0, 0.0, 2, 1, Frame::kVehicle});
+  weak.set(std::size_t{0}, Bba{0.0F, 0.0F, 0.05F, 0.95F});
+  weak.set(std::size_t{1}, Bba{0.0F, 0.0F, 0.0005F, 0.9995F});
+  TemporalParams p;
+  p.min_evidence = 1e-3F;
+  merge_into_global(map, weak, Pose2{}, p, MapLayer::kFused, report);
+  EXPECT_EQ(report.cells.size(), 1U);
+  p.min_evidence = 0.1F;
+  GlobalMap map2(unit_tiling());
+  merge_into_global(map2, weak, Pose2{}, p, MapLayer::kFused, report);
+  EXPECT_EQ(report.cells.size(), 0U);
+  EXPECT_EQ(map2.tile_count(), 0U);
+}
+
+// A pedestrian crossing a free road, one cell every 3 frames, observed by a static sensor.
+// Returns the world row after the last frame in each cell, then after the pedestrian left.
+Rows crossing(float threshold) {
+  GlobalMap map(unit_tiling(16));
+  MergeReport report;
+  TemporalParams p;
+  p.conflict_threshold = threshold;
+  for (int frame = 0; frame < 10; ++frame) {
+    merge_into_global(map, local_from({"FFFFFFFF"}), Pose2{}, p, MapLayer::kFused, report);
+  }
+  Rows seen;
+  for (int cell = 0; cell < 8; ++cell) {
+    Rows scene = {"FFFFFFFF"};
+    scene[0][static_cast<std::size_t>(cell)] = 'O';
+    for (int frame = 0; frame < 3; ++frame) merge_into_global(map, local_from(scene), Pose2{}, p, MapLayer::kFused, report);
+    seen.push_back(world(map, 0, 0, 8, 1)[0]);
+  }
+  merge_into_global(map, local_from({"FFFFFFFF"}), Pose2{}, p, MapLayer::kFused, report);
+  seen.push_back(world(map, 0, 0, 8, 1)[0]);
+  return seen;
+}
+
+TEST(GlobalMap, CrossingPedestrianLeavesNoOccupiedTrail) {
+  EXPECT_EQ(crossing(0.5F), (Rows{
+                                "OFFFFFFF",
+                                "FOFFFFFF",
+                                "FFOFFFFF",
+                                "FFFOFFFF",
+                                "FFFFOFFF",
+                                "FFFFFOFF",
+                                "FFFFFFOF",
+                                "FFFFFFFO",
+                                "FFFFFFFF",
+                            }));
+  // Without the re-initialisation (threshold 1: plain Dempster) the saturated free road outvotes
+  // the pedestrian: it never shows up. The rule is what lets the map follow the scene.
+  const Rows plain = crossing(1.0F);
+  for (const std::string& r : plain) EXPECT_EQ(r, "FFFFFFFF");
+}
+
+TEST(GlobalMap, ArrivalIsReportedAsAChange) {
+  GlobalMap map(unit_tiling(16));
+  MergeReport report;
+  for (int frame = 0; frame < 10; ++frame) {
+    merge_into_global(map, local_from({"FFFF"}), Pose2{}, TemporalParams{}, MapLayer::kFused, report);
+  }
+  EXPECT_EQ(report.changed_cells, 0U);
+  merge_into_global(map, local_from({"OFFF"}), Pose2{}, TemporalParams{}, MapLayer::kFused, report);
+  EXPECT_EQ(world(map, 0, 0, 4, 1), (Rows{"OFFF"}));
+  EXPECT_EQ(report.changed_cells, 1U);
+  ASSERT_EQ(report.cells.size(), 4U);
+  EXPECT_TRUE(report.cells[0].changed);
+  EXPECT_GT(report.cells[0].arrived, 0.6F);
+  EXPECT_EQ(report.cells[0].left, 0.0F);
+  EXPECT_FALSE(report.cells[1].changed);
+  EXPECT_EQ(report.cells[0].evidence, kO);
+  EXPECT_EQ(report.cells[0].combined, kO);
+}
+
+TEST(GlobalMap, LayersAreIndependentAndConflictIsKeptForTheFusedLayer) {
+  GlobalMap map(unit_tiling());
+  MergeReport report;
+  merge_into_global(map, local_from({"FF"}), Pose2{}, TemporalParams{}, MapLayer::kLaser, report);
+  merge_into_global(map, local_from({"OO"}), Pose2{}, TemporalParams{}, MapLayer::kStereo, report);
+  EXPECT_EQ(world(map, 0, 0, 2, 1, MapLayer::kLaser), (Rows{"FF"}));
+  EXPECT_EQ(world(map, 0, 0, 2, 1, MapLayer::kStereo), (Rows{"OO"}));
+  EXPECT_EQ(world(map, 0, 0, 2, 1, MapLayer::kFused), (Rows{".."}));
+  for (int k = 0; k < 5; ++k) merge_into_global(map, local_from({"OO"}), Pose2{}, TemporalParams{}, MapLayer::kLaser, report);
+  const MapTile* t = map.find_tile(TileCoord{0, 0});
+  ASSERT_NE(t, nullptr);
+  EXPECT_EQ(t->conflict_left[0], 0.0F);  // laser-layer conflict is not written to the planes
+  EXPECT_EQ(t->conflict_arrived[0], 0.0F);
+  merge_into_global(map, local_from({"FF"}), Pose2{}, TemporalParams{}, MapLayer::kFused, report);
+  merge_into_global(map, local_from({"OO"}), Pose2{}, TemporalParams{}, MapLayer::kFused, report);
+  EXPECT_FLOAT_EQ(t->conflict_arrived[0], 0.49F);
+  EXPECT_EQ(t->conflict_left[0], 0.0F);
+}
+
+TEST(GlobalMap, MergeIsDeterministicAndVisitsTilesInOrder) {
+  // A drive along a diagonal with turning poses across many tiles; two maps built from the same
+  // frames are bit-identical and the report lists tiles ascending.
+  auto run = [](GlobalMap& map) {
+    MergeReport report;
+    const EvidenceGrid local = local_from({"FFFFFFFFFFO", "FFFFFFFFFFO", "FFFFFFFFFFO", "...FFFF...."}, 0.4);
+    for (int k = 0; k < 50; ++k) {
+      merge_into_global(map, local, Pose2{0.37 * k, -0.21 * k, 0.05 * k}, TemporalParams{}, MapLayer::kFused, report);
+      for (std::size_t i = 1; i < report.tiles.size(); ++i) EXPECT_LT(report.tiles[i - 1], report.tiles[i]);
+    }
+  };
+  GlobalMap a(GlobalMapParams{0.4, 8});
+  GlobalMap b(GlobalMapParams{0.4, 8});
+  run(a);
+  run(b);
+  ASSERT_EQ(a.tile_coords(), b.tile_coords());
+  EXPECT_GT(a.tile_count(), 4U);
+  for (const TileCoord c : a.tile_coords()) {
+    const MapTile& ta = *a.find_tile(c);
+    const MapTile& tb = *b.find_tile(c);
+    for (std::size_t i = 0; i < ta.fused.cells(); ++i) {
+      ASSERT_EQ(ta.fused.at(i), tb.fused.at(i));
+      ASSERT_EQ(ta.conflict_arrived[i], tb.conflict_arrived[i]);
+    }
+  }
+}
+
+TEST(GlobalMap, InsertTileIsHowALoaderRestoresTiles) {
+  GlobalMap map(unit_tiling(4));
+  MapTile& t = map.insert_tile(TileCoord{3, -1});
+  EXPECT_EQ(t.fused.geometry(), map.tile_geometry(TileCoord{3, -1}));
+  EXPECT_EQ(t.conflict_left.size(), 16U);
+  t.fused.set(std::size_t{5}, kO);
+  EXPECT_EQ(&map.insert_tile(TileCoord{3, -1}), &t);  // existing tile returned, not replaced
+  EXPECT_EQ(map.at(WorldCell{13, -3}), kO);           // (13 − 12) + (−3 + 4)·4 = 5
+}
+
+}  // namespace
+}  // namespace evigrid
