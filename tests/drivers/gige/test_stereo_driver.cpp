@@ -1,0 +1,298 @@
+// GigE Vision stereo driver against real GigE Vision peers on loopback: Aravis' in-process fake
+// cameras serving chosen images through the fill-pattern callback, and arv-fake-gv-camera-0.8
+// processes (with packet loss, killed and restarted). Each camera test runs in a private network
+// namespace (gige_test_support.hpp). Waits are bounded; nothing asserts on wall-clock durations.
+#include <arv.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "drivers/gige/pairing.hpp"
+#include "drivers/gige/stereo_driver.hpp"
+#include "evigrid/publisher.hpp"
+#include "tests/drivers/gige/gige_test_support.hpp"
+
+namespace evigrid::drivers::gige {
+namespace {
+
+using evigrid::testing::FakeCamera;
+using evigrid::testing::random_texture;
+using evigrid::testing::wait_for;
+using std::chrono::seconds;
+
+constexpr int kDisparityPx = 16;
+
+/// The right image of a fronto-parallel plane at disparity kDisparityPx: right(x) = left(x + d).
+cv::Mat shifted(const cv::Mat& left) {
+  cv::Mat right(left.size(), CV_8UC1, cv::Scalar(0));
+  left.colRange(kDisparityPx, left.cols).copyTo(right.colRange(0, left.cols - kDisparityPx));
+  return right;
+}
+
+/// Rows 1.. of `got` equal rows 1.. of `expected` (row 0 carries the frame's stamp).
+bool pixels_equal(const cv::Mat& got, const cv::Mat& expected) {
+  if (got.size() != expected.size() || got.type() != expected.type()) return false;
+  return cv::countNonZero(got.rowRange(1, got.rows) != expected.rowRange(1, expected.rows)) == 0;
+}
+
+CameraConfig two_camera_config() {
+  CameraConfig cfg;
+  cfg.left = "127.0.0.1";
+  cfg.right = "127.0.0.2";
+  cfg.frame_rate_hz = 25.0;
+  cfg.stream_buffers = 4;
+  cfg.frame_timeout_ms = 1500;
+  return cfg;
+}
+
+std::uint64_t min_step_ns(const RecordingPublisher<StereoPair>& pub) {
+  std::uint64_t best = UINT64_MAX;
+  const auto& msgs = pub.messages();
+  for (std::size_t i = 1; i < msgs.size(); ++i) {
+    best = std::min(best, evigrid::testing::stamp_of(msgs[i]->left) - evigrid::testing::stamp_of(msgs[i - 1]->left));
+  }
+  return best;
+}
+
+TEST(PairDecision, PairsWithinToleranceAndDropsTheOlderOtherwise) {
+  EXPECT_EQ(decide_pair(1000, 1400, 500), PairDecision::kPair);
+  EXPECT_EQ(decide_pair(1400, 1000, 500), PairDecision::kPair);
+  EXPECT_EQ(decide_pair(1000, 1500, 500), PairDecision::kPair);  // tolerance inclusive
+  EXPECT_EQ(decide_pair(1000, 1501, 500), PairDecision::kDropLeft);
+  EXPECT_EQ(decide_pair(2000, 1000, 500), PairDecision::kDropRight);
+  EXPECT_EQ(decide_pair(7, 7, 0), PairDecision::kPair);
+}
+
+TEST(PixelFormatName, MapsGenicamNamesAndRefusesOthers) {
+  EXPECT_EQ(pixel_format_from_name("Mono8"), PixelFormat::kMono8);
+  EXPECT_EQ(pixel_format_from_name("BayerGB8"), PixelFormat::kBayerGB8);
+  EXPECT_EQ(pixel_format_from_name("BayerGR8"), PixelFormat::kBayerGR8);
+  EXPECT_EQ(pixel_format_from_name("BayerRG8"), PixelFormat::kBayerRG8);
+  EXPECT_EQ(pixel_format_from_name("BayerBG8"), PixelFormat::kBayerBG8);
+  EXPECT_FALSE(pixel_format_from_name("Mono16"));
+  EXPECT_FALSE(pixel_format_from_name("RGB8"));
+}
+
+TEST(StereoDriver, MissingDeviceNamesAreRefusedAtStart) {
+  RecordingPublisher<StereoPair> pub;
+  CameraConfig cfg;
+  cfg.left = "127.0.0.1";
+  StereoDriver driver(cfg, pub);
+  try {
+    driver.start();
+    FAIL() << "started without a right camera";
+  } catch (const CameraError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera.right"), std::string::npos) << e.what();
+  }
+}
+
+TEST(StereoDriver, TwoCamerasDeliverIntactPairedImages) {
+  EVIGRID_RUN_IN_NETNS();
+  const cv::Mat left = random_texture(512, 512, 11);
+  const cv::Mat right = shifted(left);
+  FakeCamera cam_l("127.0.0.1", "GVL", left);
+  FakeCamera cam_r("127.0.0.2", "GVR", right);
+  ASSERT_TRUE(cam_l.running() && cam_r.running());
+
+  RecordingPublisher<StereoPair> pub;
+  CameraConfig cfg = two_camera_config();
+  cfg.frame_rate_hz = 10.0;
+  StereoDriver driver(cfg, pub);
+  driver.start();
+  ASSERT_TRUE(wait_for([&] { return pub.size() >= 15; }, seconds(30))) << pub.size() << " pairs";
+  driver.stop();
+
+  const StereoDriverCounters c = driver.counters();
+  EXPECT_EQ(c.stream_buffers, 8U);  // stream_buffers per camera, pushed once
+  EXPECT_EQ(c.pairs, pub.size());
+  EXPECT_EQ(c.dropped_incomplete, 0U);
+  std::uint64_t last_seq = 0;
+  bool first = true;
+  for (const auto& p : pub.messages()) {
+    ASSERT_TRUE(pixels_equal(p->left, left)) << "left pixels of pair " << p->seq;
+    ASSERT_TRUE(pixels_equal(p->right, right)) << "right pixels of pair " << p->seq;
+    EXPECT_EQ(p->format, PixelFormat::kMono8);
+    const auto tl = evigrid::testing::stamp_of(p->left);
+    const auto tr = evigrid::testing::stamp_of(p->right);
+    const auto skew_ns = static_cast<std::int64_t>(tr) - static_cast<std::int64_t>(tl);
+    EXPECT_LE(std::llabs(skew_ns), cfg.pair_tolerance_us * 1000) << "pair " << p->seq;
+    EXPECT_EQ(p->pair_skew_us, skew_ns / 1000);
+    EXPECT_GT(to_micros(p->stamp), 0);
+    if (!first) {
+      EXPECT_GT(p->seq, last_seq);
+    }
+    last_seq = p->seq;
+    first = false;
+  }
+  // frame_rate_hz = 10 reached the cameras: frames 100 ms apart (the fake's default is 25 Hz).
+  EXPECT_GE(min_step_ns(pub), 90'000'000U);
+}
+
+TEST(StereoDriver, ZeroToleranceLeavesFramesUnpaired) {
+  EVIGRID_RUN_IN_NETNS();
+  FakeCamera cam_l("127.0.0.1", "GVL", random_texture(512, 512, 1));
+  FakeCamera cam_r("127.0.0.2", "GVR", random_texture(512, 512, 2));
+  RecordingPublisher<StereoPair> pub;
+  CameraConfig cfg = two_camera_config();
+  cfg.pair_tolerance_us = 0;  // two cameras never fill at the same microsecond
+  StereoDriver driver(cfg, pub);
+  driver.start();
+  ASSERT_TRUE(wait_for([&] { return driver.counters().dropped_unpaired >= 20; }, seconds(30)));
+  driver.stop();
+  const StereoDriverCounters c = driver.counters();
+  EXPECT_LT(c.pairs, c.dropped_unpaired / 2) << c.pairs << " pairs";
+  EXPECT_GE(c.frames_left + c.frames_right, c.dropped_unpaired);
+}
+
+TEST(StereoDriver, SideBySideFrameIsSplitIntoLeftAndRight) {
+  EVIGRID_RUN_IN_NETNS();
+  const cv::Mat left = random_texture(320, 240, 3);
+  const cv::Mat right = shifted(left);
+  cv::Mat both;
+  cv::hconcat(left, right, both);
+  FakeCamera cam("127.0.0.1", "GVS", both);
+  RecordingPublisher<StereoPair> pub;
+  CameraConfig cfg;
+  cfg.layout = StereoLayout::kSideBySide;
+  cfg.left = "127.0.0.1";
+  cfg.region = Region{0, 0, 640, 240};
+  cfg.frame_rate_hz = 25.0;
+  StereoDriver driver(cfg, pub);
+  driver.start();
+  ASSERT_TRUE(wait_for([&] { return pub.size() >= 5; }, seconds(30)));
+  driver.stop();
+  for (const auto& p : pub.messages()) {
+    ASSERT_EQ(p->left.cols, 320);
+    ASSERT_EQ(p->left.rows, 240);
+    EXPECT_TRUE(pixels_equal(p->left, left));
+    // The right half's row 0 is the tail of the stamp row; compare rows 1.. only.
+    EXPECT_TRUE(pixels_equal(p->right, right));
+    EXPECT_EQ(p->pair_skew_us, 0);
+  }
+}
+
+TEST(StereoDriver, SettingsReachTheCamera) {
+  EVIGRID_RUN_IN_NETNS();
+  FakeCamera cam_l("127.0.0.1", "GVL", random_texture(256, 128, 5));
+  FakeCamera cam_r("127.0.0.2", "GVR", random_texture(256, 128, 6));
+  RecordingPublisher<StereoPair> pub;
+  CameraConfig cfg = two_camera_config();
+  cfg.pixel_format = "BayerGB8";
+  cfg.region = Region{8, 4, 256, 128};
+  cfg.exposure_us = 20000.0;
+  cfg.gain_db = 3.0;
+  StereoDriver driver(cfg, pub);
+  driver.start();
+  ASSERT_TRUE(wait_for([&] { return pub.size() >= 3; }, seconds(30)));
+  driver.stop();
+  const auto& p = *pub.messages().back();
+  EXPECT_EQ(p.format, PixelFormat::kBayerGB8);
+  EXPECT_EQ(p.left.cols, 256);
+  EXPECT_EQ(p.left.rows, 128);
+  EXPECT_EQ(p.right.size(), p.left.size());
+  EXPECT_EQ(evigrid::testing::exposure_of(p.left), 20000U);
+  EXPECT_EQ(evigrid::testing::gain_of(p.right), 3U);
+  EXPECT_EQ(p.exposure_us, 20000);
+  EXPECT_EQ(cam_l.fills().back().pixel_format, static_cast<std::uint32_t>(ARV_PIXEL_FORMAT_BAYER_GB_8));
+}
+
+TEST(StereoDriver, RefusedSettingNamesTheFeature) {
+  EVIGRID_RUN_IN_NETNS();
+  FakeCamera cam_l("127.0.0.1", "GVL", random_texture(64, 64, 7));
+  FakeCamera cam_r("127.0.0.2", "GVR", random_texture(64, 64, 8));
+  RecordingPublisher<StereoPair> pub;
+  CameraConfig cfg = two_camera_config();
+  cfg.trigger = "NoSuchLine";
+  StereoDriver driver(cfg, pub);
+  try {
+    driver.start();
+    FAIL() << "a trigger source the camera does not have was accepted";
+  } catch (const CameraError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("TriggerSource"), std::string::npos) << what;
+    EXPECT_NE(what.find("127.0.0.1"), std::string::npos) << what;
+  }
+}
+
+TEST(StereoDriver, SoftwareTriggerPacesBothCameras) {
+  EVIGRID_RUN_IN_NETNS();
+  FakeCamera cam_l("127.0.0.1", "GVL", random_texture(128, 128, 9));
+  FakeCamera cam_r("127.0.0.2", "GVR", random_texture(128, 128, 10));
+  RecordingPublisher<StereoPair> pub;
+  CameraConfig cfg = two_camera_config();
+  cfg.trigger = "software";
+  cfg.frame_rate_hz = 4.0;
+  StereoDriver driver(cfg, pub);
+  driver.start();
+  ASSERT_TRUE(wait_for([&] { return pub.size() >= 6; }, seconds(30)));
+  driver.stop();
+  // Free running the fake sends every 40 ms; triggered at 4 Hz, frames are >= 200 ms apart.
+  EXPECT_GE(min_step_ns(pub), 200'000'000U);
+}
+
+TEST(StereoDriver, LostPacketsAreCountedAndAcquisitionContinues) {
+  EVIGRID_RUN_IN_NETNS();
+  auto proc_l = evigrid::testing::start_fake_camera_process("127.0.0.1", 1);
+  auto proc_r = evigrid::testing::start_fake_camera_process("127.0.0.2", 1);
+  ASSERT_TRUE(proc_l && proc_r) << "arv-fake-gv-camera-0.8 did not start";
+  for (const bool resend : {true, false}) {
+    SCOPED_TRACE(resend ? "packet_resend on" : "packet_resend off");
+    RecordingPublisher<StereoPair> pub;
+    CameraConfig cfg = two_camera_config();
+    cfg.packet_resend = resend;
+    StereoDriver driver(cfg, pub);
+    driver.start();
+    ASSERT_TRUE(wait_for([&] { return driver.counters().dropped_incomplete >= 3; }, seconds(40)));
+    const std::uint64_t pairs_at_loss = driver.counters().pairs;
+    // Acquisition goes on after the losses.
+    ASSERT_TRUE(wait_for([&] { return driver.counters().pairs >= pairs_at_loss + 10; }, seconds(40)));
+    driver.stop();
+    const StereoDriverCounters c = driver.counters();
+    EXPECT_GT(c.missing_packets, 0U);
+    EXPECT_EQ(c.reopens, 0U);
+    if (resend) {
+      EXPECT_GT(c.resend_requests, 0U);
+    } else {
+      EXPECT_EQ(c.resend_requests, 0U);
+    }
+    for (const auto& p : pub.messages()) {
+      ASSERT_EQ(p->left.cols, 512);
+      ASSERT_EQ(p->right.rows, 512);
+    }
+  }
+}
+
+TEST(StereoDriver, KilledCameraIsReopened) {
+  EVIGRID_RUN_IN_NETNS();
+  auto proc_l = evigrid::testing::start_fake_camera_process("127.0.0.1");
+  auto proc_r = evigrid::testing::start_fake_camera_process("127.0.0.2");
+  ASSERT_TRUE(proc_l && proc_r) << "arv-fake-gv-camera-0.8 did not start";
+  RecordingPublisher<StereoPair> pub;
+  CameraConfig cfg = two_camera_config();
+  cfg.frame_timeout_ms = 800;
+  cfg.reopen_initial_ms = 100;
+  cfg.reopen_max_ms = 400;
+  StereoDriver driver(cfg, pub);
+  driver.start();
+  ASSERT_TRUE(wait_for([&] { return pub.size() >= 5; }, seconds(30)));
+  proc_r->kill();
+  ASSERT_TRUE(wait_for([&] { return driver.counters().cameras_lost >= 1; }, seconds(30)));
+  const std::uint64_t pairs_while_lost = driver.counters().pairs;
+  proc_r = evigrid::testing::start_fake_camera_process("127.0.0.2");
+  ASSERT_TRUE(proc_r);
+  ASSERT_TRUE(wait_for([&] { return driver.counters().reopens >= 1; }, seconds(40)));
+  ASSERT_TRUE(wait_for([&] { return driver.counters().pairs >= pairs_while_lost + 5; }, seconds(30)));
+  driver.stop();
+  const StereoDriverCounters c = driver.counters();
+  EXPECT_TRUE(driver.counters().pairs >= pairs_while_lost + 5);
+  EXPECT_GE(c.stream_buffers, 12U);  // 2 × 4 at start, 4 more for the reopened camera
+}
+
+}  // namespace
+}  // namespace evigrid::drivers::gige
