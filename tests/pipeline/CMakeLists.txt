@@ -1,0 +1,3 @@
+evigrid_add_test(test_pipeline_channel SOURCES test_channel.cpp LIBS evigrid_pipeline LABELS pipeline)
+evigrid_add_test(test_time_association SOURCES test_time_association.cpp LIBS evigrid_pipeline LABELS pipeline)
+evigrid_add_test(test_pipeline_graph SOURCES test_pipeline.cpp LIBS evigrid_pipeline LABELS pipeline TIMEOUT 300)

@@ -1,0 +1,149 @@
+// Time association: a pose at each frame's own stamp, mutual-nearest pairing within a tolerance,
+// bounded holding (live drops the oldest, counted).
+#include "pipeline/time_association.hpp"
+
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "support.hpp"
+
+namespace evigrid::pipeline {
+namespace {
+
+using test::LinearPoses;
+
+InsPose fix(std::int64_t t_ms, double x) {
+  InsPose p;
+  p.stamp = from_micros(t_ms * 1000);
+  p.northing_m = x;
+  return p;
+}
+PendingFrame frame(SlotIndex slot, std::int64_t t_ms, std::uint64_t ticket) {
+  return PendingFrame{slot, from_micros(t_ms * 1000), ticket};
+}
+
+struct Given {
+  Stream stream;
+  SlotIndex slot;
+  GiveBack why;
+};
+
+class TimeAssociationTest : public ::testing::Test {
+ protected:
+  explicit TimeAssociationTest(Mode mode = Mode::kReplay, std::size_t limit = 4) {
+    AssociationParams p;
+    p.pair_tolerance = Micros{25'000};
+    p.laser_limit = limit;
+    p.stereo_limit = limit;
+    p.mode = mode;
+    assoc = std::make_unique<TimeAssociation>(p, poses, [this](Stream s, SlotIndex i, GiveBack w) {
+      given.push_back({s, i, w});
+    });
+  }
+  void ins(std::int64_t t_ms, double x) {
+    poses.add(fix(t_ms, x));
+    assoc->advance(from_micros(t_ms * 1000));
+  }
+  LinearPoses poses;
+  std::unique_ptr<TimeAssociation> assoc;
+  std::vector<Given> given;
+  std::uint64_t ticket = 0;
+};
+
+TEST_F(TimeAssociationTest, EachFrameGetsThePoseAtItsOwnStamp) {
+  ins(0, 0.0);
+  assoc->add(Stream::kLaser, frame(1, 10, ticket++));
+  assoc->add(Stream::kStereo, frame(2, 30, ticket++));
+  EXPECT_FALSE(assoc->next()) << "no fix after the frames yet: the pose is pending";
+  ins(100, 10.0);
+  const auto a = assoc->next();
+  ASSERT_TRUE(a);
+  ASSERT_TRUE(a->laser && a->stereo);
+  EXPECT_NEAR(a->laser_pose.translation().x(), 1.0, 1e-12);   // 10 ms of 100 ms
+  EXPECT_NEAR(a->stereo_pose.translation().x(), 3.0, 1e-12);  // its own time, not the laser's
+  EXPECT_EQ(a->reference_stamp(), from_micros(30'000));        // pairs are fused at t_S
+}
+
+TEST_F(TimeAssociationTest, FramesFartherApartThanTheToleranceGoAlone) {
+  ins(0, 0.0);
+  assoc->add(Stream::kLaser, frame(1, 10, ticket++));
+  assoc->add(Stream::kStereo, frame(2, 40, ticket++));  // 30 ms > 25 ms
+  ins(100, 1.0);
+  auto a = assoc->next();
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(a->laser && !a->stereo);
+  a = assoc->next();
+  ASSERT_TRUE(a) << "the horizon (100 ms) is past 40 + 25 ms";
+  EXPECT_TRUE(!a->laser && a->stereo);
+  EXPECT_FALSE(assoc->next());
+}
+
+TEST_F(TimeAssociationTest, PairsOnlyMutuallyNearestFrames) {
+  ins(0, 0.0);
+  // L1 at 0, S at 20, L2 at 30: S is within the tolerance of both; L2 is nearer.
+  assoc->add(Stream::kLaser, frame(1, 0, ticket++));
+  assoc->add(Stream::kStereo, frame(2, 20, ticket++));
+  assoc->add(Stream::kLaser, frame(3, 30, ticket++));
+  ins(200, 1.0);
+  auto a = assoc->next();
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(a->laser && !a->stereo);
+  EXPECT_EQ(a->laser->slot, 1U);
+  a = assoc->next();
+  ASSERT_TRUE(a && a->laser && a->stereo);
+  EXPECT_EQ(a->laser->slot, 3U);
+  EXPECT_EQ(a->stereo->slot, 2U);
+}
+
+TEST_F(TimeAssociationTest, WaitsUntilNoNearerFrameCanStillArrive) {
+  ins(0, 0.0);
+  assoc->add(Stream::kLaser, frame(1, 0, ticket++));
+  assoc->add(Stream::kStereo, frame(2, 20, ticket++));
+  ins(30, 1.0);  // horizon 30 < 20 + 20: a laser at 21..39 could still be nearer to S
+  EXPECT_FALSE(assoc->next());
+  ins(50, 2.0);
+  const auto a = assoc->next();
+  ASSERT_TRUE(a && a->laser && a->stereo);
+}
+
+TEST_F(TimeAssociationTest, FrameWithoutPoseIsSkippedAndGivenBack) {
+  ins(100, 0.0);
+  assoc->add(Stream::kLaser, frame(7, 50, ticket++));  // before the first fix: never a pose
+  ins(200, 1.0);
+  EXPECT_FALSE(assoc->next());
+  ASSERT_EQ(given.size(), 1U);
+  EXPECT_EQ(given[0].slot, 7U);
+  EXPECT_EQ(given[0].why, GiveBack::kSkipped);
+}
+
+TEST_F(TimeAssociationTest, FinishDecidesEverythingHeld) {
+  ins(0, 0.0);
+  ins(100, 1.0);
+  assoc->add(Stream::kLaser, frame(1, 10, ticket++));
+  assoc->add(Stream::kStereo, frame(2, 500, ticket++));  // after the last fix
+  assoc->finish();
+  auto a = assoc->next();
+  ASSERT_TRUE(a && a->laser);
+  EXPECT_FALSE(assoc->next());
+  ASSERT_EQ(given.size(), 1U);
+  EXPECT_EQ(given[0].stream, Stream::kStereo);
+}
+
+class LiveAssociationTest : public TimeAssociationTest {
+ protected:
+  LiveAssociationTest() : TimeAssociationTest(Mode::kLive, 2) {}
+};
+
+TEST_F(LiveAssociationTest, BeyondTheLimitTheOldestIsDroppedAndCounted) {
+  for (SlotIndex i = 0; i < 5; ++i) assoc->add(Stream::kLaser, frame(i, 10 * i, ticket++));
+  ASSERT_EQ(given.size(), 3U);
+  for (SlotIndex i = 0; i < 3; ++i) {
+    EXPECT_EQ(given[i].slot, i) << "oldest first";
+    EXPECT_EQ(given[i].why, GiveBack::kDropped);
+  }
+  EXPECT_EQ(assoc->held(Stream::kLaser), 2U);
+}
+
+}  // namespace
+}  // namespace evigrid::pipeline
