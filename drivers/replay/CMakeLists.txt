@@ -2,3 +2,6 @@
 target_sources(evigrid_drivers PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/robotcar_reader.cpp
 )
+target_sources(evigrid_drivers PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/replay_driver.cpp
+)

@@ -1,1 +1,2 @@
 evigrid_add_test(test_robotcar_reader SOURCES test_robotcar_reader.cpp LIBS evigrid_drivers)
+evigrid_add_test(test_replay_driver SOURCES test_replay_driver.cpp LIBS evigrid_drivers LABELS tsan)
