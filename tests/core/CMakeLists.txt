@@ -7,3 +7,4 @@ evigrid_add_test(test_laser_model SOURCES test_laser_model.cpp LIBS evigrid_core
 evigrid_add_test(test_global_map SOURCES test_global_map.cpp LIBS evigrid_core)
 evigrid_add_test(test_pose_track SOURCES test_pose_track.cpp LIBS evigrid_core)
 evigrid_add_test(test_sensor_fusion SOURCES test_sensor_fusion.cpp LIBS evigrid_core)
+evigrid_add_test(test_lifelong SOURCES test_lifelong.cpp LIBS evigrid_core)
