@@ -5,11 +5,20 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <random>
 
 #include "evigrid/stereo_disparity.hpp"
 
 namespace evigrid {
+
+namespace {
+/// Zeroes a matrix in place. (cv::Mat::setTo allocates a small buffer per call; this does not.)
+void zero(cv::Mat& m) {
+  const std::size_t row_bytes = static_cast<std::size_t>(m.cols) * m.elemSize();
+  for (int r = 0; r < m.rows; ++r) std::memset(m.ptr(r), 0, row_bytes);
+}
+}  // namespace
 
 GroundLine ground_line_from_mounting(const ScaledCamera& cam, double height_m, double pitch_rad) {
   GroundLine g;
@@ -34,7 +43,7 @@ bool mounting_from_line(const ScaledCamera& cam, double slope, double intercept,
 
 int compute_v_disparity(const cv::Mat& disparity16, int num_disparities, cv::Mat& vdisp) {
   vdisp.create(disparity16.rows, num_disparities, CV_32SC1);
-  vdisp.setTo(0);
+  zero(vdisp);
   int valid = 0;
   for (int v = 0; v < disparity16.rows; ++v) {
     const auto* row = disparity16.ptr<std::int16_t>(v);
@@ -201,10 +210,10 @@ int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& groun
   obstacle_mask.create(disparity16.size(), CV_8UC1);
   ucount.create(num_disparities, disparity16.cols, CV_32SC1);
   usum.create(num_disparities, disparity16.cols, CV_32FC1);
-  ground_mask.setTo(0);
-  obstacle_mask.setTo(0);
-  ucount.setTo(0);
-  usum.setTo(0);
+  zero(ground_mask);
+  zero(obstacle_mask);
+  zero(ucount);
+  zero(usum);
   row_begin = std::clamp(row_begin, 0, disparity16.rows);
   row_end = std::clamp(row_end, row_begin, disparity16.rows);
 

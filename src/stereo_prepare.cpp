@@ -2,6 +2,7 @@
 #include "evigrid/stereo_prepare.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <stdexcept>
 #include <vector>
@@ -114,6 +115,20 @@ PixelFormat resolve_pattern(BayerPattern pattern, PixelFormat message_format) {
   return message_format;
 }
 
+namespace {
+void half_box(const cv::Mat& src, cv::Mat& dst) {
+  for (int r = 0; r < dst.rows; ++r) {
+    const auto* a = src.ptr<std::uint8_t>(2 * r);
+    const auto* b = src.ptr<std::uint8_t>(2 * r + 1);
+    auto* o = dst.ptr<std::uint8_t>(r);
+    for (int c = 0; c < dst.cols; ++c) {
+      const int s = a[2 * c] + a[2 * c + 1] + b[2 * c] + b[2 * c + 1];
+      o[c] = static_cast<std::uint8_t>((s + 2) >> 2);
+    }
+  }
+}
+}  // namespace
+
 ImagePreparer::ImagePreparer(const StereoCamera& camera, const ImagePrepParams& params, RemapTables maps)
     : camera_(camera), params_(params), maps_(std::move(maps)), scaled_(scale_camera(camera, params.scale)) {
   // Warm-up: allocate every buffer once so that the first frame does not.
@@ -123,6 +138,10 @@ ImagePreparer::ImagePreparer(const StereoCamera& camera, const ImagePrepParams& 
   if (params_.rectification == Rectification::kMaps && !maps_.empty()) {
     rect_left_.create(full, CV_8UC1);
     rect_right_.create(full, CV_8UC1);
+    // Fixed-point maps (CV_16SC2 + interpolation table): OpenCV's fast remap path, and exact to
+    // 1/32 px, far below the matcher's resolution.
+    cv::convertMaps(maps_.left_x, maps_.left_y, fixed_left_xy_, fixed_left_frac_, CV_16SC2);
+    cv::convertMaps(maps_.right_x, maps_.right_y, fixed_right_xy_, fixed_right_frac_, CV_16SC2);
   }
   small_left_.create(scaled_.height, scaled_.width, CV_8UC1);
   small_right_.create(scaled_.height, scaled_.width, CV_8UC1);
@@ -151,8 +170,8 @@ PrepStatus ImagePreparer::demosaic(const cv::Mat& left_raw, const cv::Mat& right
 void ImagePreparer::rectify() {
   if (params_.rectification != Rectification::kMaps || maps_.empty()) return;
   // Bilinear sampling at the LUT / calibration coordinates (robotcar-format.md: demosaic first).
-  cv::remap(*stage_left_, rect_left_, maps_.left_x, maps_.left_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-  cv::remap(*stage_right_, rect_right_, maps_.right_x, maps_.right_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::remap(*stage_left_, rect_left_, fixed_left_xy_, fixed_left_frac_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::remap(*stage_right_, rect_right_, fixed_right_xy_, fixed_right_frac_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
   stage_left_ = &rect_left_;
   stage_right_ = &rect_right_;
 }
@@ -162,6 +181,11 @@ void ImagePreparer::downscale() {
   if (stage_left_->size() == size) {
     stage_left_->copyTo(small_left_);
     stage_right_->copyTo(small_right_);
+  } else if (stage_left_->cols == 2 * size.width && stage_left_->rows == 2 * size.height) {
+    // Exactly half (the default): a 2×2 box average, what INTER_AREA computes there, without
+    // cv::resize's per-call tables (no allocation) and faster.
+    half_box(*stage_left_, small_left_);
+    half_box(*stage_right_, small_right_);
   } else {
     // INTER_AREA averages the source pixels (no aliasing for the block matcher); at exactly half
     // size it is a 2×2 box filter.

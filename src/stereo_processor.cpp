@@ -92,11 +92,11 @@ StereoFrameStats StereoProcessor::process(const StereoPair& pair, EvidenceGrid& 
   if (st.status != StereoStatus::kOk) {
     sg.reset_vacuous();
     // Clear the step outputs so that debug images never show a previous frame.
-    disparity_.setTo(-kDisparityScale);
-    vdisp_.setTo(0);
-    ground_mask_.setTo(0);
-    obstacle_mask_.setTo(0);
-    ucount_.setTo(0);
+    disparity_ = cv::Scalar(-kDisparityScale);
+    vdisp_ = cv::Scalar(0);
+    ground_mask_ = cv::Scalar(0);
+    obstacle_mask_ = cv::Scalar(0);
+    ucount_ = cv::Scalar(0);
     return st;
   }
   st.ground = estimate_ground();

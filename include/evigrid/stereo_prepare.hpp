@@ -69,6 +69,7 @@ class ImagePreparer {
   StereoCamera camera_;
   ImagePrepParams params_;
   RemapTables maps_;
+  cv::Mat fixed_left_xy_, fixed_left_frac_, fixed_right_xy_, fixed_right_frac_;
   ScaledCamera scaled_;
   cv::Mat grey_left_, grey_right_;    // after demosaic, input resolution
   cv::Mat rect_left_, rect_right_;    // after rectification

@@ -1,0 +1,241 @@
+// Stereo chain stage by stage at two processing resolutions, 640×480 (the default: the seed's half
+// resolution, 32 disparities) and 1280×960 (full, 64 disparities), on ONE core (OpenCV's own
+// thread pool is set to one thread), so the latency budget of issue 8 reads stage by stage.
+// Input: a rendered 1280×960 Bayer GBRG pair (textured road, a box, a gate arm) with known
+// geometry. Counters: heap allocations per iteration (a counting operator new), which must be 0
+// for process() after warm-up.
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+
+#include "evigrid/stereo_processor.hpp"
+#include "tests/stereo/stereo_test_scene.hpp"
+
+namespace {
+std::atomic<long long> g_allocs{0};
+}  // namespace
+
+// noinline: GCC otherwise pairs the inlined malloc/free with new/delete and warns.
+__attribute__((noinline)) void* operator new(std::size_t n) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+__attribute__((noinline)) void* operator new[](std::size_t n) { return operator new(n); }
+__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
+__attribute__((noinline)) void operator delete[](void* p) noexcept { std::free(p); }
+__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+__attribute__((noinline)) void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace evigrid {
+namespace {
+
+const int kOneThread = [] {
+  cv::setNumThreads(1);
+  return 1;
+}();
+
+StereoPair render_input(int width) {
+  test::TestScene sc;
+  sc.camera = test::test_camera(width, 1.8, 0.0);
+  sc.boxes.push_back(test::TestBox{12.0, 13.5, -1.0, 1.0, 0.0, 1.5});
+  sc.boxes.push_back(test::TestBox{8.0, 8.3, -3.0, 3.0, 2.0, 2.3});
+  sc.boxes.push_back(test::TestBox{18.0, 19.0, 3.0, 5.0, 0.0, 2.0});
+  return test::render_test_pair(sc, true);
+}
+
+/// The 1280×960 XB3 input (or a 640×480 camera's, for the preparation stages).
+const StereoPair& input_pair(int width = 1280) {
+  static const StereoPair full = render_input(1280);
+  static const StereoPair half = render_input(640);
+  return width == 640 ? half : full;
+}
+
+/// Preparation stages: range(0) is the INPUT width, processed at that size.
+StereoParams input_params(const benchmark::State& state) {
+  StereoParams p;
+  p.camera = test::test_camera(static_cast<int>(state.range(0)), 1.8, 0.0);
+  p.image.scale = 1.0;
+  return p;
+}
+
+GridGeometry local_geometry() {
+  GridGeometry g;
+  g.resolution_m = 0.4;
+  g.origin_x_m = -10.0;
+  g.origin_y_m = -25.0;
+  g.width = 150;
+  g.height = 125;
+  return g;
+}
+
+/// range(0): processing width (640 or 1280); range(1): 0 BM, 1 SGBM.
+StereoParams params_for(const benchmark::State& state) {
+  StereoParams p;
+  p.camera = test::test_camera(1280, 1.8, 0.0);
+  const bool full = state.range(0) == 1280;
+  p.image.scale = full ? 1.0 : 0.5;
+  if (full) {  // pixel parameters scale with the resolution (stereo_params.hpp)
+    p.disparity.num_disparities = 64;
+    p.disparity.block_size = 21;
+    p.disparity.sgbm_block_size = 7;
+    p.model.udisp_min_disparity = 10;
+    p.model.udisp_max_disparity = 50;
+    p.model.udisp_min_count = 22;
+    p.model.sigma_u_px = 40.0;
+    p.model.sigma_d_px = 1.0;
+    p.model.vdisp_min_count = 16;
+    p.model.ransac_tolerance_px = 2.0;
+  }
+  p.disparity.matcher = state.range(1) == 1 ? MatcherKind::kSemiGlobal : MatcherKind::kBlockMatching;
+  return p;
+}
+
+void report_allocs(benchmark::State& state, long long before) {
+  state.counters["allocs_per_iter"] = benchmark::Counter(
+      static_cast<double>(g_allocs.load() - before) / static_cast<double>(state.iterations()));
+}
+
+void BM_Demosaic(benchmark::State& state) {
+  StereoParams p = input_params(state);
+  ImagePreparer prep(p.camera, p.image);
+  const StereoPair& in = input_pair(static_cast<int>(state.range(0)));
+  prep.demosaic(in.left, in.right, in.format);
+  const long long a0 = g_allocs.load();
+  for (auto _ : state) benchmark::DoNotOptimize(prep.demosaic(in.left, in.right, in.format));
+  report_allocs(state, a0);
+}
+
+void BM_Rectify(benchmark::State& state) {
+  // A LUT-like map (identity plus a small radial term) at the input resolution, as RobotCar's.
+  StereoParams p = input_params(state);
+  p.image.rectification = Rectification::kMaps;
+  RemapTables maps;
+  maps.left_x.create(p.camera.height, p.camera.width, CV_32FC1);
+  maps.left_y.create(p.camera.height, p.camera.width, CV_32FC1);
+  for (int r = 0; r < p.camera.height; ++r) {
+    for (int c = 0; c < p.camera.width; ++c) {
+      const double x = (c - p.camera.cx_px) / p.camera.f_px, y = (r - p.camera.cy_px) / p.camera.f_px;
+      const double k = 1.0 + 0.05 * (x * x + y * y);
+      maps.left_x.at<float>(r, c) = static_cast<float>(p.camera.cx_px + k * x * p.camera.f_px);
+      maps.left_y.at<float>(r, c) = static_cast<float>(p.camera.cy_px + k * y * p.camera.f_px);
+    }
+  }
+  maps.right_x = maps.left_x;
+  maps.right_y = maps.left_y;
+  ImagePreparer prep(p.camera, p.image, maps);
+  const StereoPair& in = input_pair(static_cast<int>(state.range(0)));
+  prep.demosaic(in.left, in.right, in.format);
+  prep.rectify();
+  const long long a0 = g_allocs.load();
+  for (auto _ : state) {
+    prep.demosaic(in.left, in.right, in.format);  // resets the stage pointers; timed apart above
+    prep.rectify();
+  }
+  report_allocs(state, a0);
+  state.SetLabel("demosaic+remap");
+}
+
+void BM_Downscale(benchmark::State& state) {
+  StereoParams p = params_for(state);
+  ImagePreparer prep(p.camera, p.image);
+  const StereoPair& in = input_pair();
+  prep.demosaic(in.left, in.right, in.format);
+  prep.downscale();
+  const long long a0 = g_allocs.load();
+  for (auto _ : state) prep.downscale();
+  report_allocs(state, a0);
+}
+
+void BM_Disparity(benchmark::State& state) {
+  StereoProcessor proc(params_for(state));
+  const StereoPair& in = input_pair();
+  proc.prepare(in.left, in.right, in.format);
+  proc.compute_disparity();
+  const long long a0 = g_allocs.load();
+  for (auto _ : state) benchmark::DoNotOptimize(proc.compute_disparity());
+  report_allocs(state, a0);
+  state.SetLabel(state.range(1) == 1 ? "SGBM 3-way (+V-disparity)" : "BM (+V-disparity)");
+}
+
+void BM_VDisparity(benchmark::State& state) {
+  StereoParams p = params_for(state);
+  StereoProcessor proc(p);
+  const StereoPair& in = input_pair();
+  proc.prepare(in.left, in.right, in.format);
+  proc.compute_disparity();
+  cv::Mat vdisp;
+  compute_v_disparity(proc.disparity16(), p.disparity.num_disparities, vdisp);
+  const long long a0 = g_allocs.load();
+  for (auto _ : state) benchmark::DoNotOptimize(compute_v_disparity(proc.disparity16(), p.disparity.num_disparities, vdisp));
+  report_allocs(state, a0);
+}
+
+void BM_GroundFit(benchmark::State& state) {
+  StereoProcessor proc(params_for(state));
+  const StereoPair& in = input_pair();
+  proc.prepare(in.left, in.right, in.format);
+  proc.compute_disparity();
+  const long long a0 = g_allocs.load();
+  for (auto _ : state) benchmark::DoNotOptimize(proc.estimate_ground().slope);
+  report_allocs(state, a0);
+}
+
+void BM_ObstaclesUDisparity(benchmark::State& state) {
+  StereoProcessor proc(params_for(state));
+  const StereoPair& in = input_pair();
+  proc.prepare(in.left, in.right, in.format);
+  proc.compute_disparity();
+  proc.estimate_ground();
+  proc.detect_obstacles();
+  const long long a0 = g_allocs.load();
+  for (auto _ : state) benchmark::DoNotOptimize(proc.detect_obstacles());
+  report_allocs(state, a0);
+}
+
+void BM_Projection(benchmark::State& state) {
+  StereoProcessor proc(params_for(state));
+  EvidenceGrid sg(local_geometry());
+  const StereoPair& in = input_pair();
+  proc.prepare(in.left, in.right, in.format);
+  proc.compute_disparity();
+  proc.estimate_ground();
+  proc.detect_obstacles();
+  int cells = proc.project(sg);
+  const long long a0 = g_allocs.load();
+  for (auto _ : state) benchmark::DoNotOptimize(cells = proc.project(sg));
+  report_allocs(state, a0);
+  state.counters["udisp_cells"] = cells;
+}
+
+void BM_WholeChain(benchmark::State& state) {
+  StereoProcessor proc(params_for(state));
+  EvidenceGrid sg(local_geometry());
+  const StereoPair& in = input_pair();
+  proc.process(in, sg);  // warm-up
+  const long long a0 = g_allocs.load();
+  for (auto _ : state) benchmark::DoNotOptimize(proc.process(in, sg).status);
+  report_allocs(state, a0);
+  state.SetLabel(state.range(1) == 1 ? "SGBM" : "BM");
+}
+
+void sizes(benchmark::internal::Benchmark* b) { b->Args({640, 0})->Args({1280, 0})->Unit(benchmark::kMillisecond); }
+void sizes_and_matchers(benchmark::internal::Benchmark* b) {
+  b->Args({640, 0})->Args({640, 1})->Args({1280, 0})->Args({1280, 1})->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK(BM_Demosaic)->Apply(sizes);  // both images, Bayer GBRG → grey, at the input size
+BENCHMARK(BM_Rectify)->Apply(sizes);   // both images, bilinear remap at the input size
+BENCHMARK(BM_Downscale)->Args({640, 0})->Unit(benchmark::kMillisecond);  // 1280×960 → 640×480
+BENCHMARK(BM_Disparity)->Apply(sizes_and_matchers);
+BENCHMARK(BM_VDisparity)->Apply(sizes);
+BENCHMARK(BM_GroundFit)->Apply(sizes);
+BENCHMARK(BM_ObstaclesUDisparity)->Apply(sizes);
+BENCHMARK(BM_Projection)->Apply(sizes);
+BENCHMARK(BM_WholeChain)->Apply(sizes_and_matchers);
+
+}  // namespace
+}  // namespace evigrid
