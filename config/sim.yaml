@@ -44,3 +44,28 @@ can:
       signed: true
       scale: 0.0001
       offset: 0.0
+
+replay:
+  # Folder holding extrinsics/*.txt and models/*.txt (+ *_distortion_lut.bin). Empty: the log folder
+  # itself (evigrid sim writes them there).
+  calibration_dir: ""
+  # Pace the replay by the recorded timestamps (x speed) instead of as fast as the pipeline takes it.
+  # --realtime overrides it.
+  realtime: false
+  # With realtime: recorded seconds per wall-clock second (0.001 .. 1000). --speed overrides it.
+  speed: 1.0
+  # Window: replay from this many seconds after the first stamp of the log. --start overrides it.
+  start_s: 0.0
+  # ... up to this many seconds after the first stamp; 0: to the end. --end overrides it.
+  end_s: 0.0
+  # What the stereo PNGs hold: bayer_gbrg (RobotCar), bayer_grbg, bayer_rggb, bayer_bggr or mono.
+  stereo_format: bayer_gbrg
+  # Consecutive gps/ins.csv rows further apart than this are reported as an INS gap [s].
+  ins_gap_warn_s: 0.1
+
+poses:
+  # Two INS fixes further apart than this bound a gap: a frame inside it has no pose and is skipped
+  # and counted, never extrapolated [s]. The INS runs at 50 Hz (0.02 s).
+  max_gap_s: 0.1
+  # Refuse INS rows whose ins_status is not INS_SOLUTION_GOOD.
+  require_good_solution: false

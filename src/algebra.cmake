@@ -21,10 +21,12 @@ set(_evigrid_gnu "$<CXX_COMPILER_ID:GNU>")
 set_source_files_properties(
   ${CMAKE_CURRENT_LIST_DIR}/fusion_kernel_scalar.cpp ${CMAKE_CURRENT_LIST_DIR}/quality_scalar.cpp
   PROPERTIES COMPILE_OPTIONS "$<IF:${_evigrid_gnu},-fno-tree-vectorize,-fno-vectorize;-fno-slp-vectorize>;-ffp-contract=off")
+# -fno-trapping-math lets the vectoriser if-convert the total-conflict selects (it changes no value,
+# only the assumption that FP exceptions could be observed).
 set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/fusion_kernel_portable.cpp
-  PROPERTIES COMPILE_OPTIONS "-ftree-vectorize;$<${_evigrid_gnu}:-fvect-cost-model=dynamic>;-ffp-contract=off")
+  PROPERTIES COMPILE_OPTIONS "-ftree-vectorize;$<${_evigrid_gnu}:-fvect-cost-model=dynamic>;-fno-trapping-math;-ffp-contract=off")
 set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/quality_portable.cpp
-  PROPERTIES COMPILE_OPTIONS "-ftree-vectorize;$<${_evigrid_gnu}:-fvect-cost-model=dynamic>;-fopenmp-simd")
+  PROPERTIES COMPILE_OPTIONS "-ftree-vectorize;$<${_evigrid_gnu}:-fvect-cost-model=dynamic>;-fassociative-math;-fno-signed-zeros;-fno-trapping-math")
 
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   target_sources(evigrid_core PRIVATE

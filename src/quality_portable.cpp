@@ -1,6 +1,8 @@
-// Portable path of the grid quality reduction: one `omp simd` loop (compiled with -fopenmp-simd,
-// no OpenMP runtime) that the compiler vectorises for the baseline ISA, with a branch-free
-// polynomial ln (|error| < 1e-7 on (0, 1]) instead of std::log, and double accumulators.
+// Portable path of the grid quality reduction: one loop that the compiler vectorises for the
+// baseline ISA, with a branch-free polynomial ln (|error| < 1e-7 on (0, 1]) instead of std::log,
+// and double accumulators. The unit is compiled with -fassociative-math (src/algebra.cmake) so that
+// the compiler may split the sums over vector lanes; the result differs from the in-order scalar
+// sum only by double rounding.
 #include <bit>
 #include <cstdint>
 
@@ -38,7 +40,6 @@ QualitySums quality_portable(const QualityArgs& p) {
   double se = 0.0, ss = 0.0, soe = 0.0, sos = 0.0;
   std::size_t count = 0;
   const std::size_t n = p.n;
-#pragma omp simd reduction(+ : se, ss, soe, sos, count)
   for (std::size_t i = 0; i < n; ++i) {
     const float me = p.empty[i], mf = p.free[i], mo = p.occ[i], mw = p.omega[i];
     const float e = (term(mf, mf + mw) + term(mo, mo + mw)) + term(mw, 1.0F - me);

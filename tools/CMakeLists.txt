@@ -4,6 +4,7 @@ add_library(evigrid_config STATIC
   config/config.cpp
   config/sections.cpp
   config/can_config.cpp
+  config/replay_config.cpp
 )
 target_include_directories(evigrid_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evigrid_config

@@ -1,1 +1,2 @@
 evigrid_add_test(test_config SOURCES test_config.cpp LIBS evigrid_config)
+evigrid_add_test(test_replay_config SOURCES test_replay_config.cpp LIBS evigrid_config)

@@ -9,6 +9,8 @@
 #include <string>
 
 #include "drivers/can/can_config.hpp"
+#include "drivers/replay/replay_config.hpp"
+#include "evigrid/pose_track.hpp"
 #include "tools/config/config_node.hpp"
 
 namespace evigrid::config {
@@ -24,6 +26,8 @@ struct Config {
   GeneralConfig general;
   // Sections are added here by their owners, e.g. `laser::LaserModelParams laser;`.
   drivers::can::CanConfig can;
+  drivers::replay::ReplayConfig replay;
+  PoseTrackParams poses;
 };
 
 /// Reads every section of `root` into `cfg` (starting from cfg's values as defaults) and

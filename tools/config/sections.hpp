@@ -11,5 +11,7 @@ namespace evigrid::config {
 void read_sections(ConfigNode& root, Config& cfg);
 
 void read_can(ConfigNode node, drivers::can::CanConfig& out);
+void read_replay(ConfigNode node, drivers::replay::ReplayConfig& out);
+void read_poses(ConfigNode node, PoseTrackParams& out);
 
 }  // namespace evigrid::config
