@@ -1,0 +1,417 @@
+// LD-MRS client <-> emulator over loopback TCP: scans arrive complete and in order; every injected
+// fault is survived and counted (exact counts where the plan makes them deterministic); a restarted
+// emulator is reconnected to; the start-up sequence and shutdown behave as the reference says.
+// No wall-clock assertions: every wait is a bounded poll with a generous limit.
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "drivers/ldmrs/client.hpp"
+#include "evigrid/publisher.hpp"
+#include "tools/emulator/ldmrs_emulator.hpp"
+
+namespace evigrid::drivers::ldmrs {
+namespace {
+
+using emulator::EmulatorOptions;
+using emulator::LdmrsEmulator;
+
+bool wait_until(const std::function<bool()>& pred, std::chrono::seconds limit = std::chrono::seconds(60)) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return pred();
+}
+
+EmulatorOptions fast_emulator(std::uint64_t limit) {
+  EmulatorOptions o;
+  o.rate_hz = 100.0;  // faster than the sensor so that tests are short; the protocol is the same
+  o.scan_limit = limit;
+  return o;
+}
+
+LdmrsConfig client_config(std::uint16_t port) {
+  LdmrsConfig c;
+  c.host = "127.0.0.1";
+  c.port = port;
+  c.reply_timeout_s = 10.0;
+  c.data_timeout_s = 60.0;  // scan_limit stops the stream; that must not look like a dead sensor
+  c.backoff_initial_s = 0.05;
+  c.backoff_max_s = 0.4;
+  return c;
+}
+
+std::size_t scan_message_bytes(const LdmrsEmulator& emu, std::uint64_t k) {
+  std::vector<WirePoint> pts;
+  emu.scan_points(k, pts);
+  return kHeaderSize + kScanHeaderSize + kScanPointSize * pts.size();
+}
+
+TEST(LdmrsClientEmulator, ScansArriveCompleteAndInOrder) {
+  LdmrsEmulator emu(fast_emulator(30));
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(emu.port()), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 30; }));
+  client.stop();
+
+  ASSERT_EQ(rec.messages().size(), 30U);
+  std::vector<WirePoint> expected;
+  for (std::size_t i = 0; i < 30; ++i) {
+    const LaserScan& s = *rec.messages()[i];
+    EXPECT_EQ(s.seq, i + 1);
+    EXPECT_EQ(s.scan_number, i + 1);
+    emu.scan_points(i + 1, expected);
+    ASSERT_EQ(s.points.size(), expected.size());
+    ASSERT_GT(expected.size(), 1000U);
+    for (std::size_t j = 0; j < expected.size(); ++j) {
+      const LaserPoint want = to_laser_point(expected[j], 0, kTicksPerRotation, {});
+      ASSERT_FLOAT_EQ(s.points[j].x_m, want.x_m);
+      ASSERT_FLOAT_EQ(s.points[j].y_m, want.y_m);
+      ASSERT_FLOAT_EQ(s.points[j].z_m, want.z_m);
+      ASSERT_EQ(s.points[j].layer, want.layer);
+    }
+    EXPECT_LE(s.start, s.stamp);
+    EXPECT_LE(s.stamp, s.end);
+    if (i > 0) {
+      EXPECT_GT(s.stamp, rec.messages()[i - 1]->stamp);
+    }
+  }
+  const ClientCounters c = client.counters();
+  EXPECT_EQ(c.scans, 30U);
+  EXPECT_EQ(c.connects, 1U);
+  EXPECT_EQ(c.reconnects, 0U);
+  EXPECT_EQ(c.bytes_skipped, 0U);
+  EXPECT_EQ(c.malformed, 0U);
+  EXPECT_EQ(c.scan_gaps, 0U);
+  EXPECT_EQ(c.reply_timeouts, 0U);
+  // Start-up (§10.6) in order, then Stop Measure on shutdown.
+  const std::vector<std::uint16_t> expected_cmds = {
+      command::kGetStatus,     command::kGetParameter,  command::kGetParameter, command::kSetNtpSeconds,
+      command::kSetNtpFraction, command::kSetParameter,  command::kGetParameter, command::kSetParameter,
+      command::kSetParameter,  command::kSetParameter,  command::kStartMeasure, command::kStopMeasure};
+  EXPECT_EQ(emu.commands(), expected_cmds);
+  EXPECT_FALSE(emu.measuring());
+  EXPECT_EQ(emu.parameter(param::kDataOutputFlags), kOutputScansAndErrors);
+  EXPECT_EQ(emu.parameter(param::kScanFrequency), kFrequency12_5Hz);
+}
+
+TEST(LdmrsClientEmulator, GarbageBetweenMessagesIsSkippedAndCountedExactly) {
+  EmulatorOptions o = fast_emulator(30);
+  o.faults.garbage_every = 5;
+  o.faults.garbage_bytes = 61;
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(emu.port()), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 30; }));
+  client.stop();
+  const ClientCounters c = client.counters();
+  EXPECT_EQ(c.scans, 30U);
+  EXPECT_EQ(c.bytes_skipped, 6U * 61U);
+  EXPECT_EQ(c.malformed, 0U);
+  EXPECT_EQ(c.scan_gaps, 0U);
+}
+
+TEST(LdmrsClientEmulator, MessagesSplitOverManySmallWritesAreReassembled) {
+  EmulatorOptions o = fast_emulator(30);
+  o.faults.split_every = 3;
+  o.faults.split_bytes = 7;
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(emu.port()), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 30; }));
+  client.stop();
+  const ClientCounters c = client.counters();
+  EXPECT_EQ(c.scans, 30U);
+  EXPECT_EQ(c.bytes_skipped, 0U);
+  EXPECT_EQ(c.malformed, 0U);
+  // Ten scans of ~17 kB in 7-byte writes.
+  EXPECT_GT(emu.writes(), 10U * scan_message_bytes(emu, 3) / 7U);
+  for (std::size_t i = 0; i < 30; ++i) EXPECT_EQ(rec.messages()[i]->scan_number, i + 1);
+}
+
+TEST(LdmrsClientEmulator, WrongSizeFieldDropsThatScanOnlyAndIsCounted) {
+  EmulatorOptions o = fast_emulator(31);
+  o.faults.bad_size_every = 10;
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(emu.port()), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 28; }));
+  client.stop();
+  const ClientCounters c = client.counters();
+  EXPECT_EQ(c.scans, 28U);
+  EXPECT_EQ(c.malformed, 3U);
+  EXPECT_EQ(c.scan_gaps, 3U);
+  EXPECT_EQ(c.bytes_skipped, scan_message_bytes(emu, 10) + scan_message_bytes(emu, 20) + scan_message_bytes(emu, 30));
+  EXPECT_EQ(rec.messages()[9]->scan_number, 11U);
+}
+
+TEST(LdmrsClientEmulator, ErrorMessagesAreCountedByNamedBit) {
+  EmulatorOptions o = fast_emulator(20);
+  o.faults.error_every = 4;
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(emu.port()), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return client.counters().error_messages >= 5 && rec.size() >= 20; }));
+  client.stop();
+  const ClientCounters c = client.counters();
+  EXPECT_EQ(c.error_messages, 5U);
+  EXPECT_EQ(c.bits[8], 5U);  // error1.apd_under_temperature
+  EXPECT_EQ(error_warning_bit_name(8), "error1.apd_under_temperature");
+  EXPECT_EQ(c.bits[48 + 5], 5U);  // warning2.incorrect_command
+  EXPECT_EQ(c.bits[9], 0U);
+  EXPECT_EQ(c.scans, 20U);
+}
+
+TEST(LdmrsClientEmulator, ErrorOutputOffMeansNoErrorMessages) {
+  EmulatorOptions o = fast_emulator(20);
+  o.faults.error_every = 4;
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsConfig cfg = client_config(emu.port());
+  cfg.error_output = false;
+  LdmrsClient client(cfg, rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 20; }));
+  client.stop();
+  EXPECT_EQ(emu.parameter(param::kDataOutputFlags), 0xFFFEU);
+  EXPECT_EQ(emu.error_messages_sent(), 0U);
+  EXPECT_EQ(client.counters().error_messages, 0U);
+}
+
+TEST(LdmrsClientEmulator, UnknownTypesAreSkippedBySize) {
+  EmulatorOptions o = fast_emulator(20);
+  o.faults.unknown_every = 2;
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(emu.port()), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return client.counters().unknown_types >= 10 && rec.size() >= 20; }));
+  client.stop();
+  const ClientCounters c = client.counters();
+  EXPECT_EQ(c.unknown_types, 10U);
+  EXPECT_EQ(c.scans, 20U);
+  EXPECT_EQ(c.bytes_skipped, 0U);
+}
+
+TEST(LdmrsClientEmulator, DroppedConnectionIsReconnectedWithoutLosingScans) {
+  EmulatorOptions o = fast_emulator(35);
+  o.faults.drop_after = 10;
+  o.faults.drop_count = 2;
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(emu.port()), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 35; }));
+  client.stop();
+  const ClientCounters c = client.counters();
+  EXPECT_EQ(emu.drops_done(), 2U);
+  EXPECT_EQ(c.connects, 3U);
+  EXPECT_EQ(c.reconnects, 2U);
+  EXPECT_EQ(c.connection_drops, 2U);
+  EXPECT_EQ(c.scans, 35U);
+  // The emulator kept measuring across the drops, so scans were interleaved with the replies of
+  // the second and third start-up; every scan still arrived, in order.
+  for (std::size_t i = 0; i < 35; ++i) EXPECT_EQ(rec.messages()[i]->scan_number, i + 1);
+  EXPECT_EQ(c.unexpected_replies, 0U);
+}
+
+TEST(LdmrsClientEmulator, RestartedEmulatorOnTheSamePortIsReconnectedTo) {
+  auto first = std::make_unique<LdmrsEmulator>(fast_emulator(0));
+  first->start();
+  const std::uint16_t port = first->port();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(port), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 5; }));
+  first->stop();  // killed: the connection and the listener go away
+  first.reset();
+  ASSERT_TRUE(wait_until([&] { return client.counters().connection_drops >= 1; }));
+  EmulatorOptions o = fast_emulator(0);
+  o.port = port;
+  LdmrsEmulator second(o);
+  second.start();
+  ASSERT_EQ(second.port(), port);
+  ASSERT_TRUE(wait_until([&] { return second.scans_sent() >= 5 && client.counters().scans >= rec.size() && rec.size() >= 10; }));
+  ASSERT_TRUE(wait_until([&] { return client.measuring(); }));
+  client.stop();
+  const ClientCounters c = client.counters();
+  EXPECT_GE(c.reconnects, 1U);
+  EXPECT_EQ(second.connections(), 1U);
+  EXPECT_FALSE(second.measuring());  // Stop Measure reached the new emulator
+  // The new emulator counts from scan 1 again: the last scans came from it.
+  EXPECT_LE(rec.messages().back()->scan_number, second.scans_sent());
+}
+
+TEST(LdmrsClientEmulator, NoDataWhileMeasuringTriggersReconnect) {
+  LdmrsEmulator emu(fast_emulator(5));
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsConfig cfg = client_config(emu.port());
+  cfg.data_timeout_s = 0.3;
+  LdmrsClient client(cfg, rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return client.counters().reconnects >= 1; }));
+  client.stop();
+  EXPECT_GE(client.counters().data_timeouts, 1U);
+  EXPECT_EQ(client.counters().scans, 5U);
+}
+
+TEST(LdmrsClientEmulator, AnglesAreSetInTheOrderThatKeepsStartAboveEnd) {
+  // Moving the window down past the current end: the end must go first.
+  EmulatorOptions o = fast_emulator(3);
+  o.parameters[param::kStartAngle] = param_from_int16(1600);
+  o.parameters[param::kEndAngle] = param_from_int16(800);
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsConfig cfg = client_config(emu.port());
+  cfg.start_angle_deg = 12.53;  // 401 ticks: odd, moved inward to 400
+  cfg.end_angle_deg = -12.5;
+  LdmrsClient client(cfg, rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
+  client.stop();
+  EXPECT_EQ(client.counters().startup_failures, 0U);
+  EXPECT_EQ(int16_from_param(emu.parameter(param::kStartAngle)), 400);
+  EXPECT_EQ(int16_from_param(emu.parameter(param::kEndAngle)), -400);
+  std::vector<std::uint16_t> order;
+  for (const auto& [index, value] : emu.parameter_writes()) {
+    if (index == param::kStartAngle || index == param::kEndAngle) order.push_back(index);
+  }
+  EXPECT_EQ(order, (std::vector<std::uint16_t>{param::kEndAngle, param::kStartAngle}));
+  // Points only inside the configured field of view.
+  for (const LaserPoint& p : rec.messages()[0]->points) {
+    EXPECT_LE(std::abs(std::atan2(-p.y_m, p.x_m)), 12.5 * 3.14159265 / 180.0 + 1e-4);
+  }
+}
+
+TEST(LdmrsClientEmulator, AnglesMovingUpSetStartFirst) {
+  EmulatorOptions o = fast_emulator(3);
+  o.parameters[param::kStartAngle] = param_from_int16(-800);
+  o.parameters[param::kEndAngle] = param_from_int16(-1600);
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(emu.port()), rec);  // default 50 .. -60 deg
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
+  client.stop();
+  std::vector<std::uint16_t> order;
+  for (const auto& [index, value] : emu.parameter_writes()) {
+    if (index == param::kStartAngle || index == param::kEndAngle) order.push_back(index);
+  }
+  EXPECT_EQ(order, (std::vector<std::uint16_t>{param::kStartAngle, param::kEndAngle}));
+  EXPECT_EQ(int16_from_param(emu.parameter(param::kStartAngle)), 1600);
+  EXPECT_EQ(int16_from_param(emu.parameter(param::kEndAngle)), -1920);
+}
+
+TEST(LdmrsClientEmulator, ScanFrequencyIsConfigured) {
+  LdmrsEmulator emu(fast_emulator(3));
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsConfig cfg = client_config(emu.port());
+  cfg.scan_frequency_hz = 50.0;
+  LdmrsClient client(cfg, rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
+  client.stop();
+  EXPECT_EQ(emu.parameter(param::kScanFrequency), kFrequency50Hz);
+  // 0.5 deg steps at 50 Hz: half the points of 12.5 Hz.
+  EXPECT_EQ(rec.messages()[0]->points.size(), 4U * (3520U / 16U + 1U));
+}
+
+TEST(LdmrsClientEmulator, UnsupportedUpsideDownParameterIsAFailedReplyNotAFailedStartup) {
+  LdmrsEmulator emu(fast_emulator(2));
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(emu.port()), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 2; }));
+  client.stop();
+  EXPECT_EQ(client.counters().command_failures, 1U);  // Get Parameter 0x1109 -> 0x8011
+  EXPECT_EQ(client.counters().startup_failures, 0U);
+  EXPECT_FALSE(client.sensor_info().upside_down_supported);
+
+  EmulatorOptions o = fast_emulator(2);
+  o.parameters[param::kUpsideDown] = 1;
+  o.parameters[param::kBeamTilt] = param_from_int16(-100);
+  LdmrsEmulator emu2(o);
+  emu2.start();
+  RecordingPublisher<LaserScan> rec2;
+  LdmrsClient client2(client_config(emu2.port()), rec2);
+  client2.start();
+  ASSERT_TRUE(wait_until([&] { return rec2.size() >= 2; }));
+  client2.stop();
+  EXPECT_EQ(client2.counters().command_failures, 0U);
+  EXPECT_TRUE(client2.sensor_info().upside_down_supported);
+  EXPECT_TRUE(client2.sensor_info().upside_down);
+  EXPECT_NEAR(client2.sensor_info().beam_tilt_rad, -0.01, 1e-12);
+  // The tilt moves the points: same wire data, different z.
+  EXPECT_NE(rec.messages()[0]->points[0].z_m, rec2.messages()[0]->points[0].z_m);
+}
+
+TEST(LdmrsClientEmulator, SensorClockIsMappedToHostTime) {
+  // The sensor's clock is 1000 s ahead and not set by the driver: the mapping removes it.
+  EmulatorOptions o = fast_emulator(10);
+  o.sensor_clock_offset_us = 1'000'000'000;
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsConfig cfg = client_config(emu.port());
+  cfg.sync_clock = false;
+  LdmrsClient client(cfg, rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 10; }));
+  client.stop();
+  EXPECT_EQ(emu.sensor_clock_offset_us(), 1'000'000'000);
+  EXPECT_NEAR(static_cast<double>(client.clock_offset().count()), -1e9, 30e6);
+  const auto now = std::chrono::time_point_cast<Micros>(std::chrono::system_clock::now());
+  EXPECT_LT(std::abs((now - rec.messages().back()->stamp).count()), 60'000'000);
+
+  // With sync_clock the driver sets the sensor's clock to host time at start-up.
+  LdmrsEmulator emu2(o);
+  emu2.start();
+  RecordingPublisher<LaserScan> rec2;
+  LdmrsClient client2(client_config(emu2.port()), rec2);
+  client2.start();
+  ASSERT_TRUE(wait_until([&] { return rec2.size() >= 3; }));
+  client2.stop();
+  EXPECT_LT(std::abs(emu2.sensor_clock_offset_us()), 30'000'000);
+  EXPECT_LT(std::abs(client2.clock_offset().count()), 30'000'000);
+}
+
+TEST(LdmrsClientEmulator, UnreachableSensorIsRetriedWithBackoffAndStopsCleanly) {
+  std::uint16_t port = 0;
+  {
+    Socket probe = listen_tcp("127.0.0.1", 0, port);  // a port nobody listens on once closed
+  }
+  RecordingPublisher<LaserScan> rec;
+  LdmrsClient client(client_config(port), rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return client.counters().connect_failures >= 3; }));
+  client.stop();
+  EXPECT_EQ(client.counters().connects, 0U);
+  EXPECT_FALSE(client.measuring());
+}
+
+}  // namespace
+}  // namespace evigrid::drivers::ldmrs
