@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 
 namespace evigrid {
 
@@ -132,12 +133,64 @@ bool merge_cell(const Bba& prior, const Bba& evidence, const TemporalParams& par
   return false;
 }
 
+namespace {
+
+// The local cells [ix0, ix1] × [iy0, iy1] that hold evidence (min_evidence), or false when none
+// does: the merge only visits world cells over that box.
+bool evidence_box(const EvidenceGrid& local, float min_evidence, int& ix0, int& ix1, int& iy0, int& iy1) {
+  const GridGeometry& g = local.geometry();
+  const std::span<const float> omega = local.omega();
+  const float limit = 1.0F - min_evidence;
+  ix0 = g.width;
+  ix1 = -1;
+  iy0 = g.height;
+  iy1 = -1;
+  for (int iy = 0; iy < g.height; ++iy) {
+    const float* row = omega.data() + static_cast<std::size_t>(iy) * static_cast<std::size_t>(g.width);
+    int first = -1;
+    int last = -1;
+    for (int ix = 0; ix < g.width; ++ix) {
+      if (row[ix] < limit) {
+        if (first < 0) first = ix;
+        last = ix;
+      }
+    }
+    if (first < 0) continue;
+    iy0 = std::min(iy0, iy);
+    iy1 = iy;
+    ix0 = std::min(ix0, first);
+    ix1 = std::max(ix1, last);
+  }
+  return ix1 >= 0;
+}
+
+// Narrows [lo, hi] to the t for which a + t·d lies in [b0, b1] (widened by one step each side, the
+// exact test is done per cell).
+void narrow(double a, double d, double b0, double b1, std::int64_t& lo, std::int64_t& hi) {
+  if (std::abs(d) < 1e-12) {
+    if (a < b0 || a > b1) hi = lo - 1;
+    return;
+  }
+  double t0 = (b0 - a) / d;
+  double t1 = (b1 - a) / d;
+  if (t0 > t1) std::swap(t0, t1);
+  lo = std::max(lo, static_cast<std::int64_t>(std::floor(t0)) - 1);
+  hi = std::min(hi, static_cast<std::int64_t>(std::ceil(t1)) + 1);
+}
+
+}  // namespace
+
 void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& world_T_vehicle,
                        const TemporalParams& params, MapLayer layer, MergeReport& report) {
   report.clear();
   report.layer = layer;
   const GridGeometry& lg = local.geometry();
   if (lg.cells() == 0) return;
+  int bx0 = 0;
+  int bx1 = 0;
+  int by0 = 0;
+  int by1 = 0;
+  if (!evidence_box(local, params.min_evidence, bx0, bx1, by0, by1)) return;
   const GlobalMapParams& mp = map.params();
   const double res = mp.resolution_m;
   const double c = std::cos(world_T_vehicle.yaw_rad);
@@ -145,15 +198,15 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
   const double tx_w = world_T_vehicle.x_m;
   const double ty_w = world_T_vehicle.y_m;
 
-  // World bounding box of the local rectangle.
+  // The evidence box in the vehicle frame and its world bounding box.
+  const double lx0 = lg.origin_x_m + bx0 * lg.resolution_m;
+  const double ly0 = lg.origin_y_m + by0 * lg.resolution_m;
+  const double lx1 = lg.origin_x_m + (bx1 + 1) * lg.resolution_m;
+  const double ly1 = lg.origin_y_m + (by1 + 1) * lg.resolution_m;
   double min_x = std::numeric_limits<double>::infinity();
   double min_y = min_x;
   double max_x = -min_x;
   double max_y = -min_x;
-  const double lx0 = lg.origin_x_m;
-  const double ly0 = lg.origin_y_m;
-  const double lx1 = lx0 + lg.width * lg.resolution_m;
-  const double ly1 = ly0 + lg.height * lg.resolution_m;
   for (const double lx : {lx0, lx1}) {
     for (const double ly : {ly0, ly1}) {
       const double wx = tx_w + c * lx - s * ly;
@@ -170,7 +223,11 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
   const TileCoord tlo = map.tile_of(lo);
   const TileCoord thi = map.tile_of(hi);
   const std::int64_t n = mp.tile_cells;
-  const float min_evidence = params.min_evidence;
+  const float omega_limit = 1.0F - params.min_evidence;
+  const std::span<const float> local_omega = local.omega();
+  // Moving one world cell along x moves the centre by R(yaw)ᵀ·(res, 0) in the vehicle frame.
+  const double step_lx = c * res;
+  const double step_ly = -s * res;
 
   for (std::int32_t tx = tlo.tx; tx <= thi.tx; ++tx) {
     for (std::int32_t ty = tlo.ty; ty <= thi.ty; ++ty) {
@@ -183,14 +240,23 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
       const std::int64_t gy1 = std::min<std::int64_t>(hi.gy, std::int64_t{ty} * n + n - 1);
       for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
         const double wy = (static_cast<double>(gy) + 0.5) * res - ty_w;
-        for (std::int64_t gx = gx0; gx <= gx1; ++gx) {
+        // Vehicle-frame centre of world cell gx = 0 on this row; the cells whose centre can fall
+        // in the evidence box form one interval of gx.
+        const double wx_origin = 0.5 * res - tx_w;
+        const double ax = c * wx_origin + s * wy;
+        const double ay = -s * wx_origin + c * wy;
+        std::int64_t row_lo = gx0;
+        std::int64_t row_hi = gx1;
+        narrow(ax, step_lx, lx0, lx1, row_lo, row_hi);
+        narrow(ay, step_ly, ly0, ly1, row_lo, row_hi);
+        for (std::int64_t gx = row_lo; gx <= row_hi; ++gx) {
           const double wx = (static_cast<double>(gx) + 0.5) * res - tx_w;
           // World cell centre in the vehicle frame: R(yaw)ᵀ·(w − t).
           const auto lc = lg.cell_of(c * wx + s * wy, -s * wx + c * wy);
           if (!lc) continue;
           const std::size_t li = lg.index(*lc);
+          if (!(local_omega[li] < omega_limit)) continue;
           const Bba ev = local.at(li);
-          if (!(1.0F - ev.omega > min_evidence)) continue;
           if (tile == nullptr) {
             tile = &map.insert_tile(tc);
             ++report.tiles_created;

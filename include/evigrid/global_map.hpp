@@ -12,7 +12,7 @@
 // - Resampling: every world cell whose centre, taken into the vehicle frame with the inverse of
 //   world_T_vehicle, falls in a local cell takes that local cell's BBA (nearest, no interpolation;
 //   a centre on a local border belongs to the upper cell as GridGeometry::cell_of says). Local
-//   cells that are (nearly) vacuous, 1 − m(Ω) ≤ min_evidence, leave the world cell untouched.
+//   cells that are (nearly) vacuous, m(Ω) ≥ 1 − min_evidence, leave the world cell untouched.
 // - Combination: the prior P and the new evidence N are combined conjunctively; the conflict K is
 //   split into arrived = P(F)·N(O) (free before, occupied now) and left = P(O)·N(F) (occupied
 //   before, free now). If K > conflict_threshold (or K = 1), the cell is re-initialised to N and
