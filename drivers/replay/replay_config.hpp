@@ -1,0 +1,22 @@
+// Config section `replay`: how `evigrid replay` reads and paces a RobotCar log. Read by
+// tools/config/replay_config.cpp; turned into RobotcarLog::Options and ReplayOptions by
+// tools/replay_pass.cpp. Command-line flags (--realtime, --speed, --start, --end) override it.
+#pragma once
+
+#include <string>
+
+#include "evigrid/messages.hpp"
+
+namespace evigrid::drivers::replay {
+
+struct ReplayConfig {
+  std::string calibration_dir;  // extrinsics/ and models/ folder; empty: the log folder itself
+  bool realtime = false;        // pace by the recorded timestamps (× speed) instead of unpaced
+  double speed = 1.0;           // realtime: recorded seconds per wall second (> 0)
+  double start_s = 0.0;         // window start, seconds after the log's first stamp
+  double end_s = 0.0;           // window end, seconds after the log's first stamp; 0: the end
+  PixelFormat stereo_format = PixelFormat::kBayerGB8;  // what the stereo PNGs hold
+  double ins_gap_warn_s = 0.1;  // INS rows further apart are reported as a gap
+};
+
+}  // namespace evigrid::drivers::replay
