@@ -44,3 +44,142 @@ can:
       signed: true
       scale: 0.0001
       offset: 0.0
+
+eval:
+  # evigrid eval: a map cell is predicted occupied when m(O) is at least this.
+  occupied_threshold: 0.5
+  # A map cell counts as observed when m(Omega) is below this.
+  observed_threshold: 0.99
+  # A prediction matches the truth within this distance [m].
+  tolerance_m: 0.5
+
+camera:
+  # GigE Vision stereo head read through Aravis (evigrid run / evigrid record --camera LEFT,RIGHT).
+  # two_cameras: a left and a right device paired by device timestamp; side_by_side: one device
+  # whose frames hold the left image then the right image.
+  layout: two_cameras
+  # Devices: an Aravis device id (Vendor-Model-Serial), a serial number or an IP address.
+  # Empty: no camera configured (--camera sets both).
+  left: ""
+  # Right device (two_cameras only; must stay empty for side_by_side).
+  right: ""
+  # GenICam PixelFormat: Mono8, BayerGB8 (RobotCar XB3), BayerGR8, BayerRG8 or BayerBG8.
+  pixel_format: BayerGB8
+  # Sensor region (OffsetX, OffsetY, Width, Height) [px]; width_px = height_px = 0 keeps the
+  # camera's. For side_by_side the region is the whole frame (both images; even width).
+  region:
+    x_px: 0
+    y_px: 0
+    width_px: 0
+    height_px: 0
+  # AcquisitionFrameRate [Hz] (free running), or the software trigger rate; 0 keeps the camera's.
+  frame_rate_hz: 16.0
+  # ExposureTime [us]; 0 keeps the camera's (e.g. its auto exposure).
+  exposure_us: 0
+  # Gain [dB]; -1 keeps the camera's.
+  gain_db: -1
+  # off: free running; software: the driver triggers both cameras at frame_rate_hz; or a
+  # hardware trigger source name such as Line0 (TriggerMode On, TriggerSource <name>).
+  trigger: "off"
+  # Buffers allocated per camera at start-up and recycled (no allocation per frame).
+  stream_buffers: 8
+  # Left and right frames pair when their device timestamps differ by at most this [us]; the
+  # two device clocks must be synchronised (stereo head, PTP or a shared trigger).
+  pair_tolerance_us: 5000
+  # A camera delivering nothing for this long is considered lost and reopened [ms].
+  frame_timeout_ms: 2000
+  # Reopen backoff: first wait, doubled per failed attempt up to the maximum [ms].
+  reopen_initial_ms: 200
+  reopen_max_ms: 5000
+  # Ask the camera to resend lost GVSP packets (frames still incomplete are dropped and counted).
+  packet_resend: true
+
+pipeline:
+  # Slot pools per stream, allocated at start-up: frames alive at once (being filled, queued, in
+  # the graph). Replay blocks the reader when a pool is empty; live drops the oldest frame.
+  laser_slots: 8
+  stereo_slots: 6
+  ins_slots: 256
+  odometry_slots: 256
+  # Frame units in the flow graph at once (the limiter's threshold); each holds four local grids.
+  max_in_flight: 4
+  # Point capacity reserved per laser slot (an LD-MRS scan has at most ~11000 echoes).
+  laser_max_points: 16384
+  # Image buffers allocated per stereo slot [px] (XB3 wide: 1280 x 960).
+  stereo_max_width: 1280
+  stereo_max_height: 960
+  # Frames processed at once by the parallel stages (0: unlimited).
+  stereo_concurrency: 2
+  laser_concurrency: 2
+  fusion_concurrency: 2
+  # A laser scan and a stereo pair closer in time than this (and mutually nearest) are fused as
+  # a pair, FG = LG (+) SG', in the stereo frame's time [ms]; others are merged alone.
+  pair_tolerance_ms: 25.0
+  # Live: unprocessed frames a stream may hold before the oldest is dropped (and counted).
+  live_max_pending: 2
+
+stereo:
+  camera:
+    # Rectified camera at the INPUT resolution (XB3 wide pair, stereo_wide_left model).
+    width: 1280            # [px]
+    height: 960            # [px]
+    f_px: 983.044006       # focal length, fx = fy after rectification [px]
+    cx_px: 643.646973      # principal point [px]
+    cy_px: 493.378998      # [px]
+    baseline_m: 0.239983   # left to right camera, right camera at +y [m]
+    # Nominal mounting over flat ground: the fallback ground line when none is fitted, and the
+    # centre of the plausibility window of a fitted line.
+    nominal_height_m: 1.8  # camera above the road [m]
+    nominal_pitch_rad: 0.0 # optical axis below the horizon, + = down [rad]
+    # Left camera -> vehicle frame, x y z roll pitch yaw [m, rad]; zeros: the vehicle frame is the
+    # stereo camera frame (RobotCar's stereo.txt).
+    extrinsics: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+  image:
+    # Bayer pattern: auto (as the frame says), mono, gbrg (RobotCar), grbg, rggb or bggr.
+    bayer_pattern: auto
+    # none: images already rectified (the simulator's); maps: remap with lut_left/lut_right.
+    rectification: none
+    # RobotCar distortion LUTs (models/<name>_distortion_lut.bin) used when rectification: maps.
+    lut_left: ""
+    lut_right: ""
+    # Processing scale: 0.5 turns 1280x960 into 640x480, the seed's half resolution. The pixel
+    # values below are in processing pixels: scale them with this.
+    scale: 0.5
+  disparity:
+    # bm (OpenCV StereoBM, the seed's block matching) or sgbm (StereoSGBM, denser, ~2.5x slower).
+    matcher: bm
+    num_disparities: 32    # multiple of 16; 32 at 640x480 sees from 3.7 m [px]
+    block_size: 15         # BM block, odd >= 5 (the seed's 15) [px]
+    sgbm_block_size: 5     # SGBM block, odd [px]
+    uniqueness_ratio: 10   # [%] margin of the best match over the second
+    texture_threshold: 10  # BM: blocks with less texture are invalid
+    speckle_window: 100    # speckle filter region [px], 0 off
+    speckle_range: 2       # disparity variation within a speckle [px]
+    prefilter_cap: 31      # 1..63
+    sgbm_p1: 0             # SGBM smoothness penalties; 0: 8*bs^2 and 32*bs^2
+    sgbm_p2: 0
+    sgbm_3way: true        # SGBM 3-way mode (faster)
+  model:
+    min_texture_stddev: 2.0   # left image grey-level std dev below this: frame skipped (no texture)
+    min_valid_fraction: 0.01  # fewer valid disparities than this fraction: frame skipped
+    roi_top_frac: 0.0         # rows used, as fractions of the height (top kept for gates and doors)
+    roi_bottom_frac: 0.78125  # the seed's row 750 of 960
+    vdisp_min_count: 8        # V-disparity cells with fewer pixels do not vote for the ground [px]
+    ransac_iterations: 200    # ground-line hypotheses
+    ransac_tolerance_px: 1.0  # a row supports the line within this disparity [px]
+    ransac_seed: 12345        # fixed: the same frame gives the same line
+    min_inlier_frac: 0.25     # of the matchable ground rows, else the nominal line
+    max_height_dev_m: 0.6     # fitted camera height within this of nominal_height_m, else nominal
+    max_pitch_dev_rad: 0.08   # fitted pitch within this of nominal_pitch_rad, else nominal
+    min_height_m: 0.25        # obstacle pixels at least this far above the ground [m]
+    max_height_m: 3.5         # and at most this (overhead structure ignored) [m]
+    udisp_min_disparity: 5    # U-disparity over d in [5, 25] (the seed's) [px]
+    udisp_max_disparity: 25
+    udisp_min_count: 11       # cells with more than 10 pixels kept (the seed's)
+    sigma_u_px: 20.0          # matching error along u (the seed's) [px]
+    sigma_d_px: 0.5           # matching error in disparity (the seed's) [px]
+    window_forward_cells: 7   # Gaussian spread window, odd (the seed's 5 x 7) [cells]
+    window_lateral_cells: 5
+    alpha_a: 0.3              # m(O) = confidence * tanh(alpha_a * C_total) (the seed's 0.3)
+    confidence: 0.7           # camera confidence (the seed's 0.7)
+    max_range_m: 40.0         # no stereo evidence beyond [m]

@@ -3,8 +3,19 @@ add_library(evigrid_config STATIC
   config/config_node.cpp
   config/config.cpp
   config/sections.cpp
+  config/ldmrs_config.cpp
+  config/camera_config.cpp
   config/can_config.cpp
   config/replay_config.cpp
+  config/eval_config.cpp
+  config/pipeline_config.cpp
+  config/stereo_config.cpp
+  config/grid_config.cpp
+  config/laser_config.cpp
+  config/fusion_config.cpp
+  config/temporal_config.cpp
+  config/lifelong_config.cpp
+  config/sim_config.cpp
 )
 target_include_directories(evigrid_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evigrid_config
@@ -26,7 +37,7 @@ target_link_libraries(evigrid PRIVATE evigrid_config CLI11::CLI11 spdlog::spdlog
 
 # Subsystems of the tools layer (the simulator, output writers, eval, bench) each keep their
 # sources in tools/<part>/sources.cmake: a library of their own and/or target_sources(evigrid ...).
-foreach(part sim emulator output eval bench)
+foreach(part sim emulator output eval bench run)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/sources.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${part}/sources.cmake)
   endif()

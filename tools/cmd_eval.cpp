@@ -1,13 +1,53 @@
-// `evigrid eval`: scores a run against ground truth.
+// `evigrid eval OUT --truth DIR`: scores a run against the simulator's ground truth; prints a
+// table and writes JSON (OUT/eval.json unless --json says otherwise).
+#include <filesystem>
+#include <iostream>
+
+#include <spdlog/spdlog.h>
+
 #include "tools/cli_common.hpp"
+#include "tools/eval/eval.hpp"
+#include "tools/output/npy.hpp"
 
 namespace evigrid::cli {
 
+namespace {
+struct EvalOptions {
+  std::string out;
+  std::string truth;
+  std::string json;
+  double tolerance_m = -1.0;
+  double occupied_threshold = -1.0;
+};
+}  // namespace
+
 void register_eval(CLI::App& app, Context& ctx) {
+  auto opts = std::make_shared<EvalOptions>();
   CLI::App* sub = app.add_subcommand("eval", "scores a run against ground truth");
   add_common_options(sub, ctx.common);
-  sub->callback([&ctx] {
-    ctx.run = [](const config::Config&) { return not_implemented("evigrid eval", 7); };
+  sub->add_option("OUT", opts->out, "output folder of a run (holds map/)")->required()->check(CLI::ExistingDirectory);
+  sub->add_option("--truth", opts->truth, "the simulator's folder (or its ground_truth/)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--json", opts->json, "where to write the JSON (default OUT/eval.json)");
+  sub->add_option("--tolerance", opts->tolerance_m, "match distance [m] (overrides eval.tolerance_m)")
+      ->check(CLI::Range(0.0, 10.0));
+  sub->add_option("--occupied-threshold", opts->occupied_threshold, "m(O) threshold (overrides eval.occupied_threshold)")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->callback([&ctx, opts] {
+    ctx.run = [opts](const config::Config& cfg) {
+      eval::EvalParams p = cfg.eval;
+      if (opts->tolerance_m >= 0) p.tolerance_m = opts->tolerance_m;
+      if (opts->occupied_threshold >= 0) p.occupied_threshold = opts->occupied_threshold;
+      const eval::EvalResult r = eval::evaluate(opts->out, opts->truth, p);
+      std::cout << eval::to_table(r);
+      const std::filesystem::path json = opts->json.empty() ? std::filesystem::path(opts->out) / "eval.json"
+                                                            : std::filesystem::path(opts->json);
+      const std::string text = eval::to_json(r, p);
+      output::write_file_atomic(json, std::span<const char>(text.data(), text.size()));
+      spdlog::info("wrote {}", json.string());
+      return 0;
+    };
   });
 }
 

@@ -9,9 +9,20 @@
 #include <string>
 
 #include "drivers/can/can_config.hpp"
+#include "drivers/ldmrs/ldmrs_config.hpp"
 #include "drivers/replay/replay_config.hpp"
 #include "evigrid/pose_track.hpp"
+#include "evigrid/global_map.hpp"
+#include "evigrid/laser_model.hpp"
+#include "evigrid/lifelong.hpp"
+#include "evigrid/sensor_fusion.hpp"
+#include "drivers/gige/camera_config.hpp"
+#include "evigrid/stereo_params.hpp"
+#include "pipeline/pipeline_config.hpp"
 #include "tools/config/config_node.hpp"
+#include "tools/record/record_config.hpp"
+#include "tools/eval/eval.hpp"
+#include "tools/sim/sim_options.hpp"
 
 namespace evigrid::config {
 
@@ -24,10 +35,22 @@ struct GeneralConfig {
 struct Config {
   std::string source = "(built-in defaults)";  // file the config came from
   GeneralConfig general;
+  drivers::ldmrs::LdmrsConfig ldmrs;
+  record::RecordConfig record;
   // Sections are added here by their owners, e.g. `laser::LaserModelParams laser;`.
+  drivers::gige::CameraConfig camera;
   drivers::can::CanConfig can;
   drivers::replay::ReplayConfig replay;
   PoseTrackParams poses;
+  eval::EvalParams eval;
+  pipeline::PipelineConfig pipeline;
+  StereoParams stereo;
+  GridParams grid;
+  LaserModelParams laser;
+  FusionParams fusion;
+  TemporalParams temporal;
+  LifelongParams lifelong;
+  sim::SimOptions sim;
 };
 
 /// Reads every section of `root` into `cfg` (starting from cfg's values as defaults) and

@@ -1,0 +1,1 @@
+evigrid_add_test(test_eval SOURCES test_eval.cpp LIBS evigrid_eval)

@@ -1,0 +1,164 @@
+// evigrid eval on a hand-built truth and map whose scores are computed by hand.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
+
+#include "tools/eval/eval.hpp"
+#include "tools/output/npy.hpp"
+#include "tools/output/raster_geometry.hpp"
+
+namespace evigrid::eval {
+namespace {
+
+namespace fs = std::filesystem;
+
+class EvalFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / ("evigrid_eval_" + std::to_string(::getpid()) + "_" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(root_ / "sim" / "ground_truth");
+    fs::create_directories(root_ / "out" / "map");
+    // Truth: 0.2 m cells, 50 along northing (x) × 20 along easting (y), all free but for
+    // a wall (id 1, hit by the laser), a raised obstacle no laser point hit (id 2), and a
+    // moving object's footprint (id 3).
+    const fs::path gt = root_ / "sim" / "ground_truth";
+    output::write_geometry_json(gt / "truth_geometry.json", {0.2, 1000.0, 2000.0, 50, 20});
+    cv::Mat labels(20, 50, CV_8U, cv::Scalar(1));
+    cv::Mat ids(20, 50, CV_16U, cv::Scalar(0));
+    labels(cv::Rect(30, 5, 2, 10)) = 2;  // x 30..31, y 5..14
+    ids(cv::Rect(30, 5, 2, 10)) = 1;
+    labels(cv::Rect(40, 5, 2, 5)) = 2;   // x 40..41, y 5..9
+    ids(cv::Rect(40, 5, 2, 5)) = 2;
+    labels(cv::Rect(10, 8, 4, 4)) = 3;   // x 10..13, y 8..11
+    ids(cv::Rect(10, 8, 4, 4)) = 3;
+    cv::imwrite((gt / "truth_labels.png").string(), labels);
+    cv::imwrite((gt / "truth_obstacle_ids.png").string(), ids);
+    std::ofstream(gt / "obstacles.csv") << "id,class,dynamic,height_band,laser_hits\n1,wall,0,2,120\n"
+                                           "2,gate,0,4,0\n3,pedestrian,1,2,40\n";
+    // Map: 0.4 m cells over the same area, everything observed free-ish.
+    map_geometry_ = {0.4, 1000.0, 2000.0, 25, 10};
+    output::write_geometry_json(root_ / "out" / "map" / "geometry.json", map_geometry_);
+    fused_ = laser_ = stereo_ = masses(0.0F);
+    states_ = cv::Mat(10, 25, CV_8U, cv::Scalar(1));  // CF
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  std::vector<float> masses(float occ) const {
+    std::vector<float> m(static_cast<std::size_t>(map_geometry_.width * map_geometry_.height) * 4);
+    for (std::size_t i = 0; i < m.size() / 4; ++i) {
+      m[4 * i + 0] = 0.0F;
+      m[4 * i + 1] = 0.5F - occ;
+      m[4 * i + 2] = occ;
+      m[4 * i + 3] = 0.5F;
+    }
+    return m;
+  }
+  static void occupy(std::vector<float>& m, int ix, int iy) {
+    const std::size_t i = static_cast<std::size_t>(iy) * 25 + static_cast<std::size_t>(ix);
+    m[4 * i + 1] = 0.0F;
+    m[4 * i + 2] = 0.8F;
+    m[4 * i + 3] = 0.2F;
+  }
+  void write_map() {
+    const fs::path map = root_ / "out" / "map";
+    const std::vector<std::size_t> shape{10, 25, 4};
+    output::write_npy(map / "fused.npy", std::span<const float>(fused_), shape);
+    output::write_npy(map / "laser.npy", std::span<const float>(laser_), shape);
+    output::write_npy(map / "stereo.npy", std::span<const float>(stereo_), shape);
+    cv::imwrite((map / "lifelong.png").string(), states_);
+  }
+
+  fs::path root_;
+  output::RasterGeometry map_geometry_;
+  std::vector<float> fused_, laser_, stereo_;
+  cv::Mat states_;
+};
+
+TEST_F(EvalFixture, ScoresMatchHandCount) {
+  for (int iy = 2; iy <= 7; ++iy) {  // the wall: map x 15 covers truth x 30..31
+    occupy(fused_, 15, iy);
+    occupy(laser_, 15, iy);
+    states_.at<std::uint8_t>(iy, 15) = 4;
+  }
+  for (int iy = 2; iy <= 4; ++iy) {  // the raised obstacle: only stereo sees it
+    occupy(fused_, 20, iy);
+    occupy(stereo_, 20, iy);
+    states_.at<std::uint8_t>(iy, 20) = 4;
+  }
+  occupy(fused_, 5, 8);  // a false positive in free space: 4 truth cells
+  occupy(fused_, 6, 5);  // the moving object's trail: 4 truth cells
+  states_.at<std::uint8_t>(5, 6) = 4;
+  write_map();
+
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(r.region_cells, 1000U);
+  EXPECT_EQ(r.fused.surface_cells, 30U);
+  EXPECT_EQ(r.fused.recalled, 30U);
+  EXPECT_EQ(r.fused.predicted, 44U);
+  EXPECT_EQ(r.fused.true_positive, 36U);
+  EXPECT_EQ(r.fused.false_positive, 4U);
+  EXPECT_EQ(r.fused.trail, 4U);
+  EXPECT_DOUBLE_EQ(r.fused.precision, 0.9);
+  EXPECT_DOUBLE_EQ(r.fused.unhit_recall, 1.0);
+  EXPECT_EQ(r.laser.recalled, 20U);
+  EXPECT_DOUBLE_EQ(r.laser.unhit_recall, 0.0);
+  EXPECT_DOUBLE_EQ(r.laser.precision, 1.0);
+  EXPECT_EQ(r.stereo.recalled, 10U);
+  EXPECT_DOUBLE_EQ(r.stereo.unhit_recall, 1.0);
+  EXPECT_EQ(r.lifelong.static_cells, 30U);
+  EXPECT_DOUBLE_EQ(r.lifelong.sa, 1.0);
+  EXPECT_EQ(r.lifelong.dynamic_cells, 16U);
+  EXPECT_EQ(r.lifelong.dynamic_fo, 4U);
+  EXPECT_DOUBLE_EQ(r.lifelong.da, 0.75);
+  EXPECT_NEAR(r.lifelong.aa, std::sqrt(0.75), 1e-12);
+  const std::string json = to_json(r, EvalParams{});
+  EXPECT_NE(json.find("\"unhit_recall\": 1.000000"), std::string::npos) << json;
+  EXPECT_NE(to_table(r).find("fused"), std::string::npos);
+}
+
+TEST_F(EvalFixture, ToleranceChangesTheMatch) {
+  occupy(fused_, 17, 4);  // 2 map cells (0.8 m) beyond the wall
+  write_map();
+  EvalParams tight;
+  tight.tolerance_m = 0.2;
+  EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", tight).fused.true_positive, 0U);
+  EvalParams loose;
+  loose.tolerance_m = 1.5;
+  EXPECT_GT(evaluate(root_ / "out", root_ / "sim", loose).fused.true_positive, 0U);
+}
+
+TEST_F(EvalFixture, UnobservedCellsAreNotScored) {
+  fused_ = masses(0.0F);
+  for (std::size_t i = 0; i < fused_.size() / 4; ++i) {
+    fused_[4 * i + 1] = 0.0F;
+    fused_[4 * i + 3] = 1.0F;  // vacuous: never observed
+  }
+  write_map();
+  EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", EvalParams{}).region_cells, 0U);
+}
+
+TEST_F(EvalFixture, MissingOrMismatchedFilesAreNamed) {
+  write_map();
+  fs::remove(root_ / "out" / "map" / "stereo.npy");
+  try {
+    evaluate(root_ / "out", root_ / "sim", EvalParams{});
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("stereo.npy"), std::string::npos) << e.what();
+  }
+  std::vector<float> wrong(10 * 24 * 4, 0.0F);
+  output::write_npy(root_ / "out" / "map" / "stereo.npy", std::span<const float>(wrong), {10, 24, 4});
+  try {
+    evaluate(root_ / "out", root_ / "sim", EvalParams{});
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("shape"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace evigrid::eval

@@ -1,0 +1,13 @@
+// Config section `eval`: how evigrid eval matches a map against ground truth.
+#include "tools/config/sections.hpp"
+
+namespace evigrid::config {
+
+void read_eval(ConfigNode node, eval::EvalParams& p) {
+  node.get("occupied_threshold", p.occupied_threshold, 0.0, 1.0);
+  node.get("observed_threshold", p.observed_threshold, 0.0, 1.0);
+  node.get("tolerance_m", p.tolerance_m, 0.0, 10.0);
+  node.finish();
+}
+
+}  // namespace evigrid::config

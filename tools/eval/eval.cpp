@@ -1,0 +1,304 @@
+// evigrid eval: map layers sampled on the truth raster, then counted (definitions in eval.hpp).
+#include "tools/eval/eval.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tools/output/npy.hpp"
+#include "tools/output/raster_geometry.hpp"
+
+namespace evigrid::eval {
+
+namespace {
+
+using output::RasterGeometry;
+
+constexpr std::uint8_t kTruthFree = 1;
+constexpr std::uint8_t kTruthStatic = 2;
+constexpr std::uint8_t kTruthDynamic = 3;
+constexpr std::uint8_t kStateFo = 4;
+
+cv::Mat read_png(const std::filesystem::path& file, int depth, const RasterGeometry& g) {
+  if (!std::filesystem::exists(file)) throw std::runtime_error(file.string() + ": missing");
+  cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  if (m.empty()) throw std::runtime_error(file.string() + ": cannot decode the PNG");
+  if (m.channels() != 1 || m.depth() != depth) {
+    throw std::runtime_error(file.string() + ": expected a single-channel " + (depth == CV_8U ? "8" : "16") + "-bit image");
+  }
+  if (m.cols != g.width || m.rows != g.height) {
+    throw std::runtime_error(fmt::format("{}: is {}x{}, its geometry says {}x{}", file.string(), m.cols, m.rows,
+                                         g.width, g.height));
+  }
+  return m;
+}
+
+/// A (H, W, 4) mass raster from a .npy file, checked against its geometry.
+output::NpyArray read_masses(const std::filesystem::path& file, const RasterGeometry& g) {
+  output::NpyArray a = output::read_npy(file);
+  if (a.shape.size() != 3 || a.shape[0] != static_cast<std::size_t>(g.height) ||
+      a.shape[1] != static_cast<std::size_t>(g.width) || a.shape[2] != 4) {
+    throw std::runtime_error(fmt::format("{}: shape must be ({}, {}, 4) as geometry.json says", file.string(),
+                                         g.height, g.width));
+  }
+  return a;
+}
+
+struct ObstacleInfo {
+  bool dynamic = false;
+  std::int64_t laser_hits = 0;
+};
+
+std::map<int, ObstacleInfo> read_obstacles(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file.string() + ": missing");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(file.string() + ":1: empty file, expected a header");
+  std::vector<std::string> cols;
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cols.push_back(c);
+  }
+  auto col = [&](const std::string& name) {
+    for (std::size_t i = 0; i < cols.size(); ++i) {
+      if (cols[i] == name) return static_cast<int>(i);
+    }
+    throw std::runtime_error(file.string() + ":1: header has no column '" + name + "'");
+  };
+  const int c_id = col("id");
+  const int c_dyn = col("dynamic");
+  const int c_hits = col("laser_hits");
+  std::map<int, ObstacleInfo> out;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) f.push_back(c);
+    try {
+      if (f.size() != cols.size()) throw std::invalid_argument("column count");
+      ObstacleInfo info;
+      info.dynamic = std::stoi(f[static_cast<std::size_t>(c_dyn)]) != 0;
+      info.laser_hits = std::stoll(f[static_cast<std::size_t>(c_hits)]);
+      out[std::stoi(f[static_cast<std::size_t>(c_id)])] = info;
+    } catch (const std::exception&) {
+      throw std::runtime_error(fmt::format("{}:{}: malformed row", file.string(), line_no));
+    }
+  }
+  return out;
+}
+
+/// For every truth cell, the index of the map cell holding its centre, or -1 outside the map.
+std::vector<std::int64_t> truth_to_map(const RasterGeometry& truth, const RasterGeometry& map) {
+  std::vector<std::int64_t> idx(static_cast<std::size_t>(truth.width) * static_cast<std::size_t>(truth.height), -1);
+  for (int iy = 0; iy < truth.height; ++iy) {
+    for (int ix = 0; ix < truth.width; ++ix) {
+      auto c = map.cell_of(truth.centre_northing(ix), truth.centre_easting(iy));
+      if (c) idx[static_cast<std::size_t>(iy) * static_cast<std::size_t>(truth.width) + static_cast<std::size_t>(ix)] =
+                 static_cast<std::int64_t>(c->iy) * map.width + c->ix;
+    }
+  }
+  return idx;
+}
+
+/// Distance [truth cells] from every cell to the nearest non-zero cell of `mask` (CV_8U).
+cv::Mat distance_to(const cv::Mat& mask) {
+  cv::Mat inverted = mask == 0;  // distanceTransform measures the distance to the nearest zero
+  cv::Mat dist;
+  cv::distanceTransform(inverted, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  return dist;
+}
+
+double ratio(std::uint64_t a, std::uint64_t b) { return b == 0 ? 0.0 : static_cast<double>(a) / static_cast<double>(b); }
+
+struct TruthLayers {
+  RasterGeometry geometry;
+  cv::Mat labels;   // CV_8U
+  cv::Mat ids;      // CV_16U
+  cv::Mat surface;  // CV_8U, 1 on static surface cells
+  cv::Mat unhit_surface;
+  cv::Mat dist_static;   // to label 2
+  cv::Mat dist_dynamic;  // to label 3
+};
+
+TruthLayers load_truth(const std::filesystem::path& dir) {
+  TruthLayers t;
+  t.geometry = output::read_geometry_json(dir / "truth_geometry.json");
+  t.labels = read_png(dir / "truth_labels.png", CV_8U, t.geometry);
+  t.ids = read_png(dir / "truth_obstacle_ids.png", CV_16U, t.geometry);
+  const auto obstacles = read_obstacles(dir / "obstacles.csv");
+  cv::Mat free_mask = t.labels == kTruthFree;
+  cv::Mat near_free;
+  cv::dilate(free_mask, near_free, cv::Mat::ones(3, 3, CV_8U));
+  t.surface = (t.labels == kTruthStatic) & near_free;
+  t.unhit_surface = cv::Mat::zeros(t.labels.size(), CV_8U);
+  for (int r = 0; r < t.labels.rows; ++r) {
+    for (int c = 0; c < t.labels.cols; ++c) {
+      if (!t.surface.at<std::uint8_t>(r, c)) continue;
+      const auto it = obstacles.find(t.ids.at<std::uint16_t>(r, c));
+      if (it != obstacles.end() && !it->second.dynamic && it->second.laser_hits == 0) {
+        t.unhit_surface.at<std::uint8_t>(r, c) = 1;
+      }
+    }
+  }
+  t.dist_static = distance_to(t.labels == kTruthStatic);
+  t.dist_dynamic = distance_to(t.labels == kTruthDynamic);
+  return t;
+}
+
+DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses, const std::vector<std::int64_t>& map_of,
+                           const cv::Mat& region, const EvalParams& p) {
+  const int rows = t.labels.rows;
+  const int cols = t.labels.cols;
+  cv::Mat predicted = cv::Mat::zeros(rows, cols, CV_8U);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const std::int64_t m = map_of[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(c)];
+      if (m >= 0 && masses.data[static_cast<std::size_t>(m) * 4 + 2] >= p.occupied_threshold) {
+        predicted.at<std::uint8_t>(r, c) = 1;
+      }
+    }
+  }
+  const cv::Mat dist_pred = distance_to(predicted);
+  const double tol = p.tolerance_m / t.geometry.resolution_m;  // in truth cells
+  DetectionScore s;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      if (!region.at<std::uint8_t>(r, c)) continue;
+      if (t.surface.at<std::uint8_t>(r, c)) {
+        const bool hit = dist_pred.at<float>(r, c) <= tol;
+        ++s.surface_cells;
+        s.recalled += hit ? 1 : 0;
+        if (t.unhit_surface.at<std::uint8_t>(r, c)) {
+          ++s.unhit_surface_cells;
+          s.unhit_recalled += hit ? 1 : 0;
+        }
+      }
+      if (predicted.at<std::uint8_t>(r, c)) {
+        ++s.predicted;
+        if (t.dist_static.at<float>(r, c) <= tol) ++s.true_positive;
+        else if (t.dist_dynamic.at<float>(r, c) <= tol) ++s.trail;
+        else ++s.false_positive;
+      }
+    }
+  }
+  s.recall = ratio(s.recalled, s.surface_cells);
+  s.precision = ratio(s.true_positive, s.true_positive + s.false_positive);
+  s.unhit_recall = ratio(s.unhit_recalled, s.unhit_surface_cells);
+  return s;
+}
+
+}  // namespace
+
+EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::path& truth_arg, const EvalParams& p) {
+  const std::filesystem::path truth_dir =
+      std::filesystem::exists(truth_arg / "ground_truth" / "truth_geometry.json") ? truth_arg / "ground_truth" : truth_arg;
+  const std::filesystem::path map_dir = out / "map";
+  const TruthLayers t = load_truth(truth_dir);
+  const RasterGeometry mg = output::read_geometry_json(map_dir / "geometry.json");
+  const output::NpyArray fused = read_masses(map_dir / "fused.npy", mg);
+  const output::NpyArray laser = read_masses(map_dir / "laser.npy", mg);
+  const output::NpyArray stereo = read_masses(map_dir / "stereo.npy", mg);
+  const cv::Mat states = read_png(map_dir / "lifelong.png", CV_8U, mg);
+
+  const auto map_of = truth_to_map(t.geometry, mg);
+  const int rows = t.labels.rows;
+  const int cols = t.labels.cols;
+  cv::Mat region = cv::Mat::zeros(rows, cols, CV_8U);
+  EvalResult r;
+  r.truth_resolution_m = t.geometry.resolution_m;
+  r.map_resolution_m = mg.resolution_m;
+  for (int y = 0; y < rows; ++y) {
+    for (int x = 0; x < cols; ++x) {
+      const std::int64_t m = map_of[static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x)];
+      if (m >= 0 && t.labels.at<std::uint8_t>(y, x) != 0 &&
+          fused.data[static_cast<std::size_t>(m) * 4 + 3] < p.observed_threshold) {
+        region.at<std::uint8_t>(y, x) = 1;
+        ++r.region_cells;
+      }
+    }
+  }
+  r.laser = score_layer(t, laser, map_of, region, p);
+  r.stereo = score_layer(t, stereo, map_of, region, p);
+  r.fused = score_layer(t, fused, map_of, region, p);
+
+  LifelongScore& l = r.lifelong;
+  for (int y = 0; y < rows; ++y) {
+    for (int x = 0; x < cols; ++x) {
+      if (!region.at<std::uint8_t>(y, x)) continue;
+      const std::int64_t m = map_of[static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x)];
+      const std::uint8_t state = states.data[m];
+      if (state < 5) ++l.state_counts[state];
+      const std::uint8_t label = t.labels.at<std::uint8_t>(y, x);
+      if (t.surface.at<std::uint8_t>(y, x) && fused.data[static_cast<std::size_t>(m) * 4 + 2] >= p.occupied_threshold) {
+        ++l.static_cells;
+        l.static_fo += state == kStateFo ? 1 : 0;
+      }
+      if (label == kTruthDynamic) {
+        ++l.dynamic_cells;
+        l.dynamic_fo += state == kStateFo ? 1 : 0;
+      }
+    }
+  }
+  l.sa = ratio(l.static_fo, l.static_cells);
+  l.da = l.dynamic_cells == 0 ? 1.0 : ratio(l.dynamic_cells - l.dynamic_fo, l.dynamic_cells);
+  l.aa = std::sqrt(l.sa * l.da);
+  return r;
+}
+
+namespace {
+std::string detection_json(const DetectionScore& s) {
+  return fmt::format(
+      "{{\"recall\": {:.6f}, \"precision\": {:.6f}, \"unhit_recall\": {:.6f}, \"surface_cells\": {}, \"recalled\": {}, "
+      "\"predicted\": {}, \"true_positive\": {}, \"false_positive\": {}, \"trail\": {}, \"unhit_surface_cells\": {}, "
+      "\"unhit_recalled\": {}}}",
+      s.recall, s.precision, s.unhit_recall, s.surface_cells, s.recalled, s.predicted, s.true_positive,
+      s.false_positive, s.trail, s.unhit_surface_cells, s.unhit_recalled);
+}
+}  // namespace
+
+std::string to_json(const EvalResult& r, const EvalParams& p) {
+  const LifelongScore& l = r.lifelong;
+  return fmt::format(
+      "{{\n  \"params\": {{\"occupied_threshold\": {}, \"observed_threshold\": {}, \"tolerance_m\": {}}},\n"
+      "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {},\n"
+      "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
+      "  \"lifelong\": {{\"sa\": {:.6f}, \"da\": {:.6f}, \"aa\": {:.6f}, \"static_cells\": {}, \"static_fo\": {}, "
+      "\"dynamic_cells\": {}, \"dynamic_fo\": {}, \"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}}\n}}\n",
+      p.occupied_threshold, p.observed_threshold, p.tolerance_m, r.truth_resolution_m, r.map_resolution_m,
+      r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused), l.sa, l.da, l.aa,
+      l.static_cells, l.static_fo, l.dynamic_cells, l.dynamic_fo, l.state_counts[0], l.state_counts[1],
+      l.state_counts[2], l.state_counts[3], l.state_counts[4]);
+}
+
+std::string to_table(const EvalResult& r) {
+  std::string t = fmt::format("evaluated region: {} truth cells ({} m; map {} m)\n", r.region_cells,
+                              r.truth_resolution_m, r.map_resolution_m);
+  t += fmt::format("{:<8} {:>9} {:>10} {:>14} {:>10} {:>8}\n", "grid", "recall", "precision", "recall(unhit)",
+                   "predicted", "trail");
+  auto row = [&](const char* name, const DetectionScore& s) {
+    t += fmt::format("{:<8} {:>8.1f}% {:>9.1f}% {:>13.1f}% {:>10} {:>8}\n", name, 100 * s.recall, 100 * s.precision,
+                     100 * s.unhit_recall, s.predicted, s.trail);
+  };
+  row("laser", r.laser);
+  row("stereo", r.stereo);
+  row("fused", r.fused);
+  const LifelongScore& l = r.lifelong;
+  t += fmt::format("life-long: SA {:.1f}% ({} of {} static cells FO)  DA {:.1f}% ({} of {} moving-object cells FO)  AA {:.1f}%\n",
+                   100 * l.sa, l.static_fo, l.static_cells, 100 * l.da, l.dynamic_fo, l.dynamic_cells, 100 * l.aa);
+  t += fmt::format("states in region: U {}  CF {}  CU {}  CO {}  FO {}\n", l.state_counts[0], l.state_counts[1],
+                   l.state_counts[2], l.state_counts[3], l.state_counts[4]);
+  return t;
+}
+
+}  // namespace evigrid::eval

@@ -1,0 +1,77 @@
+// Scoring a run against the simulator's ground truth (evigrid eval): occupied-cell precision and
+// recall of the laser-only, stereo-only and fused global grids (overall and for the obstacles no
+// laser layer hit), and the static/dynamic scores of the life-long layer (SA, DA, AA).
+//
+// Everything is computed on the truth raster (its finer resolution): each map layer is sampled at
+// the centre of every truth cell. Definitions (also in the README):
+// - predicted occupied: m(O) ≥ occupied_threshold;
+// - evaluated region: truth cells whose fused map cell is observed (m(Ω) < observed_threshold),
+//   the same region for the three grids so that they compare on equal ground;
+// - truth surface: static-occupied cells (label 2) 8-adjacent to a free cell (label 1): what a
+//   sensor can see of an obstacle;
+// - recall: surface cells in the region with a predicted-occupied cell within tolerance_m;
+// - precision: predicted-occupied cells in the region within tolerance_m of a static-occupied cell,
+//   over those plus the ones near no occupied truth at all (false positives). Predicted-occupied
+//   cells near only moving-object cells (label 3) are counted apart as trail cells;
+// - SA: static surface cells the fused map holds occupied that end FO; DA: moving-object cells
+//   (label 3) in the region that do not end FO; AA = √(SA·DA).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace evigrid::eval {
+
+struct EvalParams {
+  double occupied_threshold = 0.5;   // m(O) at or above: occupied
+  double observed_threshold = 0.99;  // m(Ω) below: observed
+  double tolerance_m = 0.5;          // distance within which a prediction matches the truth
+};
+
+struct DetectionScore {
+  std::uint64_t surface_cells = 0;     // truth surface cells in the evaluated region
+  std::uint64_t recalled = 0;
+  std::uint64_t predicted = 0;         // predicted-occupied cells in the region
+  std::uint64_t true_positive = 0;
+  std::uint64_t false_positive = 0;
+  std::uint64_t trail = 0;             // predicted occupied where only moving objects ever were
+  double recall = 0.0;
+  double precision = 0.0;
+  // The same recall over the obstacles that no simulated laser point ever hit.
+  std::uint64_t unhit_surface_cells = 0;
+  std::uint64_t unhit_recalled = 0;
+  double unhit_recall = 0.0;
+};
+
+struct LifelongScore {
+  std::uint64_t static_cells = 0;   // static surface cells the fused map holds occupied
+  std::uint64_t static_fo = 0;
+  std::uint64_t dynamic_cells = 0;  // moving-object cells in the region
+  std::uint64_t dynamic_fo = 0;     // must be 0: a moving object never ends FO
+  double sa = 0.0;
+  double da = 0.0;
+  double aa = 0.0;
+  std::uint64_t state_counts[5] = {0, 0, 0, 0, 0};  // U, CF, CU, CO, FO over the region
+};
+
+struct EvalResult {
+  std::uint64_t region_cells = 0;
+  double truth_resolution_m = 0.0;
+  double map_resolution_m = 0.0;
+  DetectionScore laser;
+  DetectionScore stereo;
+  DetectionScore fused;
+  LifelongScore lifelong;
+};
+
+/// Scores OUT (a run's output folder holding map/) against TRUTH (the simulator's folder, or its
+/// ground_truth/ subfolder). Throws std::runtime_error naming the file for missing or bad input.
+EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::path& truth, const EvalParams& params);
+
+/// JSON with the documented field names.
+std::string to_json(const EvalResult& r, const EvalParams& params);
+/// A human-readable table.
+std::string to_table(const EvalResult& r);
+
+}  // namespace evigrid::eval
