@@ -35,6 +35,12 @@ add_executable(evigrid
 )
 target_link_libraries(evigrid PRIVATE evigrid_config CLI11::CLI11 spdlog::spdlog TBB::tbb evigrid_project_options)
 
+# The progress display and the reading pass of `evigrid replay` (helper B), also used by tools/run.
+add_library(evigrid_cli_support STATIC progress.cpp replay_pass.cpp)
+target_include_directories(evigrid_cli_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(evigrid_cli_support PUBLIC evigrid_drivers PRIVATE evigrid_project_options)
+target_link_libraries(evigrid PRIVATE evigrid_cli_support)
+
 # Subsystems of the tools layer (the simulator, output writers, eval, bench) each keep their
 # sources in tools/<part>/sources.cmake: a library of their own and/or target_sources(evigrid ...).
 foreach(part sim emulator output eval bench run)
