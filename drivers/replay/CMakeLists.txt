@@ -5,3 +5,6 @@ target_sources(evigrid_drivers PRIVATE
 target_sources(evigrid_drivers PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/replay_driver.cpp
 )
+target_sources(evigrid_drivers PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/replay_config.cpp
+)

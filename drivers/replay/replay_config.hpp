@@ -1,10 +1,13 @@
 // Config section `replay`: how `evigrid replay` reads and paces a RobotCar log. Read by
 // tools/config/replay_config.cpp; turned into RobotcarLog::Options and ReplayOptions by
-// tools/replay_pass.cpp. Command-line flags (--realtime, --speed, --start, --end) override it.
+// log_options() / replay_options() below. Command-line flags (--realtime, --speed, --start, --end)
+// override it.
 #pragma once
 
 #include <string>
 
+#include "drivers/replay/replay_driver.hpp"
+#include "drivers/replay/robotcar_reader.hpp"
 #include "evigrid/messages.hpp"
 
 namespace evigrid::drivers::replay {
@@ -18,5 +21,10 @@ struct ReplayConfig {
   PixelFormat stereo_format = PixelFormat::kBayerGB8;  // what the stereo PNGs hold
   double ins_gap_warn_s = 0.1;  // INS rows further apart are reported as a gap
 };
+
+/// The reader options the section gives.
+RobotcarLog::Options log_options(const ReplayConfig& c);
+/// The driver options the section gives, the window placed relative to log.first_stamp().
+ReplayOptions replay_options(const ReplayConfig& c, const RobotcarLog& log);
 
 }  // namespace evigrid::drivers::replay

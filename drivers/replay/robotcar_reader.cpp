@@ -365,6 +365,28 @@ RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
   return log;
 }
 
+std::optional<Timestamp> RobotcarLog::first_stamp() const {
+  std::optional<Timestamp> t;
+  const auto consider = [&](Timestamp s) {
+    if (!t || s < *t) t = s;
+  };
+  if (!ins_.empty()) consider(ins_.front().stamp);
+  if (!ldmrs_stamps_.empty()) consider(ldmrs_stamps_.front());
+  if (!stereo_stamps_.empty()) consider(stereo_stamps_.front());
+  return t;
+}
+
+std::optional<Timestamp> RobotcarLog::last_stamp() const {
+  std::optional<Timestamp> t;
+  const auto consider = [&](Timestamp s) {
+    if (!t || s > *t) t = s;
+  };
+  if (!ins_.empty()) consider(ins_.back().stamp);
+  if (!ldmrs_stamps_.empty()) consider(ldmrs_stamps_.back());
+  if (!stereo_stamps_.empty()) consider(stereo_stamps_.back());
+  return t;
+}
+
 // --- reading samples ------------------------------------------------------------------------------
 
 fs::path RobotcarLog::ldmrs_file(std::size_t index) const {

@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -113,6 +114,10 @@ class RobotcarLog {
   [[nodiscard]] const std::vector<Timestamp>& stereo_stamps() const { return stereo_stamps_; }
   [[nodiscard]] const std::vector<InsPose>& ins() const { return ins_; }
   [[nodiscard]] const std::vector<VoRow>& vo() const { return vo_; }
+  /// The earliest stamp of any stream (INS, LD-MRS, stereo); none for an empty log.
+  [[nodiscard]] std::optional<Timestamp> first_stamp() const;
+  /// The latest stamp of any stream.
+  [[nodiscard]] std::optional<Timestamp> last_stamp() const;
 
   /// Reads scan `index` into `out` (points in the scanner frame, x fwd / y right / z down, layer
   /// from layer_from_elevation; stamp = start = end = the listed time; seq = index). Reuses

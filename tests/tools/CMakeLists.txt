@@ -1,0 +1,1 @@
+evigrid_add_test(test_replay_pass SOURCES test_replay_pass.cpp LIBS evigrid_cli_support)
