@@ -1,0 +1,56 @@
+// The persistent map: the global map (fused, laser-only and stereo-only layers with the conflict
+// planes) and its life-long layer, saved so that the next drive over the same area continues it.
+//
+// File format (version 1, all little-endian), a sequence of checksummed chunks:
+//   header  : "EVIGMAP1" (8 bytes), u32 version, f64 resolution_m, i32 tile_cells,
+//             f64 origin_northing_m, f64 origin_easting_m, u8 clock.started, i64 clock.last_update_us,
+//             i64 clock.timeout_clock_us, u64 map tiles, u64 life-long tiles, u32 CRC-32 of the above
+//   map tile: i32 tx, i32 ty, then for fused, laser, stereo the planes m(∅) m(F) m(O) m(Ω)
+//             (f32 × T² each), conflict_arrived, conflict_left (f32 × T²), u32 CRC-32 of the tile
+//   ll tile : i32 tx, i32 ty, state (u8 × T²), accumulator_s (f32 × T²), last_update_us (i64 × T²),
+//             last_clock_us (i64 × T²), u32 CRC-32 of the tile
+//   trailer : "EVIGEND1", u64 total bytes before the trailer, u32 CRC-32 of the trailer fields
+// Saving writes a temporary file in the same folder, fsyncs it and renames it over the target, so
+// an interrupted save never damages the previous file. Loading refuses a file that is truncated,
+// corrupt (a checksum), of another version, or whose tiling does not match what the caller expects,
+// with a message naming the file and the byte offset.
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "evigrid/global_map.hpp"
+#include "evigrid/lifelong.hpp"
+
+namespace evigrid {
+
+class MapFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Where the world frame's local origin lies on the UTM grid (team convention: a whole km).
+struct MapOrigin {
+  double northing_m = 0.0;
+  double easting_m = 0.0;
+  friend bool operator==(const MapOrigin&, const MapOrigin&) = default;
+};
+
+struct StoredMap {
+  MapOrigin origin;
+  GlobalMap map;
+  LifelongLayer lifelong;
+};
+
+/// Saves atomically. Throws MapFileError naming the file on any failure (the old file is kept).
+void save_map(const std::filesystem::path& file, const GlobalMap& map, const LifelongLayer& lifelong,
+              const MapOrigin& origin);
+
+/// Loads a saved map. `expected` is the tiling the caller is configured for: a file with another
+/// resolution or tile size is refused (a mismatched map), as is any damaged file.
+StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& expected);
+
+/// CRC-32 (IEEE 802.3, as zlib) of a byte range, continuing from `crc`.
+std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc = 0);
+
+}  // namespace evigrid

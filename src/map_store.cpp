@@ -1,0 +1,294 @@
+// Saving and loading the persistent map (format in include/evigrid/map_store.hpp).
+#include "evigrid/map_store.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace evigrid {
+
+namespace {
+
+constexpr char kMagic[8] = {'E', 'V', 'I', 'G', 'M', 'A', 'P', '1'};
+constexpr char kEndMagic[8] = {'E', 'V', 'I', 'G', 'E', 'N', 'D', '1'};
+constexpr std::uint32_t kVersion = 1;
+
+std::array<std::uint32_t, 256> make_crc_table() {
+  std::array<std::uint32_t, 256> t{};
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    std::uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = (c & 1U) != 0 ? 0xEDB88320U ^ (c >> 1) : c >> 1;
+    t[i] = c;
+  }
+  return t;
+}
+
+/// Appends plain values to a byte buffer (this machine and the format are little-endian).
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const char*>(&v);
+    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+  }
+  template <class T>
+  void put_span(std::span<const T> s) {
+    const auto* p = reinterpret_cast<const char*>(s.data());
+    bytes_.insert(bytes_.end(), p, p + s.size_bytes());
+  }
+  void put_raw(const char* p, std::size_t n) { bytes_.insert(bytes_.end(), p, p + n); }
+  /// Appends the CRC-32 of everything since `from`.
+  void seal(std::size_t from) { put(crc32(bytes_.data() + from, bytes_.size() - from)); }
+  [[nodiscard]] std::size_t size() const { return bytes_.size(); }
+  [[nodiscard]] const std::vector<char>& bytes() const { return bytes_; }
+
+ private:
+  std::vector<char> bytes_;
+};
+
+class Reader {
+ public:
+  Reader(std::vector<char> bytes, std::string file) : bytes_(std::move(bytes)), file_(std::move(file)) {}
+  template <class T>
+  T get(const char* what) {
+    T v;
+    need(sizeof(T), what);
+    std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  template <class T>
+  void get_span(std::span<T> out, const char* what) {
+    need(out.size_bytes(), what);
+    std::memcpy(out.data(), bytes_.data() + pos_, out.size_bytes());
+    pos_ += out.size_bytes();
+  }
+  void get_raw(char* out, std::size_t n, const char* what) {
+    need(n, what);
+    std::memcpy(out, bytes_.data() + pos_, n);
+    pos_ += n;
+  }
+  /// Reads the CRC-32 that ends a chunk begun at `from` and checks it.
+  void check(std::size_t from, const std::string& chunk) {
+    const std::uint32_t computed = crc32(bytes_.data() + from, pos_ - from);
+    const std::size_t at = pos_;
+    const auto stored = get<std::uint32_t>("a checksum");
+    if (stored != computed) fail(at, "checksum mismatch in " + chunk + ": the file is corrupt");
+  }
+  [[noreturn]] void fail(std::size_t at, const std::string& what) const {
+    throw MapFileError(file_ + ": byte " + std::to_string(at) + ": " + what);
+  }
+  [[nodiscard]] std::size_t pos() const { return pos_; }
+  [[nodiscard]] std::size_t size() const { return bytes_.size(); }
+
+ private:
+  void need(std::size_t n, const char* what) const {
+    if (pos_ + n > bytes_.size()) {
+      fail(pos_, std::string("truncated: the file ends while reading ") + what + " (" + std::to_string(bytes_.size()) +
+                     " bytes in the file)");
+    }
+  }
+  std::vector<char> bytes_;
+  std::string file_;
+  std::size_t pos_ = 0;
+};
+
+void put_grid(Writer& w, const EvidenceGrid& g) {
+  w.put_span(g.empty());
+  w.put_span(g.free());
+  w.put_span(g.occ());
+  w.put_span(g.omega());
+}
+
+void get_grid(Reader& r, EvidenceGrid& g) {
+  r.get_span(g.empty(), "a map tile");
+  r.get_span(g.free(), "a map tile");
+  r.get_span(g.occ(), "a map tile");
+  r.get_span(g.omega(), "a map tile");
+}
+
+std::string tile_name(const char* kind, std::int32_t tx, std::int32_t ty) {
+  return std::string(kind) + " tile (" + std::to_string(tx) + ", " + std::to_string(ty) + ")";
+}
+
+void write_all_atomic(const std::filesystem::path& file, const std::vector<char>& bytes) {
+  const std::filesystem::path tmp = file.string() + ".saving." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw MapFileError(tmp.string() + ": cannot create: " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw MapFileError(tmp.string() + ": write failed: " + std::strerror(err));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw MapFileError(tmp.string() + ": cannot flush to disk: " + std::strerror(err));
+  }
+  if (::rename(tmp.c_str(), file.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw MapFileError(file.string() + ": cannot move the saved map into place: " + std::strerror(err));
+  }
+  // Make the rename itself durable.
+  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    (void)::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+}  // namespace
+
+std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc) {
+  static const std::array<std::uint32_t, 256> table = make_crc_table();
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  crc = ~crc;
+  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ p[i]) & 0xFFU] ^ (crc >> 8);
+  return ~crc;
+}
+
+void save_map(const std::filesystem::path& file, const GlobalMap& map, const LifelongLayer& lifelong,
+              const MapOrigin& origin) {
+  if (!(map.params() == lifelong.tiling())) {
+    throw MapFileError(file.string() + ": the global map and the life-long layer have different tilings");
+  }
+  Writer w;
+  w.put_raw(kMagic, sizeof(kMagic));
+  w.put(kVersion);
+  w.put(map.params().resolution_m);
+  w.put(static_cast<std::int32_t>(map.params().tile_cells));
+  w.put(origin.northing_m);
+  w.put(origin.easting_m);
+  const LifelongClock& clock = lifelong.clock();
+  w.put(static_cast<std::uint8_t>(clock.started ? 1 : 0));
+  w.put(clock.last_update_us);
+  w.put(clock.timeout_clock_us);
+  w.put(static_cast<std::uint64_t>(map.tile_count()));
+  w.put(static_cast<std::uint64_t>(lifelong.tile_count()));
+  w.seal(0);
+  map.for_each_tile([&](const MapTile& t) {
+    const std::size_t from = w.size();
+    w.put(t.coord.tx);
+    w.put(t.coord.ty);
+    put_grid(w, t.fused);
+    put_grid(w, t.laser);
+    put_grid(w, t.stereo);
+    w.put_span(std::span<const float>(t.conflict_arrived));
+    w.put_span(std::span<const float>(t.conflict_left));
+    w.seal(from);
+  });
+  lifelong.for_each_tile([&](const LifelongTile& t) {
+    const std::size_t from = w.size();
+    w.put(t.coord.tx);
+    w.put(t.coord.ty);
+    w.put_span(std::span<const std::uint8_t>(t.state));
+    w.put_span(std::span<const float>(t.accumulator_s));
+    w.put_span(std::span<const std::int64_t>(t.last_update_us));
+    w.put_span(std::span<const std::int64_t>(t.last_clock_us));
+    w.seal(from);
+  });
+  const std::size_t from = w.size();
+  const auto total = static_cast<std::uint64_t>(w.size());
+  w.put_raw(kEndMagic, sizeof(kEndMagic));
+  w.put(total);
+  w.seal(from);
+  write_all_atomic(file, w.bytes());
+}
+
+StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& expected) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw MapFileError(file.string() + ": cannot open the map file");
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Reader r(std::move(bytes), file.string());
+
+  char magic[8];
+  r.get_raw(magic, sizeof(magic), "the header");
+  if (std::memcmp(magic, kMagic, sizeof(magic)) != 0) r.fail(0, "not an evigrid map file (bad magic)");
+  const auto version = r.get<std::uint32_t>("the header");
+  if (version != kVersion) r.fail(8, "map file version " + std::to_string(version) + ", this build reads version 1");
+  GlobalMapParams tiling;
+  tiling.resolution_m = r.get<double>("the header");
+  tiling.tile_cells = r.get<std::int32_t>("the header");
+  MapOrigin origin;
+  origin.northing_m = r.get<double>("the header");
+  origin.easting_m = r.get<double>("the header");
+  LifelongClock clock;
+  clock.started = r.get<std::uint8_t>("the header") != 0;
+  clock.last_update_us = r.get<std::int64_t>("the header");
+  clock.timeout_clock_us = r.get<std::int64_t>("the header");
+  const auto map_tiles = r.get<std::uint64_t>("the header");
+  const auto ll_tiles = r.get<std::uint64_t>("the header");
+  r.check(0, "the header");
+  if (!(tiling.resolution_m > 0.0) || tiling.tile_cells <= 0 || tiling.tile_cells > 4096) {
+    r.fail(12, "implausible tiling in the header");
+  }
+  if (!(tiling == expected)) {
+    r.fail(12, "the map has " + std::to_string(tiling.resolution_m) + " m cells in tiles of " +
+                   std::to_string(tiling.tile_cells) + ", the configuration expects " +
+                   std::to_string(expected.resolution_m) + " m and " + std::to_string(expected.tile_cells) +
+                   " (a mismatched map: use the config it was made with)");
+  }
+  const std::size_t cells = static_cast<std::size_t>(tiling.tile_cells) * static_cast<std::size_t>(tiling.tile_cells);
+  const std::size_t map_tile_bytes = 8 + cells * 4 * 14 + 4;
+  const std::size_t ll_tile_bytes = 8 + cells * (1 + 4 + 8 + 8) + 4;
+  if (map_tiles > r.size() / map_tile_bytes + 1 || ll_tiles > r.size() / ll_tile_bytes + 1) {
+    r.fail(r.pos(), "the header promises more tiles than the file can hold (truncated)");
+  }
+
+  StoredMap out{origin, GlobalMap(tiling), LifelongLayer(tiling)};
+  for (std::uint64_t i = 0; i < map_tiles; ++i) {
+    const std::size_t from = r.pos();
+    const TileCoord c{r.get<std::int32_t>("a map tile"), r.get<std::int32_t>("a map tile")};
+    if (out.map.find_tile(c) != nullptr) r.fail(from, tile_name("map", c.tx, c.ty) + " appears twice");
+    MapTile& t = out.map.insert_tile(c);
+    get_grid(r, t.fused);
+    get_grid(r, t.laser);
+    get_grid(r, t.stereo);
+    r.get_span(std::span<float>(t.conflict_arrived), "a map tile");
+    r.get_span(std::span<float>(t.conflict_left), "a map tile");
+    r.check(from, tile_name("map", c.tx, c.ty));
+  }
+  for (std::uint64_t i = 0; i < ll_tiles; ++i) {
+    const std::size_t from = r.pos();
+    const TileCoord c{r.get<std::int32_t>("a life-long tile"), r.get<std::int32_t>("a life-long tile")};
+    if (out.lifelong.find_tile(c) != nullptr) r.fail(from, tile_name("life-long", c.tx, c.ty) + " appears twice");
+    LifelongTile& t = out.lifelong.insert_tile(c);
+    r.get_span(std::span<std::uint8_t>(t.state), "a life-long tile");
+    r.get_span(std::span<float>(t.accumulator_s), "a life-long tile");
+    r.get_span(std::span<std::int64_t>(t.last_update_us), "a life-long tile");
+    r.get_span(std::span<std::int64_t>(t.last_clock_us), "a life-long tile");
+    r.check(from, tile_name("life-long", c.tx, c.ty));
+    for (std::uint8_t s : t.state) {
+      if (s > static_cast<std::uint8_t>(LifelongState::kFO)) r.fail(from, tile_name("life-long", c.tx, c.ty) + " holds an unknown state");
+    }
+  }
+  const std::size_t trailer_at = r.pos();
+  char end_magic[8];
+  r.get_raw(end_magic, sizeof(end_magic), "the trailer");
+  if (std::memcmp(end_magic, kEndMagic, sizeof(end_magic)) != 0) r.fail(trailer_at, "no trailer where one should be (corrupt)");
+  const auto total = r.get<std::uint64_t>("the trailer");
+  r.check(trailer_at, "the trailer");
+  if (total != trailer_at) r.fail(trailer_at, "the trailer's length does not match (corrupt)");
+  if (r.pos() != r.size()) r.fail(r.pos(), "unexpected bytes after the trailer");
+  out.lifelong.set_clock(clock);
+  return out;
+}
+
+}  // namespace evigrid

@@ -1,0 +1,2 @@
+# Persistence: explicit save/load of the global map and its life-long layer.
+target_sources(evigrid_core PRIVATE ${CMAKE_CURRENT_LIST_DIR}/map_store.cpp)

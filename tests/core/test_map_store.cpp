@@ -1,0 +1,207 @@
+// The persistent map: save → load → continue equals an uninterrupted run; interrupted saves keep
+// the previous file; damaged and mismatched files are refused with the file named.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "evigrid/map_store.hpp"
+
+namespace evigrid {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A folder of its own per test, removed at the end.
+struct TempDir {
+  TempDir()
+      : path(fs::temp_directory_path() / ("evigrid_map_store_" + std::to_string(::getpid()) + "_" +
+                                          ::testing::UnitTest::GetInstance()->current_test_info()->name())) {
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  fs::path operator/(const std::string& name) const { return path / name; }
+  fs::path path;
+};
+
+GlobalMapParams tiling() { return GlobalMapParams{0.4, 32}; }
+
+/// A local grid of seeded random evidence: a wall band occupied, the rest free or unknown.
+EvidenceGrid random_local(std::mt19937& rng) {
+  EvidenceGrid g(GridGeometry{0.4, -4.0, -6.0, 30, 30, Frame::kVehicle});
+  std::uniform_real_distribution<float> u(0.0F, 1.0F);
+  for (std::size_t i = 0; i < g.cells(); ++i) {
+    const float r = u(rng);
+    if (r < 0.2F) g.set(i, Bba{0.0F, 0.0F, 0.7F, 0.3F});
+    else if (r < 0.7F) g.set(i, Bba{0.0F, 0.6F * u(rng), 0.0F, 0.0F});
+    else continue;
+    Bba m = g.at(i);
+    m.omega = 1.0F - m.free - m.occ;
+    g.set(i, m);
+  }
+  return g;
+}
+
+/// Runs frames [first, last) of a seeded drive into map + life-long layer.
+void drive(GlobalMap& map, LifelongLayer& ll, int first, int last) {
+  TemporalParams tp;
+  LifelongParams lp;
+  MergeReport report;
+  for (int f = first; f < last; ++f) {
+    std::mt19937 rng(1000U + static_cast<unsigned>(f));  // per frame: continuing needs no RNG state
+    const EvidenceGrid local = random_local(rng);
+    const Pose2 pose{0.7 * f, 0.1 * f, 0.02 * f};
+    merge_into_global(map, local, pose, tp, MapLayer::kFused, report);
+    ll.update(report, from_micros(1'000'000LL + f * 80'000LL), 5.0, lp);
+    MergeReport other;
+    merge_into_global(map, local, pose, tp, MapLayer::kLaser, other);
+  }
+}
+
+template <class T>
+bool same(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+bool same(const EvidenceGrid& a, const EvidenceGrid& b) {
+  auto eq = [](std::span<const float> x, std::span<const float> y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size_bytes()) == 0;
+  };
+  return a.geometry() == b.geometry() && eq(a.empty(), b.empty()) && eq(a.free(), b.free()) &&
+         eq(a.occ(), b.occ()) && eq(a.omega(), b.omega());
+}
+
+void expect_identical(const GlobalMap& a, const LifelongLayer& la, const GlobalMap& b, const LifelongLayer& lb) {
+  ASSERT_EQ(a.tile_coords(), b.tile_coords());
+  for (const TileCoord c : a.tile_coords()) {
+    const MapTile& x = *a.find_tile(c);
+    const MapTile& y = *b.find_tile(c);
+    EXPECT_TRUE(same(x.fused, y.fused) && same(x.laser, y.laser) && same(x.stereo, y.stereo));
+    EXPECT_TRUE(same(x.conflict_arrived, y.conflict_arrived) && same(x.conflict_left, y.conflict_left));
+  }
+  ASSERT_EQ(la.tile_coords(), lb.tile_coords());
+  for (const TileCoord c : la.tile_coords()) {
+    const LifelongTile& x = *la.find_tile(c);
+    const LifelongTile& y = *lb.find_tile(c);
+    EXPECT_TRUE(same(x.state, y.state) && same(x.accumulator_s, y.accumulator_s) &&
+                same(x.last_update_us, y.last_update_us) && same(x.last_clock_us, y.last_clock_us));
+  }
+  EXPECT_EQ(la.clock(), lb.clock());
+}
+
+TEST(MapStore, SaveLoadContinueEqualsUninterruptedRun) {
+  const TempDir dir;
+  const fs::path file = dir / "drive.evigmap";
+  GlobalMap whole(tiling());
+  LifelongLayer whole_ll(tiling());
+  drive(whole, whole_ll, 0, 40);
+
+  GlobalMap first(tiling());
+  LifelongLayer first_ll(tiling());
+  drive(first, first_ll, 0, 25);
+  save_map(file, first, first_ll, MapOrigin{5734000.0, 620000.0});
+  StoredMap loaded = load_map(file, tiling());
+  EXPECT_EQ(loaded.origin, (MapOrigin{5734000.0, 620000.0}));
+  expect_identical(first, first_ll, loaded.map, loaded.lifelong);
+  drive(loaded.map, loaded.lifelong, 25, 40);
+  ASSERT_GT(whole.tile_count(), 1U);
+  expect_identical(whole, whole_ll, loaded.map, loaded.lifelong);
+}
+
+TEST(MapStore, TruncatedFileIsRefusedNamingIt) {
+  const TempDir dir;
+  const fs::path file = dir / "short.evigmap";
+  GlobalMap map(tiling());
+  LifelongLayer ll(tiling());
+  drive(map, ll, 0, 5);
+  save_map(file, map, ll, {});
+  const auto full = fs::file_size(file);
+  for (const auto cut : {full - 1, full / 2, std::uintmax_t{20}, std::uintmax_t{0}}) {
+    fs::resize_file(file, cut);
+    try {
+      load_map(file, tiling());
+      FAIL() << "loaded a map truncated to " << cut << " bytes";
+    } catch (const MapFileError& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    }
+    save_map(file, map, ll, {});
+  }
+}
+
+TEST(MapStore, CorruptByteIsRefused) {
+  const TempDir dir;
+  const fs::path file = dir / "corrupt.evigmap";
+  GlobalMap map(tiling());
+  LifelongLayer ll(tiling());
+  drive(map, ll, 0, 5);
+  save_map(file, map, ll, {});
+  std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(static_cast<std::streamoff>(fs::file_size(file) / 3));
+  f.put('\x5A');
+  f.close();
+  try {
+    load_map(file, tiling());
+    FAIL();
+  } catch (const MapFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MapStore, MismatchedTilingAndForeignFilesAreRefused) {
+  const TempDir dir;
+  GlobalMap map(tiling());
+  LifelongLayer ll(tiling());
+  drive(map, ll, 0, 3);
+  save_map(dir / "a.evigmap", map, ll, {});
+  try {
+    load_map(dir / "a.evigmap", GlobalMapParams{0.2, 32});
+    FAIL();
+  } catch (const MapFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("mismatched"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir / "b.evigmap") << "P6 this is a picture, not a map";
+  EXPECT_THROW(load_map(dir / "b.evigmap", tiling()), MapFileError);
+  EXPECT_THROW(load_map(dir / "missing.evigmap", tiling()), MapFileError);
+}
+
+TEST(MapStore, KillDuringSaveLeavesThePreviousMapLoadable) {
+  const TempDir dir;
+  const fs::path file = dir / "killed.evigmap";
+  GlobalMap small(tiling());
+  LifelongLayer small_ll(tiling());
+  drive(small, small_ll, 0, 3);
+  save_map(file, small, small_ll, {});
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    int pipefd[2];
+    ASSERT_EQ(::pipe(pipefd), 0);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      ::close(pipefd[0]);
+      (void)!::write(pipefd[1], "x", 1);
+      for (;;) {
+        try {
+          save_map(file, small, small_ll, {});  // each save writes, fsyncs and renames
+        } catch (...) {
+        }
+      }
+    }
+    ::close(pipefd[1]);
+    char c;
+    ASSERT_EQ(::read(pipefd[0], &c, 1), 1);
+    ::close(pipefd[0]);
+    ::usleep(static_cast<useconds_t>(2000 + attempt * 7000));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    EXPECT_NO_THROW(load_map(file, tiling())) << "attempt " << attempt;
+  }
+}
+
+}  // namespace
+}  // namespace evigrid
