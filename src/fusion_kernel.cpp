@@ -5,9 +5,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "evigrid/bba.hpp"
 #include "src/grid_kernels.hpp"
 
 namespace evigrid {
+
+static_assert(detail::kTotalConflictBelow == kTotalConflictMass, "kernels and dempster() must agree on K = 1");
 
 namespace {
 

@@ -8,6 +8,8 @@
 
 namespace evigrid {
 
+static_assert(detail::kObservedOmegaBelow == 1.0F - kObservedMargin, "kernels and is_observed() must agree");
+
 GridQuality grid_quality(ConstMassPlanes m, SimdPath path) {
   if (!m.consistent()) throw std::invalid_argument("grid quality: the four mass planes must have the same length");
   if (!is_available(path)) {
