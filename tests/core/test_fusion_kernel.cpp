@@ -13,6 +13,7 @@
 #include "evigrid/grid.hpp"
 #include "evigrid/simd_path.hpp"
 #include "tests/core/random_bba.hpp"
+#include "tests/core/simd_path_test.hpp"
 
 namespace evigrid {
 namespace {
@@ -27,16 +28,7 @@ struct Size {
 const Size kSizes[] = {{1, 1}, {3, 1}, {7, 1}, {8, 1}, {15, 1}, {16, 1}, {17, 1}, {17, 3},
                        {31, 2}, {33, 7}, {100, 37}, {1000, 999}};
 
-std::string path_name(const ::testing::TestParamInfo<SimdPath>& info) { return std::string(to_string(info.param)); }
-
-class FusionKernelPath : public ::testing::TestWithParam<SimdPath> {
- protected:
-  void SetUp() override {
-    if (!is_available(GetParam())) {
-      GTEST_SKIP() << "this CPU cannot run the " << to_string(GetParam()) << " path";
-    }
-  }
-};
+class FusionKernelPath : public testing::SimdPathTest {};
 
 using RuleFn = Combination (*)(const Bba&, const Bba&);
 using KernelFn = void (*)(ConstMassPlanes, ConstMassPlanes, MassPlanes, std::span<float>, SimdPath);
@@ -152,9 +144,7 @@ TEST_P(FusionKernelPath, UnalignedSpans) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllPaths, FusionKernelPath,
-                         ::testing::Values(SimdPath::kScalar, SimdPath::kPortable, SimdPath::kAvx2, SimdPath::kAvx512),
-                         path_name);
+INSTANTIATE_TEST_SUITE_P(AllPaths, FusionKernelPath, testing::kAllPaths, testing::path_name);
 
 TEST(FusionKernel, ResultIsValid) {
   testing::RandomBba gen(13);

@@ -9,22 +9,14 @@
 #include "evigrid/bba.hpp"
 #include "evigrid/quality.hpp"
 #include "tests/core/random_bba.hpp"
+#include "tests/core/simd_path_test.hpp"
 
 namespace evigrid {
 namespace {
 
 GridGeometry geo(int w, int h) { return GridGeometry{0.4, 0, 0, w, h, Frame::kVehicle}; }
 
-std::string path_name(const ::testing::TestParamInfo<SimdPath>& info) { return std::string(to_string(info.param)); }
-
-class GridQualityPath : public ::testing::TestWithParam<SimdPath> {
- protected:
-  void SetUp() override {
-    if (!is_available(GetParam())) {
-      GTEST_SKIP() << "this CPU cannot run the " << to_string(GetParam()) << " path";
-    }
-  }
-};
+class GridQualityPath : public testing::SimdPathTest {};
 
 TEST_P(GridQualityPath, VacuousGrid) {
   const EvidenceGrid g(geo(33, 5));
@@ -92,9 +84,7 @@ TEST_P(GridQualityPath, MeansOver16MCellsStayAccurate) {
   EXPECT_NEAR(q.observed_mean_entropy, entropy(m), 1e-6);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllPaths, GridQualityPath,
-                         ::testing::Values(SimdPath::kScalar, SimdPath::kPortable, SimdPath::kAvx2, SimdPath::kAvx512),
-                         path_name);
+INSTANTIATE_TEST_SUITE_P(AllPaths, GridQualityPath, testing::kAllPaths, testing::path_name);
 
 TEST(GridQuality, EmptyGridAndMismatchedPlanes) {
   const GridQuality q = grid_quality(EvidenceGrid(geo(0, 0)));
