@@ -77,6 +77,11 @@ poses:
   max_gap_s: 0.1
   # Refuse INS rows whose ins_status is not INS_SOLUTION_GOOD.
   require_good_solution: false
+  # Inside an INS gap, dead-reckon from the fix before it with odometry (CAN speed and yaw rate) when
+  # the odometry covers the gap; otherwise frames there are skipped.
+  dead_reckoning: true
+  # Odometry yaw rate is positive when turning left (ISO 8855, as the LD-MRS ego-motion frames).
+  yaw_rate_left_positive: true
 
 pipeline:
   # Slot pools per stream, allocated at start-up: frames alive at once (being filled, queued, in

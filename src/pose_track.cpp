@@ -54,6 +54,50 @@ PoseTrack::AddResult PoseTrack::add(const InsPose& f) {
   return AddResult::kAdded;
 }
 
+PoseTrack::AddResult PoseTrack::add(const Odometry& o) {
+  const std::int64_t t = to_micros(o.stamp);
+  if (!odometry_.empty() && t <= odometry_.back().t_us) return AddResult::kNotIncreasing;
+  if (!std::isfinite(o.speed_mps) || !std::isfinite(o.yaw_rate_radps)) return AddResult::kNotFinite;
+  const double ned_rate = params_.yaw_rate_left_positive ? -o.yaw_rate_radps : o.yaw_rate_radps;
+  odometry_.push_back(OdoSample{t, o.speed_mps, ned_rate});
+  return AddResult::kAdded;
+}
+
+bool PoseTrack::dead_reckon(const Sample& from, std::int64_t t, PoseLookup& out) const {
+  // Unicycle model in the ground plane, piecewise constant in the latest odometry sample, midpoint
+  // heading per segment; roll and pitch kept from the fix. Every instant of [from, t] must have an
+  // odometry sample at most max_gap old.
+  const std::int64_t max_gap = params_.max_gap.count();
+  auto it = std::upper_bound(odometry_.begin(), odometry_.end(), from.t_us,
+                             [](std::int64_t v, const OdoSample& s) { return v < s.t_us; });
+  if (it == odometry_.begin()) return false;
+  --it;  // latest sample at or before the fix
+  if (from.t_us - it->t_us > max_gap) return false;
+  const Eigen::Vector3d fwd = from.rotation * Eigen::Vector3d::UnitX();
+  const double yaw0 = std::atan2(fwd.y(), fwd.x());
+  double yaw = yaw0;
+  Eigen::Vector3d p = from.position;
+  std::int64_t now = from.t_us;
+  while (now < t) {
+    const auto next = std::next(it);
+    const std::int64_t seg_end = (next != odometry_.end() && next->t_us < t) ? next->t_us : t;
+    if (seg_end - it->t_us > max_gap) return false;  // the sample would be too old by seg_end
+    const double dt = 1e-6 * static_cast<double>(seg_end - now);
+    const double dyaw = it->yaw_rate_radps * dt;
+    const double mid = yaw + 0.5 * dyaw;
+    p.x() += it->speed_mps * dt * std::cos(mid);
+    p.y() += it->speed_mps * dt * std::sin(mid);
+    yaw += dyaw;
+    now = seg_end;
+    if (next != odometry_.end() && next->t_us <= now) it = next;
+  }
+  out.status = PoseStatus::kOk;
+  out.dead_reckoned = true;
+  out.pose.linear() = (Eigen::AngleAxisd(yaw - yaw0, Eigen::Vector3d::UnitZ()) * from.rotation).toRotationMatrix();
+  out.pose.translation() = p;
+  return true;
+}
+
 PoseLookup PoseTrack::ins_pose(Timestamp stamp) const {
   PoseLookup out;
   if (samples_.empty()) return out;  // kNoData
@@ -78,6 +122,7 @@ PoseLookup PoseTrack::ins_pose(Timestamp stamp) const {
   }
   const Sample& b = *next;
   if (Micros{b.t_us - a.t_us} > params_.max_gap) {
+    if (params_.dead_reckoning && dead_reckon(a, t, out)) return out;
     out.status = PoseStatus::kInGap;
     return out;
   }
@@ -97,6 +142,9 @@ PoseLookup PoseTrack::vehicle_pose(Timestamp t) const {
 void PoseTrack::forget_before(Timestamp stamp) {
   const std::int64_t t = to_micros(stamp);
   while (samples_.size() >= 2 && samples_[1].t_us <= t) samples_.pop_front();
+  // Dead reckoning from the oldest kept fix needs the odometry sample at or before it.
+  const std::int64_t keep_from = samples_.empty() ? t : std::min(t, samples_.front().t_us);
+  while (odometry_.size() >= 2 && odometry_[1].t_us <= keep_from) odometry_.pop_front();
 }
 
 std::optional<Timestamp> PoseTrack::first_stamp() const {

@@ -2,8 +2,9 @@
 // held relative to a local origin so that doubles keep millimetre precision; interpolated at any
 // sensor time (linear in position, shortest-path slerp in rotation, as the RobotCar SDK's MATLAB
 // code does — not the Python SDK's floor). A time outside the record, or inside a gap between fixes
-// longer than PoseTrackParams::max_gap, has no pose: the caller skips the frame and counts the reason.
-// No I/O, no threads.
+// longer than PoseTrackParams::max_gap, has no pose: the caller skips the frame and counts the reason
+// — unless odometry (speed, yaw rate) covers the gap: then the pose is dead-reckoned from the fix
+// before the gap (PoseLookup::dead_reckoned). No I/O, no threads.
 #pragma once
 
 #include <cstdint>
@@ -39,6 +40,12 @@ struct PoseTrackParams {
   Micros max_gap{100'000};
   /// When true, rows whose ins_status is not INS_SOLUTION_GOOD are refused by add().
   bool require_good_solution = false;
+  /// Inside an INS gap, dead-reckon from the fix before it with the odometry given to add(Odometry)
+  /// when the odometry covers the time (no two odometry samples further apart than max_gap).
+  bool dead_reckoning = true;
+  /// Odometry yaw rate positive when turning left (vehicle convention, ISO 8855 / DIN 70000 as the
+  /// LD-MRS ego-motion frames use); the NED yaw then decreases. False: positive turns right.
+  bool yaw_rate_left_positive = true;
 };
 
 enum class PoseStatus : std::uint8_t {
@@ -53,6 +60,7 @@ const char* to_string(PoseStatus s);
 struct PoseLookup {
   PoseStatus status = PoseStatus::kNoData;
   Pose3 pose = Pose3::Identity();
+  bool dead_reckoned = false;  // from odometry across an INS gap, not interpolated
   [[nodiscard]] bool ok() const { return status == PoseStatus::kOk; }
 };
 
@@ -72,6 +80,8 @@ class PoseTrack {
   /// Appends a fix; stamps must increase strictly. Allocation-free in steady state when old fixes
   /// are dropped with forget_before().
   AddResult add(const InsPose& fix);
+  /// Appends an odometry sample (stamps increasing; used only inside INS gaps).
+  AddResult add(const Odometry& odo);
 
   /// T_world_ins at `t` (the INS frame -> local world).
   [[nodiscard]] PoseLookup ins_pose(Timestamp t) const;
@@ -97,7 +107,14 @@ class PoseTrack {
   Pose3 T_vehicle_ins_;
   Pose3 T_ins_vehicle_;
   std::optional<LocalOrigin> origin_;
+  struct OdoSample {
+    std::int64_t t_us;
+    double speed_mps;
+    double yaw_rate_radps;  // NED sign: positive increases yaw
+  };
+  [[nodiscard]] bool dead_reckon(const Sample& from, std::int64_t t_us, PoseLookup& out) const;
   std::deque<Sample> samples_;
+  std::deque<OdoSample> odometry_;
 };
 
 }  // namespace evigrid

@@ -26,7 +26,8 @@ TEST(ReplayConfig, EveryKeyReachesItsField) {
   const Config c = read(
       "replay:\n  calibration_dir: /sdk\n  realtime: true\n  speed: 2.5\n  start_s: 3\n  end_s: 9.5\n"
       "  stereo_format: mono\n  ins_gap_warn_s: 0.5\n"
-      "poses:\n  max_gap_s: 0.25\n  require_good_solution: true\n");
+      "poses:\n  max_gap_s: 0.25\n  require_good_solution: true\n  dead_reckoning: false\n"
+      "  yaw_rate_left_positive: false\n");
   EXPECT_EQ(c.replay.calibration_dir, "/sdk");
   EXPECT_TRUE(c.replay.realtime);
   EXPECT_DOUBLE_EQ(c.replay.speed, 2.5);
@@ -36,6 +37,8 @@ TEST(ReplayConfig, EveryKeyReachesItsField) {
   EXPECT_DOUBLE_EQ(c.replay.ins_gap_warn_s, 0.5);
   EXPECT_EQ(c.poses.max_gap, Micros{250'000});
   EXPECT_TRUE(c.poses.require_good_solution);
+  EXPECT_FALSE(c.poses.dead_reckoning);
+  EXPECT_FALSE(c.poses.yaw_rate_left_positive);
 }
 
 TEST(ReplayConfig, DefaultsAreRobotCars) {

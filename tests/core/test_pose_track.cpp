@@ -174,5 +174,64 @@ TEST(PoseTrack, ForgetBeforeKeepsWhatLaterQueriesNeed) {
   EXPECT_NEAR(p.pose.translation().x(), 2.5, 1e-9);
 }
 
+Odometry odo(std::int64_t t_us, double speed, double yaw_rate) {
+  Odometry o;
+  o.stamp = from_micros(t_us);
+  o.speed_mps = speed;
+  o.yaw_rate_radps = yaw_rate;
+  return o;
+}
+
+/// Fixes at 0 and 20 ms, a 480 ms gap, fixes at 500 and 520 ms; heading north (yaw 0).
+PoseTrack gap_track(const PoseTrackParams& params) {
+  PoseTrack track(params);
+  for (const std::int64_t t : {0, 20'000, 500'000, 520'000}) {
+    track.add(fix(kT0 + t, 5735000.0 + 10.0 * 1e-6 * static_cast<double>(t), 620000.0, 0, 0, 0, 0));
+  }
+  return track;
+}
+
+TEST(PoseTrack, DeadReckonsAcrossAGapWhenOdometryCoversIt) {
+  PoseTrack track = gap_track({});
+  for (int k = 0; k <= 26; ++k) track.add(odo(kT0 + 20'000LL * k, 10.0, 0.0));  // 50 Hz, 10 m/s
+  const PoseLookup p = track.ins_pose(from_micros(kT0 + 170'000));
+  ASSERT_TRUE(p.ok()) << to_string(p.status);
+  EXPECT_TRUE(p.dead_reckoned);
+  EXPECT_NEAR(p.pose.translation().x(), 0.2 + 10.0 * 0.15, 1e-9);  // from the fix at 20 ms
+  EXPECT_NEAR(p.pose.translation().y(), 0.0, 1e-9);
+  EXPECT_FALSE(track.ins_pose(from_micros(kT0 + 10'000)).dead_reckoned) << "interpolated between fixes";
+}
+
+TEST(PoseTrack, DeadReckoningTurnsWithTheYawRateLeftPositive) {
+  PoseTrack track = gap_track({});
+  for (int k = 0; k <= 26; ++k) track.add(odo(kT0 + 20'000LL * k, 5.0, 0.2));  // turning left
+  const PoseLookup p = track.ins_pose(from_micros(kT0 + 220'000));
+  ASSERT_TRUE(p.ok());
+  // 0.2 s at 0.2 rad/s to the left: NED yaw 0 -> -0.04; the arc bends west (negative easting).
+  EXPECT_NEAR(heading(p.pose), -0.04, 1e-12);
+  EXPECT_NEAR(p.pose.translation().x(), 0.2 + 5.0 * 0.2, 1e-3);
+  EXPECT_LT(p.pose.translation().y(), 0.0);
+  EXPECT_NEAR(p.pose.translation().y(), -5.0 * 0.2 * 0.02, 1e-4);  // ~ v·dt·sin(mean heading)
+
+  PoseTrackParams right;
+  right.yaw_rate_left_positive = false;
+  PoseTrack track_r = gap_track(right);
+  for (int k = 0; k <= 26; ++k) track_r.add(odo(kT0 + 20'000LL * k, 5.0, 0.2));
+  EXPECT_NEAR(heading(track_r.ins_pose(from_micros(kT0 + 220'000)).pose), 0.04, 1e-12);
+}
+
+TEST(PoseTrack, NoDeadReckoningWithoutOdometryCoverageOrWhenDisabled) {
+  PoseTrack sparse = gap_track({});
+  for (int k = 0; k <= 5; ++k) sparse.add(odo(kT0 + 20'000LL * k, 10.0, 0.0));  // stops at 100 ms
+  EXPECT_TRUE(sparse.ins_pose(from_micros(kT0 + 150'000)).ok()) << "50 ms after the last sample";
+  EXPECT_EQ(sparse.ins_pose(from_micros(kT0 + 300'000)).status, PoseStatus::kInGap);
+
+  PoseTrackParams off;
+  off.dead_reckoning = false;
+  PoseTrack disabled = gap_track(off);
+  for (int k = 0; k <= 26; ++k) disabled.add(odo(kT0 + 20'000LL * k, 10.0, 0.0));
+  EXPECT_EQ(disabled.ins_pose(from_micros(kT0 + 170'000)).status, PoseStatus::kInGap);
+}
+
 }  // namespace
 }  // namespace evigrid

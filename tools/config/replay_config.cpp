@@ -35,6 +35,8 @@ void read_poses(ConfigNode node, PoseTrackParams& out) {
   node.get("max_gap_s", max_gap_s, 0.001, 60.0);
   out.max_gap = seconds_to_micros(max_gap_s);
   node.get("require_good_solution", out.require_good_solution);
+  node.get("dead_reckoning", out.dead_reckoning);
+  node.get("yaw_rate_left_positive", out.yaw_rate_left_positive);
   node.finish();
 }
 
