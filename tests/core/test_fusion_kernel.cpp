@@ -120,6 +120,13 @@ TEST_P(FusionKernelPath, InPlaceEqualsOutOfPlace) {
     fuse_conjunctive(a, b, expected, {}, SimdPath::kScalar);
     fuse_conjunctive(a, b, a, {}, GetParam());  // GG_t = GG_{t−1} ∩ FG, in place
     for (std::size_t i = 0; i < a.cells(); ++i) ASSERT_EQ(a.at(i), expected.at(i)) << i;
+    // Dempster into the second operand, with the conflict plane.
+    EvidenceGrid c = gen.grid(s.width, s.height);
+    std::vector<float> k_expected(c.cells()), k_got(c.cells());
+    fuse_dempster(b, c, expected, k_expected, SimdPath::kScalar);
+    fuse_dempster(b, c, c, k_got, GetParam());
+    for (std::size_t i = 0; i < c.cells(); ++i) ASSERT_EQ(c.at(i), expected.at(i)) << i;
+    ASSERT_EQ(k_got, k_expected);
   }
 }
 
