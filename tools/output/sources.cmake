@@ -3,7 +3,14 @@
 add_library(evigrid_output STATIC
   ${CMAKE_CURRENT_LIST_DIR}/npy.cpp
   ${CMAKE_CURRENT_LIST_DIR}/raster_geometry.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/render.cpp
 )
 target_include_directories(evigrid_output PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evigrid_output PUBLIC evigrid_core spdlog::spdlog PRIVATE evigrid_project_options)
 target_link_libraries(evigrid PRIVATE evigrid_output)
+
+# The map a run writes (OUT/map/, OUT/trajectory.csv): helper H.
+target_sources(evigrid_output PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/map_writer.cpp
+)
+target_link_libraries(evigrid_output PUBLIC evigrid_pipeline)
