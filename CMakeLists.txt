@@ -46,7 +46,7 @@ target_link_libraries(evigrid_opencv INTERFACE ${OpenCV_LIBS})
 
 # Warnings and sanitizers, applied per target (no directory-wide flags).
 add_library(evigrid_warnings INTERFACE)
-target_compile_options(evigrid_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local -Wno-psabi> $<$<CXX_COMPILER_ID:Clang>:-Wshadow>)
+target_compile_options(evigrid_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local -Wno-psabi>)
 add_library(evigrid_sanitizers INTERFACE)
 if(EVIGRID_ASAN)
   target_compile_options(evigrid_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
