@@ -183,14 +183,14 @@ GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const 
   }
   if (best_pixels <= 0) return fallback;
 
+  // Refinement is unconstrained: when the road's own line lies outside the plausibility window,
+  // the best constrained hypothesis sits on the window's edge and the least-squares fit of its
+  // inliers walks out of it. That is "no plausible ground", not a ground to clamp: fall back.
   double slope = best_slope, intercept = best_intercept;
-  for (int pass = 0; pass < 2; ++pass) {
-    double s2 = slope, c2 = intercept;
-    if (!refine_line(vdisp, params, row_begin, row_end, s2, c2)) break;
+  for (int pass = 0; pass < 3; ++pass) {
+    if (!refine_line(vdisp, params, row_begin, row_end, slope, intercept)) break;
     double h = 0, pitch = 0;
-    if (!plausible(cam, nominal, params, s2, c2, h, pitch)) break;
-    slope = s2;
-    intercept = c2;
+    if (!plausible(cam, nominal, params, slope, intercept, h, pitch)) return fallback;
   }
   GroundLine g;
   if (!plausible(cam, nominal, params, slope, intercept, g.height_m, g.pitch_rad)) return fallback;

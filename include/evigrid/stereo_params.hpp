@@ -8,6 +8,7 @@
 // 1280×960 XB3; a config that changes `scale` should scale them too (documented in the YAML files).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -27,9 +28,10 @@ struct StereoCamera {
   /// Left camera frame (x forward, y right, z down) → vehicle frame. RobotCar: identity (the
   /// vehicle frame is the stereo camera frame, stereo.txt is all zeros).
   Pose3 camera_to_vehicle = Pose3::Identity();
+  std::array<double, 6> extrinsics_xyzrpy = {0, 0, 0, 0, 0, 0};  // the same, as configured [m, rad]
   /// Nominal mounting over flat ground, the fallback ground when no line is fitted: height of the
   /// camera above the road [m] and pitch of the optical axis below the horizon [rad, + = down].
-  double nominal_height_m = 1.6;
+  double nominal_height_m = 1.8;
   double nominal_pitch_rad = 0.0;
 };
 
@@ -65,6 +67,11 @@ struct ImagePrepParams {
   Rectification rectification = Rectification::kNone;
   /// Processing scale: 0.5 turns 1280×960 into 640×480 (the seed's half resolution).
   double scale = 0.5;
+  /// kMaps from RobotCar distortion LUTs: the files (models/<name>_distortion_lut.bin). The core
+  /// never opens them; the composition root loads them with load_robotcar_lut(). Live cameras
+  /// get their maps from maps_from_calibration() instead.
+  std::string lut_left_path;
+  std::string lut_right_path;
 };
 
 enum class MatcherKind : std::uint8_t { kBlockMatching, kSemiGlobal };

@@ -1,2 +1,4 @@
 # Stereo path of the core: image preparation, disparity, the evidential stereo model.
 evigrid_add_test(test_stereo_model SOURCES test_stereo_model.cpp LIBS evigrid_core TIMEOUT 600)
+evigrid_add_test(test_stereo_knobs SOURCES test_stereo_knobs.cpp LIBS evigrid_core TIMEOUT 600)
+evigrid_add_test(test_stereo_config SOURCES test_stereo_config.cpp LIBS evigrid_config)

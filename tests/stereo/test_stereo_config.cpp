@@ -1,0 +1,102 @@
+// Config section `stereo`: values reach the struct, bad values name file, line and key.
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tools/config/config.hpp"
+
+namespace evigrid::config {
+namespace {
+
+std::string error_of(const std::string& yaml) {
+  try {
+    ConfigNode root = parse_yaml(yaml, "s.yaml");
+    Config cfg = default_config();
+    read_config(root, cfg);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+Config read(const std::string& yaml) {
+  ConfigNode root = parse_yaml(yaml, "s.yaml");
+  Config cfg = default_config();
+  read_config(root, cfg);
+  return cfg;
+}
+
+TEST(StereoConfig, ValuesReachTheParams) {
+  const Config c = read(
+      "stereo:\n"
+      "  camera:\n    width: 640\n    height: 480\n    f_px: 491.5\n    baseline_m: 0.12\n"
+      "    nominal_height_m: 1.5\n    extrinsics: [0.5, 0.0, -0.2, 0.0, 0.05, 0.0]\n"
+      "  image:\n    bayer_pattern: rggb\n    rectification: maps\n    scale: 1.0\n"
+      "  disparity:\n    matcher: sgbm\n    num_disparities: 64\n    sgbm_block_size: 7\n"
+      "  model:\n    min_height_m: 0.4\n    max_height_m: 2.5\n    udisp_max_disparity: 50\n"
+      "    alpha_a: 0.5\n    confidence: 0.6\n    window_forward_cells: 9\n");
+  const StereoParams& s = c.stereo;
+  EXPECT_EQ(s.camera.width, 640);
+  EXPECT_EQ(s.camera.height, 480);
+  EXPECT_DOUBLE_EQ(s.camera.f_px, 491.5);
+  EXPECT_DOUBLE_EQ(s.camera.baseline_m, 0.12);
+  EXPECT_DOUBLE_EQ(s.camera.nominal_height_m, 1.5);
+  EXPECT_NEAR(s.camera.camera_to_vehicle.translation().x(), 0.5, 1e-12);
+  EXPECT_NEAR(s.camera.camera_to_vehicle.translation().z(), -0.2, 1e-12);
+  EXPECT_EQ(s.image.pattern, BayerPattern::kRGGB);
+  EXPECT_EQ(s.image.rectification, Rectification::kMaps);
+  EXPECT_DOUBLE_EQ(s.image.scale, 1.0);
+  EXPECT_EQ(s.disparity.matcher, MatcherKind::kSemiGlobal);
+  EXPECT_EQ(s.disparity.num_disparities, 64);
+  EXPECT_EQ(s.disparity.sgbm_block_size, 7);
+  EXPECT_DOUBLE_EQ(s.model.min_height_m, 0.4);
+  EXPECT_DOUBLE_EQ(s.model.max_height_m, 2.5);
+  EXPECT_EQ(s.model.udisp_max_disparity, 50);
+  EXPECT_DOUBLE_EQ(s.model.alpha_a, 0.5);
+  EXPECT_DOUBLE_EQ(s.model.confidence, 0.6);
+  EXPECT_EQ(s.model.window_forward_cells, 9);
+}
+
+TEST(StereoConfig, AbsentSectionKeepsTheSeedDefaults) {
+  const StereoParams s = read("general:\n  threads: 1\n").stereo;
+  EXPECT_EQ(s.disparity.matcher, MatcherKind::kBlockMatching);
+  EXPECT_EQ(s.disparity.num_disparities, 32);
+  EXPECT_EQ(s.disparity.block_size, 15);
+  EXPECT_DOUBLE_EQ(s.image.scale, 0.5);
+  EXPECT_DOUBLE_EQ(s.model.sigma_u_px, 20.0);
+  EXPECT_DOUBLE_EQ(s.model.sigma_d_px, 0.5);
+  EXPECT_DOUBLE_EQ(s.model.alpha_a, 0.3);
+  EXPECT_DOUBLE_EQ(s.model.confidence, 0.7);
+  EXPECT_EQ(s.model.udisp_min_count, 11);
+  EXPECT_DOUBLE_EQ(s.camera.baseline_m, 0.239983);
+}
+
+TEST(StereoConfig, BadValuesNameTheKey) {
+  struct Case {
+    const char* yaml;
+    const char* key;
+    const char* words;
+  };
+  const Case cases[] = {
+      {"stereo:\n  disparity:\n    num_disparities: 40\n", "stereo.disparity.num_disparities", "multiple of 16"},
+      {"stereo:\n  disparity:\n    block_size: 14\n", "stereo.disparity.block_size", "odd"},
+      {"stereo:\n  disparity:\n    matcher: census\n", "stereo.disparity.matcher", "not one of"},
+      {"stereo:\n  image:\n    bayer_pattern: gbbr\n", "stereo.image.bayer_pattern", "not one of"},
+      {"stereo:\n  image:\n    scale: 2.0\n", "stereo.image.scale", "out of range"},
+      {"stereo:\n  model:\n    min_height_m: 1.0\n    max_height_m: 0.5\n", "stereo.model.max_height_m", "exceed"},
+      {"stereo:\n  model:\n    udisp_max_disparity: 40\n", "stereo.model.udisp_max_disparity", "num_disparities"},
+      {"stereo:\n  model:\n    window_lateral_cells: 4\n", "stereo.model.window_lateral_cells", "odd"},
+      {"stereo:\n  model:\n    confidence: 1.5\n", "stereo.model.confidence", "out of range"},
+      {"stereo:\n  camera:\n    extrinsics: [1, 2, 3]\n", "stereo.camera.extrinsics", "6 values"},
+      {"stereo:\n  model:\n    sigma_u: 3\n", "stereo.model.sigma_u", ""},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_of(c.yaml);
+    EXPECT_NE(e.find("s.yaml:"), std::string::npos) << c.yaml << " -> " << e;
+    EXPECT_NE(e.find(c.key), std::string::npos) << c.yaml << " -> " << e;
+    EXPECT_NE(e.find(c.words), std::string::npos) << c.yaml << " -> " << e;
+  }
+}
+
+}  // namespace
+}  // namespace evigrid::config
