@@ -11,3 +11,15 @@ evigrid_add_test(test_gige_stereo_driver
   LIBS evigrid_drivers evigrid_gige_test_support
   LABELS drivers gige
   TIMEOUT 240)
+
+evigrid_add_test(test_gige_camera_config
+  SOURCES test_camera_config.cpp
+  LIBS evigrid_config
+  LABELS config gige)
+
+evigrid_add_test(test_gige_record_camera
+  SOURCES test_record_camera.cpp
+  LIBS evigrid_gige_test_support evigrid_opencv
+  LABELS tools gige
+  TIMEOUT 180
+  NEEDS_CLI)
