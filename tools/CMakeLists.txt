@@ -3,7 +3,6 @@ add_library(evigrid_config STATIC
   config/config_node.cpp
   config/config.cpp
   config/sections.cpp
-  config/camera_config.cpp
   config/ldmrs_config.cpp
   config/camera_config.cpp
   config/can_config.cpp

@@ -4,7 +4,6 @@
 namespace evigrid::config {
 
 void read_sections(ConfigNode& root, Config& cfg) {
-  read_camera(root.child("camera"), cfg.camera);
   read_ldmrs(root.child("ldmrs"), cfg.ldmrs);
   read_record(root.child("record"), cfg.record);
   read_camera(root.child("camera"), cfg.camera);

@@ -10,8 +10,6 @@ namespace evigrid::config {
 /// Calls every section reader below on root.child("<section>").
 void read_sections(ConfigNode& root, Config& cfg);
 
-void read_camera(ConfigNode node, drivers::gige::CameraConfig& out);
-
 void read_ldmrs(ConfigNode node, drivers::ldmrs::LdmrsConfig& out);
 void read_record(ConfigNode node, record::RecordConfig& out);
 
