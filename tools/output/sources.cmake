@@ -14,3 +14,8 @@ target_sources(evigrid_output PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/map_writer.cpp
 )
 target_link_libraries(evigrid_output PUBLIC evigrid_pipeline)
+
+# Stereo debug images (the seed's Fig. 3) for `evigrid replay --debug-stereo`: helper G.
+target_sources(evigrid_output PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/stereo_debug.cpp
+)
