@@ -183,3 +183,73 @@ stereo:
     alpha_a: 0.3              # m(O) = confidence * tanh(alpha_a * C_total) (the seed's 0.3)
     confidence: 0.7           # camera confidence (the seed's 0.7)
     max_range_m: 40.0         # no stereo evidence beyond [m]
+
+grid:
+  # Local grid in the vehicle frame (x forward, y right), shared by the laser, stereo and fused
+  # grids: cell side [m] and extents [m]. The default covers the 85° laser fan and the 66° camera
+  # to 50 m ahead and a street's width each side (150 x 125 cells at 0.4 m).
+  resolution_m: 0.4
+  x_min_m: -10.0
+  x_max_m: 50.0
+  y_min_m: -25.0
+  y_max_m: 25.0
+  # Global map tiles: cells per tile side (the map uses the local resolution); memory grows by
+  # one tile of 3 layers (~56 bytes per cell) where the vehicle first observes something.
+  tile_cells: 128
+
+laser:
+  # Laser confidence lambda: impacted cells m(O) = lambda, crossed cells m(F) = lambda (seed: 0.7).
+  lambda: 0.7
+  # LD-MRS layers used, 0 lowest ... 3: one layer emulates a 2D scanner as the paper does.
+  layers: [0, 1, 2, 3]
+  # Echoes closer than min_range_m are dropped [m]; beyond max_range_m an echo makes no
+  # occupied cell and, with clear_to_max_range, still clears its ray up to max_range_m.
+  min_range_m: 0.5
+  max_range_m: 50.0
+  clear_to_max_range: true
+  # Echoes flagged by the scanner (live LD-MRS only; RobotCar logs carry no flags).
+  reject_ground: true
+  reject_clutter: true
+  reject_dirt: true
+  reject_transparent: false
+  # Ground plane height in the vehicle frame (z down, origin at the left camera) [m], and the
+  # height above it below which an echo counts as a ground hit (0: off) [m].
+  ground_z_m: 1.6
+  reject_below_height_m: 0.3
+  # A ground echo (flag or height) still marks free the cells up to it.
+  ground_echoes_clear: true
+
+fusion:
+  # Stereo discount alpha_c = clamp(full_confidence_range_m / distance, min_alpha, max_alpha),
+  # distance from the camera to the cell on the ground plane [m].
+  full_confidence_range_m: 10.0
+  min_alpha: 0.0
+  max_alpha: 1.0
+
+temporal:
+  # After each merge m(F) and m(O) are capped at mass_cap (excess to m(Omega)), so a cell never
+  # becomes certain and contrary evidence still shows as conflict. In (0.5, 1].
+  mass_cap: 0.99
+  # Update conflict K above this re-initialises the cell from the new evidence and reports it as
+  # changed (arrived: free before, occupied now; left: the reverse). In [0, 1].
+  conflict_threshold: 0.5
+  # Local cells with 1 - m(Omega) at most this are not merged (no information).
+  min_evidence: 0.001
+
+lifelong:
+  # Speed-scaled seconds a cell must stay currently occupied (CO) before it is fixed (FO);
+  # the count advances by dt * min(1, speed / reference_speed_mps), so it stands still at 0 m/s.
+  accumulator_s: 1.5
+  reference_speed_mps: 3.0
+  # Accumulator decrease per second of free evidence (a flickering wall edge keeps its count) [1/s].
+  accumulator_decay: 1.0
+  # Seconds of free evidence that release an FO cell back to CF (real time, speed-independent) [s].
+  release_s: 0.5
+  # Without new information for timeout_s, CF becomes CU and CO becomes U; the timeout clock runs
+  # at max(speed factor, timeout_min_rate) [s].
+  timeout_s: 3.0
+  timeout_min_rate: 0.25
+  # Longest slot one update counts (a gap in the data) [s].
+  max_slot_s: 0.5
+  # Mass the winning hypothesis of a merged cell needs to count as an observation.
+  min_mass: 0.5

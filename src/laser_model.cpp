@@ -146,7 +146,8 @@ void build_laser_grid(const LaserScan& scan, const Pose3& T_vehicle_sensor, cons
       ++scratch.stats.rejected_layer;
       continue;
     }
-    if (rejected_by_flags(pt.flags, params)) {
+    const bool ground_flag = params.reject_ground && (pt.flags & kPointGround) != 0;
+    if (!ground_flag && rejected_by_flags(pt.flags, params)) {
       ++scratch.stats.rejected_flags;
       continue;
     }
@@ -157,8 +158,15 @@ void build_laser_grid(const LaserScan& scan, const Pose3& T_vehicle_sensor, cons
       continue;
     }
     const Eigen::Vector3d pv = T_vehicle_sensor * ps;
-    if (params.reject_below_height_m > 0.0 && params.ground_z_m - pv.z() < params.reject_below_height_m) {
-      ++scratch.stats.rejected_height;
+    const bool too_low =
+        params.reject_below_height_m > 0.0 && params.ground_z_m - pv.z() < params.reject_below_height_m;
+    if (ground_flag || too_low) {
+      ++(ground_flag ? scratch.stats.rejected_flags : scratch.stats.rejected_height);
+      if (params.ground_echoes_clear && range <= params.max_range_m) {
+        // The beam reached the road: the cells before it are free, the echo itself is no obstacle.
+        scratch.rays.push_back(LaserGridScratch::Ray{origin.x(), origin.y(), pv.x(), pv.y(), false});
+        ++scratch.stats.ground_clearing;
+      }
       continue;
     }
     LaserGridScratch::Ray ray{origin.x(), origin.y(), pv.x(), pv.y(), true};

@@ -16,6 +16,8 @@
 //   the matching reject option is on, its range (3-D, from the sensor) lies in
 //   [min_range_m, max_range_m], and (when `reject_below_height_m` > 0) it lies at least that high
 //   above the ground plane z = ground_z_m of the vehicle frame (z down).
+// - An echo dropped as ground (kPointGround with reject_ground, or by the height filter) makes no
+//   occupied cell; with `ground_echoes_clear` its ray still marks free the cells up to it.
 // - An echo beyond max_range_m leaves no occupied cell; when `clear_to_max_range` is on, its ray
 //   still marks free the cells up to max_range_m (the space before a far return is measured
 //   empty); off, it is ignored entirely.
@@ -45,6 +47,8 @@ struct LaserModelParams {
   double ground_z_m = 1.6;              // [m] ground plane height in the vehicle frame (z down)
   double reject_below_height_m = 0.0;   // [m] > 0: drop echoes lower than this above the ground
                                         // (ground hits of logs without flags); 0: off
+  bool ground_echoes_clear = true;      // an echo dropped as ground (flag or height) still marks
+                                        // free the cells up to it: the beam reached the road
   friend bool operator==(const LaserModelParams&, const LaserModelParams&) = default;
 };
 
@@ -55,6 +59,7 @@ struct LaserGridStats {
   std::size_t rejected_layer = 0;
   std::size_t rejected_flags = 0;
   std::size_t rejected_height = 0;
+  std::size_t ground_clearing = 0;   // ground echoes whose ray cleared free space
   std::size_t rejected_min_range = 0;
   std::size_t beyond_max_range = 0;  // no occupied cell (free ray up to max range if configured)
   std::size_t outside_grid = 0;      // impact outside the local grid (its ray still clears inside)

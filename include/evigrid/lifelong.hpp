@@ -43,7 +43,7 @@ enum class LifelongState : std::uint8_t { kU = 0, kCF = 1, kCU = 2, kCO = 3, kFO
 struct LifelongParams {
   double accumulator_s = 1.5;          // [s at full speed factor] CO time before FO (seed: 8 slots)
   double accumulator_decay = 1.0;      // [1/s] accumulator decrease per second of free evidence
-  double release_s = 0.3;              // [s] free evidence on an FO cell before it returns to CF
+  double release_s = 0.5;              // [s] free evidence on an FO cell before it returns to CF
   double timeout_s = 3.0;              // [s on the timeout clock] CF → CU, CO → U without news
   double timeout_min_rate = 0.25;      // timeout clock rate standing still, in [0, 1]
   double reference_speed_mps = 3.0;    // [m/s] speed at which the speed factor reaches 1

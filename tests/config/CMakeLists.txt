@@ -1,2 +1,3 @@
 evigrid_add_test(test_config SOURCES test_config.cpp LIBS evigrid_config)
 evigrid_add_test(test_replay_config SOURCES test_replay_config.cpp LIBS evigrid_config)
+evigrid_add_test(test_mapping_config SOURCES test_mapping_config.cpp LIBS evigrid_config)

@@ -175,6 +175,7 @@ TEST(LaserModel, FlaggedEchoesAreRejectedByOption) {
                        Case{kPointDirt, &LaserModelParams::reject_dirt},
                        Case{kPointTransparent, &LaserModelParams::reject_transparent}}) {
     LaserModelParams p;
+    p.ground_echoes_clear = false;
     p.*(c.option) = true;
     EXPECT_EQ(build(wall_scan(1, c.flag), p), kEmpty) << int(c.flag);
     p.*(c.option) = false;
@@ -195,11 +196,40 @@ TEST(LaserModel, HeightFilterDropsEchoesNearTheGround) {
   p.reject_below_height_m = 0.0;  // off
   EXPECT_EQ(build(s, p, pose)[1], ".FFFFFFFFFFO.");
   p.reject_below_height_m = 0.3;
+  p.ground_echoes_clear = false;
   EXPECT_EQ(build(s, p, pose), kEmpty);
   p.ground_z_m = 1.0;  // ground assumed higher up: the echo lies 0.5 m below it, rejected
   EXPECT_EQ(build(s, p, pose), kEmpty);
+  p.ground_z_m = 1.6;
   p.ground_z_m = 2.0;  // the echo is 0.5 m above this ground: kept
   EXPECT_EQ(build(s, p, pose)[1], ".FFFFFFFFFFO.");
+}
+
+TEST(LaserModel, GroundEchoesClearTheCellsBeforeThemByOption) {
+  // A ground-flagged echo and an echo below the height limit: no obstacle, but with
+  // ground_echoes_clear the beam proves the cells up to the echo (its own cell included) free.
+  LaserModelParams p;
+  p.reject_ground = true;
+  p.ground_echoes_clear = true;
+  LaserScan flagged;
+  flagged.points.push_back(point(10.0, 0.0, 0, kPointGround));
+  EXPECT_EQ(build(flagged, p), (Rows{
+                                   ".............",
+                                   ".FFFFFFFFFFF.",
+                                   ".............",
+                               }));
+  const Pose3 pose = pose_from_xyzrpy(0.5, 0.5, 0.6, 0.0, 0.0, 0.0);
+  LaserScan low;
+  low.points.push_back(point(6.0, 0.0, 0, 0, 0.95));  // 0.05 m above the ground at z = 1.6
+  p.ground_z_m = 1.6;
+  p.reject_below_height_m = 0.3;
+  EXPECT_EQ(build(low, p, pose)[1], ".FFFFFFF.....");
+  p.ground_echoes_clear = false;
+  EXPECT_EQ(build(low, p, pose), kEmpty);
+  // A ground echo never clears through an obstacle hit in the same scan.
+  p.ground_echoes_clear = true;
+  flagged.points.push_back(point(4.0, 0.0, 2));
+  EXPECT_EQ(build(flagged, p)[1], ".FFFFO.......");
 }
 
 TEST(LaserModel, SensorPoseMovesAndTurnsTheRays) {
