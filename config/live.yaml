@@ -253,3 +253,21 @@ lifelong:
   max_slot_s: 0.5
   # Mass the winning hypothesis of a merged cell needs to count as an observation.
   min_mass: 0.5
+
+output:
+  # A frame image (OUT/frames/frame_NNNNNN.png) and a video frame every N frame units; 0: none.
+  every_n_frames: 5
+  # Put the left camera image beside the grids in frame images (true/false).
+  side_by_side: true
+  # Write OUT/drive.avi (MJPG) of the frame images (true/false).
+  video: true
+  # Frame rate of the video [frames/s].
+  video_fps: 10.0
+  # Half side of the life-long map window around the vehicle in frame images [m].
+  window_half_extent_m: 30.0
+  # Side of each grid panel in a frame image [px].
+  panel_px: 240
+  # Write OUT/metrics.csv and the metric plots (true/false).
+  metrics: true
+  # Log time between periodic saves of OUT/map.evigmap [s]; 0: save only at the end.
+  map_save_interval_s: 60.0

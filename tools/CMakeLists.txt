@@ -16,6 +16,7 @@ add_library(evigrid_config STATIC
   config/temporal_config.cpp
   config/lifelong_config.cpp
   config/sim_config.cpp
+  config/output_config.cpp
 )
 target_include_directories(evigrid_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evigrid_config

@@ -23,6 +23,7 @@
 #include "tools/record/record_config.hpp"
 #include "tools/eval/eval.hpp"
 #include "tools/sim/sim_options.hpp"
+#include "tools/output/output_config.hpp"
 
 namespace evigrid::config {
 
@@ -51,6 +52,7 @@ struct Config {
   TemporalParams temporal;
   LifelongParams lifelong;
   sim::SimOptions sim;
+  output::OutputConfig output;
 };
 
 /// Reads every section of `root` into `cfg` (starting from cfg's values as defaults) and

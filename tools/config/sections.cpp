@@ -19,6 +19,7 @@ void read_sections(ConfigNode& root, Config& cfg) {
   read_temporal(root.child("temporal"), cfg.temporal);
   read_lifelong(root.child("lifelong"), cfg.lifelong);
   read_sim(root.child("sim"), cfg.sim);
+  read_output(root.child("output"), cfg.output);
 }
 
 }  // namespace evigrid::config

@@ -27,5 +27,6 @@ void read_fusion(ConfigNode node, FusionParams& out);
 void read_temporal(ConfigNode node, TemporalParams& out);
 void read_lifelong(ConfigNode node, LifelongParams& out);
 void read_sim(ConfigNode node, sim::SimOptions& out);
+void read_output(ConfigNode node, output::OutputConfig& out);
 
 }  // namespace evigrid::config

@@ -15,6 +15,14 @@ target_sources(evigrid_output PRIVATE
 )
 target_link_libraries(evigrid_output PUBLIC evigrid_pipeline)
 
+# Frame images, video, final map images, metrics.csv and plots, periodic map saving: helper I.
+target_sources(evigrid_output PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/frame_images.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/plot.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/metrics.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/run_outputs.cpp
+)
+
 # Stereo debug images (the seed's Fig. 3) for `evigrid replay --debug-stereo`: helper G.
 target_sources(evigrid_output PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/stereo_debug.cpp

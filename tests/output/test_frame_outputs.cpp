@@ -1,0 +1,299 @@
+// The run's output sinks on a literal drive: a vehicle going north at 5 m/s past a static wall,
+// merged by the real map stage. The written images are decoded and looked at (sizes, colours where
+// the wall and the trajectory are), metrics.csv is parsed and checked against a direct computation,
+// and the periodic map save is loaded back.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "evigrid/local_grid.hpp"
+#include "evigrid/map_store.hpp"
+#include "evigrid/quality.hpp"
+#include "pipeline/core_stages.hpp"
+#include "tools/output/plot.hpp"
+#include "tools/output/render.hpp"
+#include "tools/output/run_outputs.hpp"
+
+namespace evigrid::output {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kFrames = 40;
+constexpr double kSpeedMps = 5.0;
+constexpr double kWallXm = 38.0;  // world x (north) of the wall's near face [m]
+constexpr double kWallHalfWidthM = 5.0;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("evigrid_test_frame_outputs_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// LG of the vehicle at world x = vx (heading north, y = 0): the wall occupied, the corridor up to
+// it free, the rest unknown.
+void fill_laser_grid(EvidenceGrid& lg, double vx) {
+  const GridGeometry& g = lg.geometry();
+  for (int iy = 0; iy < g.height; ++iy) {
+    for (int ix = 0; ix < g.width; ++ix) {
+      const double wx = vx + g.centre_x(ix), wy = g.centre_y(iy);
+      const std::size_t i = g.index({ix, iy});
+      Bba m = kVacuous;
+      if (std::abs(wy) < kWallHalfWidthM && wx >= kWallXm && wx < kWallXm + 1.0) m = Bba{0.0F, 0.0F, 0.8F, 0.2F};
+      else if (std::abs(wy) < kWallHalfWidthM && wx > vx && wx < kWallXm) m = Bba{0.0F, 0.7F, 0.0F, 0.3F};
+      lg.empty()[i] = m.empty, lg.free()[i] = m.free, lg.occ()[i] = m.occ, lg.omega()[i] = m.omega;
+    }
+  }
+}
+
+struct Drive {
+  fs::path out;
+  OutputConfig config;
+  pipeline::CoreMapStage map{pipeline::MapStageParams{}};
+  std::unique_ptr<RunOutputs> outputs;
+
+  Drive(const std::string& name, OutputConfig c) : out(fresh_dir(name)), config(c) {
+    outputs = std::make_unique<RunOutputs>(map, config, out);
+    pipeline::FrameUnit unit(local_grid_geometry(LocalGridParams{}));
+    std::fill_n(unit.conflict.get(), unit.fused_grid.cells(), 0.0F);
+    unit.origin = LocalOrigin{5'735'000.0, 620'000.0};
+    unit.has_laser = true;
+    for (int k = 0; k < kFrames; ++k) {
+      const double vx = kSpeedMps * 0.1 * k;
+      unit.seq = static_cast<std::uint64_t>(k);
+      unit.reference_stamp = Timestamp{Micros{1'600'000'000'000'000LL + 100'000LL * k}};
+      unit.reference_pose = Pose3::Identity();
+      unit.reference_pose.translation() = Eigen::Vector3d(vx, 0.0, 0.0);
+      fill_laser_grid(unit.laser_grid, vx);
+      unit.fused_grid = unit.laser_grid;
+      map.merge(unit);
+      map.lifelong(unit);
+      for (pipeline::FrameSink* s : outputs->sinks()) s->on_frame(unit);
+    }
+    for (pipeline::FrameSink* s : outputs->sinks()) s->on_finish();
+  }
+};
+
+OutputConfig test_config() {
+  OutputConfig c;
+  c.every_n_frames = 10;
+  c.side_by_side = true;
+  c.video = true;
+  c.panel_px = 240;
+  c.map_save_interval_s = 1.0;
+  return c;
+}
+
+// Pixel of world cell (gx, gy) in a north-up image of window w (render.hpp).
+cv::Point pixel_of(const WorldWindow& w, std::int64_t gx, std::int64_t gy) {
+  return cv::Point(static_cast<int>(gy - w.min_cell.gy), static_cast<int>(w.cells_x - 1 - (gx - w.min_cell.gx)));
+}
+
+std::size_t count_colour(const cv::Mat& image, const cv::Vec3b& colour) {
+  std::size_t n = 0;
+  for (int r = 0; r < image.rows; ++r) {
+    for (int c = 0; c < image.cols; ++c) n += image.at<cv::Vec3b>(r, c) == colour ? 1U : 0U;
+  }
+  return n;
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) fields.push_back(f);
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+TEST(FrameImages, FrameImagesHavePanelsOfTheRightSizeAndTheWallInTheLifelongPanel) {
+  Drive d("frames", test_config());
+  // Local grid 150 x 125 cells drawn 240 px high: 200 px wide; camera 320 px; life-long 240 px.
+  const int grid_w = 200;
+  for (const int seq : {0, 10, 20, 30}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06d.png", seq);
+    const cv::Mat img = cv::imread((d.out / "frames" / name).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(img.empty()) << name;
+    EXPECT_EQ(img.rows, 240 + 18);
+    EXPECT_EQ(img.cols, 320 + 3 * grid_w + 240);
+  }
+  EXPECT_FALSE(fs::exists(d.out / "frames" / "frame_000005.png"));
+  const cv::Mat last = cv::imread((d.out / "frames" / "frame_000030.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat lifelong = last(cv::Rect(320 + 3 * grid_w, 18, 240, 240));
+  const cv::Mat fused = last(cv::Rect(320 + 2 * grid_w, 18, grid_w, 240));
+  const cv::Mat camera = last(cv::Rect(0, 18, 320, 240));
+  // After 3 s of seeing it at full speed factor the wall is FO: blue in the life-long window.
+  EXPECT_GT(count_colour(lifelong, kStateColours[4]), 100U);
+  EXPECT_GT(count_colour(lifelong, kTrajectoryColour), 20U);
+  // The fused panel shows the wall as red-dominant mass colour, ahead (upper half): forward up.
+  int red_upper = 0, red_lower = 0;
+  for (int r = 0; r < fused.rows; ++r) {
+    for (int c = 0; c < fused.cols; ++c) {
+      const cv::Vec3b p = fused.at<cv::Vec3b>(r, c);
+      if (p[2] > 200 && p[1] < 100) (r < fused.rows / 2 ? red_upper : red_lower)++;
+    }
+  }
+  EXPECT_GT(red_upper, 50);
+  EXPECT_EQ(red_lower, 0);
+  // No stereo in this drive: the camera panel is black.
+  EXPECT_EQ(count_colour(camera, cv::Vec3b(0, 0, 0)), static_cast<std::size_t>(camera.total()));
+
+  cv::VideoCapture video((d.out / "drive.avi").string());
+  ASSERT_TRUE(video.isOpened());
+  cv::Mat vf;
+  int frames = 0;
+  while (video.read(vf) && frames < 100) {
+    EXPECT_EQ(vf.size(), last.size());
+    ++frames;
+  }
+  EXPECT_EQ(frames, 4);
+}
+
+TEST(FrameImages, FinalLifelongMapShowsTheWallBlueWhereItIsAndTheTrajectoryYellow) {
+  Drive d("final", test_config());
+  const WorldWindow w = window_of_map(d.map.map());
+  const cv::Mat img = cv::imread((d.out / "map_lifelong.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty());
+  ASSERT_EQ(img.rows, w.cells_x);
+  ASSERT_EQ(img.cols, w.cells_y);
+  const GlobalMapParams& t = d.map.map().params();
+  // A cell in the middle of the wall, one in the free corridor, one on the trajectory.
+  const WorldCell wall = world_cell_of(kWallXm + 0.5, 1.0, t);
+  const WorldCell corridor = world_cell_of(30.0, 3.0, t);
+  const WorldCell track = world_cell_of(10.0, 0.1, t);
+  EXPECT_EQ(img.at<cv::Vec3b>(pixel_of(w, wall.gx, wall.gy)), kStateColours[4]);
+  EXPECT_EQ(img.at<cv::Vec3b>(pixel_of(w, corridor.gx, corridor.gy)), kStateColours[1]);
+  EXPECT_EQ(img.at<cv::Vec3b>(pixel_of(w, track.gx, track.gy)), kTrajectoryColour);
+  // Nothing but the wall is FO: the blue pixels are the FO cells of the layer.
+  std::size_t fo = 0;
+  d.map.lifelong_layer().for_each_tile([&](const LifelongTile& tile) {
+    for (std::size_t i = 0; i < tile.state.size(); ++i) {
+      fo += d.map.lifelong_layer().effective_state(tile, i, d.map.params().lifelong) == LifelongState::kFO ? 1U : 0U;
+    }
+  });
+  EXPECT_GT(fo, 0U);
+  EXPECT_EQ(count_colour(img, kStateColours[4]), fo);
+
+  const cv::Mat fused = cv::imread((d.out / "map_fused.png").string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(fused.size(), img.size());
+  const cv::Vec3b wall_px = fused.at<cv::Vec3b>(pixel_of(w, wall.gx, wall.gy));
+  EXPECT_GT(wall_px[2], 200);
+  EXPECT_LT(wall_px[1], 100);
+  const cv::Vec3b free_px = fused.at<cv::Vec3b>(pixel_of(w, corridor.gx, corridor.gy));
+  EXPECT_GT(free_px[1], 200);
+  EXPECT_LT(free_px[2], 100);
+}
+
+TEST(FrameImages, EveryNFramesZeroAndNoVideoWriteNoFrames) {
+  OutputConfig c = test_config();
+  c.every_n_frames = 0;
+  c.video = false;
+  Drive d("none", c);
+  EXPECT_FALSE(fs::exists(d.out / "frames"));
+  EXPECT_FALSE(fs::exists(d.out / "drive.avi"));
+  EXPECT_FALSE(fs::exists(d.out / "map_lifelong.png"));
+}
+
+TEST(FrameImages, SideBySideOffDropsTheCameraPanel) {
+  OutputConfig c = test_config();
+  c.side_by_side = false;
+  c.video = false;
+  Drive d("nocamera", c);
+  const cv::Mat img = cv::imread((d.out / "frames" / "frame_000000.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 3 * 200 + 240);
+  EXPECT_FALSE(fs::exists(d.out / "drive.avi"));
+}
+
+TEST(Metrics, OneRowPerFrameWithValuesOfTheWholeGlobalGrids) {
+  Drive d("metrics", test_config());
+  const auto rows = read_csv(d.out / "metrics.csv");
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(kFrames + 1));
+  const auto& header = rows[0];
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    ASSERT_EQ(rows[r].size(), header.size());
+    EXPECT_EQ(std::stoull(rows[r][col("frame")]), r - 1);
+    for (const char* g : {"laser", "stereo", "fused"}) {
+      const double s = std::stod(rows[r][col(std::string(g) + "_specificity")]);
+      EXPECT_GE(s, 0.5 - 1e-9);
+      EXPECT_LE(s, 1.0 + 1e-9);
+      EXPECT_GE(std::stod(rows[r][col(std::string(g) + "_entropy")]), 0.0);
+    }
+    // No stereo: the stereo global grid is vacuous, specificity 1/2, nothing observed.
+    EXPECT_DOUBLE_EQ(std::stod(rows[r][col("stereo_specificity")]), 0.5);
+    EXPECT_EQ(rows[r][col("stereo_observed_cells")], "0");
+    // Fused = laser in this drive.
+    EXPECT_EQ(rows[r][col("fused_specificity")], rows[r][col("laser_specificity")]);
+    // Evidence makes the fused grid more specific than the vacuous stereo one.
+    EXPECT_GT(std::stod(rows[r][col("fused_specificity")]), 0.5);
+  }
+  // The last row equals a direct computation over every tile of the final map.
+  QualitySums fused;
+  d.map.map().for_each_tile([&](const MapTile& t) { fused.add(grid_quality(t.fused)); });
+  const GridQuality q = fused.mean();
+  const auto& last = rows.back();
+  EXPECT_NEAR(std::stod(last[col("fused_entropy")]), q.mean_entropy, 2e-6);
+  EXPECT_NEAR(std::stod(last[col("fused_specificity")]), q.mean_specificity, 2e-6);
+  EXPECT_NEAR(std::stod(last[col("fused_obs_specificity")]), q.observed_mean_specificity, 2e-6);
+  EXPECT_EQ(std::stoull(last[col("fused_observed_cells")]), q.observed_cells);
+  EXPECT_EQ(std::stoull(last[col("cells")]), q.cells);
+  // Life-long counts add up to the layer's cells, and the wall is FO by the end.
+  std::uint64_t total = 0;
+  for (const char* s : {"U", "CF", "CU", "CO", "FO"}) total += std::stoull(last[col(s)]);
+  EXPECT_EQ(total, d.map.lifelong_layer().tile_count() * 128U * 128U);
+  EXPECT_GT(std::stoull(last[col("FO")]), 0U);
+  EXPECT_EQ(std::stoull(rows[1][col("FO")]), 0U);
+}
+
+TEST(Metrics, PlotsAreWrittenWithTheSeriesColours) {
+  Drive d("plots", test_config());
+  for (const char* name : {"entropy.png", "specificity.png"}) {
+    const cv::Mat img = cv::imread((d.out / "plots" / name).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(img.empty()) << name;
+    EXPECT_EQ(img.cols, 720);
+    EXPECT_EQ(img.rows, 600);
+    EXPECT_GT(count_colour(img, cv::Vec3b(0, 0, 220)), 100U) << name;  // fused, red
+    EXPECT_GT(count_colour(img, cv::Vec3b(0, 150, 0)), 100U) << name;  // stereo, green
+  }
+}
+
+TEST(Plot, NiceTicksCoverTheRangeInRoundSteps) {
+  const auto t = nice_ticks(0.48, 0.93, 5);
+  ASSERT_GE(t.size(), 3U);
+  EXPECT_LE(t.front(), 0.48);
+  EXPECT_GE(t.back(), 0.93 - 1e-12);
+  EXPECT_NEAR(t[1] - t[0], 0.1, 1e-12);
+}
+
+TEST(MapSave, PeriodicAndFinalSavesLoadBackAsTheMap) {
+  Drive d("save", test_config());
+  const fs::path file = d.out / "map.evigmap";
+  ASSERT_TRUE(fs::exists(file));
+  const StoredMap stored = load_map(file, d.map.map().params());
+  EXPECT_EQ(stored.origin, (MapOrigin{5'735'000.0, 620'000.0}));
+  ASSERT_EQ(stored.map.tile_count(), d.map.map().tile_count());
+  const WorldCell wall = world_cell_of(kWallXm + 0.5, 1.0, d.map.map().params());
+  EXPECT_EQ(stored.map.at(wall), d.map.map().at(wall));
+  EXPECT_EQ(stored.lifelong.state_at(wall, d.map.params().lifelong), LifelongState::kFO);
+}
+
+}  // namespace
+}  // namespace evigrid::output

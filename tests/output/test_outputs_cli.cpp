@@ -1,0 +1,253 @@
+// What `evigrid replay` writes for people, looked at on a short simulated drive: the final
+// life-long map shows FO (blue) where ground_truth/truth_labels.png has static structure and the
+// trajectory (yellow) where ground_truth/vehicle.csv drove; frame images and plots decode with the
+// configured sizes; metrics.csv has one row per frame with sane values. Map persistence through the
+// command line: --map continues a saved map, a truncated map file is refused naming the file.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tools/output/raster_geometry.hpp"
+#include "tools/output/render.hpp"
+
+namespace evigrid::output {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Small images keep the simulation and the stereo stage quick; the drive covers the start, the
+// acceleration and the cruise past facades and parked cars (urban scenario, 0–10 s).
+const char* kConfig = R"(
+sim:
+  image_width: 320
+  image_height: 240
+pipeline:
+  stereo_max_width: 320
+  stereo_max_height: 240
+stereo:
+  camera:
+    width: 320
+    height: 240
+output:
+  every_n_frames: 10
+  map_save_interval_s: 2.0
+)";
+constexpr double kDurationS = 10.0;
+
+std::string bytes(const fs::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+int run_cli(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (std::freopen(log.c_str(), "w", stderr) == nullptr) _exit(126);
+    if (std::freopen("/dev/null", "w", stdout) == nullptr) _exit(126);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(EVIGRID_CLI));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(EVIGRID_CLI, argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) fields.push_back(f);
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+std::size_t column(const std::vector<std::string>& header, const std::string& name) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  EXPECT_NE(it, header.end()) << name;
+  return static_cast<std::size_t>(it - header.begin());
+}
+
+class OutputsCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / "evigrid_test_outputs_cli";
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "small.yaml") << kConfig;
+    sim_ok_ = run_cli({"sim", "--out", (dir_ / "sim").string(), "--duration", std::to_string(kDurationS), "--config",
+                       (dir_ / "small.yaml").string()},
+                      dir_ / "sim.log") == 0;
+    if (sim_ok_) {
+      replay_ok_ = run_cli({"replay", (dir_ / "sim").string(), "--out", (dir_ / "full").string(), "--config",
+                            (dir_ / "small.yaml").string()},
+                           dir_ / "full.log") == 0;
+    }
+  }
+  void SetUp() override {
+    ASSERT_TRUE(sim_ok_) << bytes(dir_ / "sim.log");
+    ASSERT_TRUE(replay_ok_) << bytes(dir_ / "full.log");
+  }
+  static fs::path dir_;
+  static bool sim_ok_;
+  static bool replay_ok_;
+};
+fs::path OutputsCli::dir_;
+bool OutputsCli::sim_ok_ = false;
+bool OutputsCli::replay_ok_ = false;
+
+TEST_F(OutputsCli, FinalLifelongMapIsBlueOnTheTruthsStaticStructureAndYellowAlongTheTruePath) {
+  const RasterGeometry map = read_geometry_json(dir_ / "full" / "map" / "geometry.json");
+  const cv::Mat img = cv::imread((dir_ / "full" / "map_lifelong.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty());
+  ASSERT_EQ(img.rows, map.width);  // north up: rows along northing
+  ASSERT_EQ(img.cols, map.height);
+  const RasterGeometry truth = read_geometry_json(dir_ / "sim" / "ground_truth" / "truth_geometry.json");
+  const cv::Mat labels = cv::imread((dir_ / "sim" / "ground_truth" / "truth_labels.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(labels.rows, truth.height);
+  ASSERT_EQ(labels.cols, truth.width);
+
+  // Every FO pixel: is there static structure (label 2) in the truth within 0.6 m of its centre?
+  const int reach = static_cast<int>(std::ceil(0.6 / truth.resolution_m));
+  std::size_t fo = 0, fo_on_static = 0;
+  for (int r = 0; r < img.rows; ++r) {
+    for (int c = 0; c < img.cols; ++c) {
+      if (img.at<cv::Vec3b>(r, c) != kStateColours[4]) continue;
+      ++fo;
+      const auto t = truth.cell_of(map.centre_northing(map.width - 1 - r), map.centre_easting(c));
+      if (!t) continue;
+      bool hit = false;
+      for (int dy = -reach; dy <= reach && !hit; ++dy) {
+        for (int dx = -reach; dx <= reach && !hit; ++dx) {
+          const int ix = t->ix + dx, iy = t->iy + dy;
+          hit = ix >= 0 && iy >= 0 && ix < labels.cols && iy < labels.rows && labels.at<std::uint8_t>(iy, ix) == 2;
+        }
+      }
+      fo_on_static += hit ? 1U : 0U;
+    }
+  }
+  EXPECT_GT(fo, 100U) << "the facades and parked cars seen while driving should end FO";
+  EXPECT_GE(static_cast<double>(fo_on_static), 0.9 * static_cast<double>(fo)) << fo_on_static << " of " << fo;
+
+  // The trajectory: the true vehicle positions of the mapped time span lie on yellow pixels.
+  const auto traj = read_csv(dir_ / "full" / "trajectory.csv");
+  ASSERT_GT(traj.size(), 10U);
+  const long long t0 = std::stoll(traj[1][0]), t1 = std::stoll(traj.back()[0]);
+  const auto vehicle = read_csv(dir_ / "sim" / "ground_truth" / "vehicle.csv");
+  std::size_t samples = 0, on_yellow = 0;
+  for (std::size_t i = 1; i < vehicle.size(); ++i) {
+    const long long t = std::stoll(vehicle[i][0]);
+    if (t < t0 || t > t1) continue;
+    const auto cell = map.cell_of(std::stod(vehicle[i][1]), std::stod(vehicle[i][2]));
+    ASSERT_TRUE(cell.has_value());
+    ++samples;
+    const int r = map.width - 1 - cell->ix, c = cell->iy;
+    bool yellow = false;
+    for (int dr = -1; dr <= 1 && !yellow; ++dr) {
+      for (int dc = -1; dc <= 1 && !yellow; ++dc) {
+        const int rr = r + dr, cc = c + dc;
+        yellow = rr >= 0 && cc >= 0 && rr < img.rows && cc < img.cols && img.at<cv::Vec3b>(rr, cc) == kTrajectoryColour;
+      }
+    }
+    on_yellow += yellow ? 1U : 0U;
+  }
+  EXPECT_GT(samples, 100U);
+  EXPECT_GE(static_cast<double>(on_yellow), 0.95 * static_cast<double>(samples)) << on_yellow << " of " << samples;
+
+  const cv::Mat fused = cv::imread((dir_ / "full" / "map_fused.png").string(), cv::IMREAD_COLOR);
+  EXPECT_EQ(fused.size(), img.size());
+}
+
+TEST_F(OutputsCli, MetricsHaveOneRowPerFrameAndFrameImagesEveryTenth) {
+  const auto rows = read_csv(dir_ / "full" / "metrics.csv");
+  ASSERT_GT(rows.size(), 50U);
+  const auto& h = rows[0];
+  long long previous_seq = -1;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    ASSERT_EQ(rows[r].size(), h.size()) << "row " << r;
+    EXPECT_EQ(std::stoull(rows[r][column(h, "frame")]), r - 1);
+    const long long seq = std::stoll(rows[r][column(h, "seq")]);
+    EXPECT_GT(seq, previous_seq);
+    previous_seq = seq;
+    for (const char* g : {"laser", "stereo", "fused"}) {
+      const double s = std::stod(rows[r][column(h, std::string(g) + "_specificity")]);
+      EXPECT_GE(s, 0.5 - 1e-9) << g << " row " << r;
+      EXPECT_LE(s, 1.0 + 1e-9) << g << " row " << r;
+      const double e = std::stod(rows[r][column(h, std::string(g) + "_entropy")]);
+      EXPECT_GE(e, 0.0);
+      EXPECT_LE(e, 2.0 * std::log(2.0));
+    }
+    EXPECT_GE(std::stod(rows[r][column(h, "fusion_conflict_mean")]), 0.0);
+    EXPECT_LE(std::stod(rows[r][column(h, "fusion_conflict_mean")]), 1.0);
+  }
+  // One image per tenth frame unit: frame_<seq>.png for the units 0, 10, 20, ...
+  std::size_t images = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "full" / "frames")) {
+    const cv::Mat img = cv::imread(e.path().string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(img.empty()) << e.path();
+    EXPECT_EQ(img.rows, 240 + 18);
+    ++images;
+  }
+  EXPECT_EQ(images, (rows.size() - 1 + 9) / 10);
+  EXPECT_GT(fs::file_size(dir_ / "full" / "drive.avi"), 1000U);
+  for (const char* p : {"entropy.png", "specificity.png"}) {
+    const cv::Mat img = cv::imread((dir_ / "full" / "plots" / p).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(img.empty()) << p;
+    EXPECT_EQ(img.size(), cv::Size(720, 600));
+  }
+}
+
+TEST_F(OutputsCli, TruncatedMapFileIsRefusedNamingTheFile) {
+  const fs::path bad = dir_ / "truncated.evigmap";
+  const std::string all = bytes(dir_ / "full" / "map.evigmap");
+  ASSERT_GT(all.size(), 1000U);
+  std::ofstream(bad, std::ios::binary) << all.substr(0, all.size() / 2);
+  const fs::path log = dir_ / "truncated.log";
+  EXPECT_NE(run_cli({"replay", (dir_ / "sim").string(), "--out", (dir_ / "trunc_out").string(), "--config",
+                     (dir_ / "small.yaml").string(), "--map", bad.string()},
+                    log),
+            0);
+  const std::string err = bytes(log);
+  EXPECT_NE(err.find("evigrid: error:"), std::string::npos) << err;
+  EXPECT_NE(err.find(bad.string()), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "trunc_out" / "map.evigmap"));
+}
+
+TEST_F(OutputsCli, ContinuingTheSavedMapOnTheSameDriveKeepsItsOriginAndGrowsNoNewTiles) {
+  // A second drive over the same area on top of the first one's map.
+  const fs::path log = dir_ / "again.log";
+  ASSERT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", (dir_ / "again").string(), "--config",
+                     (dir_ / "small.yaml").string(), "--map", (dir_ / "full" / "map.evigmap").string()},
+                    log),
+            0)
+      << bytes(log);
+  const RasterGeometry a = read_geometry_json(dir_ / "full" / "map" / "geometry.json");
+  const RasterGeometry b = read_geometry_json(dir_ / "again" / "map" / "geometry.json");
+  EXPECT_EQ(a.origin_northing_m, b.origin_northing_m);
+  EXPECT_EQ(a.origin_easting_m, b.origin_easting_m);
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_NE(bytes(dir_ / "full" / "map" / "fused.npy"), bytes(dir_ / "again" / "map" / "fused.npy"))
+      << "the second drive adds evidence";
+}
+
+}  // namespace
+}  // namespace evigrid::output

@@ -1,0 +1,52 @@
+// Pictures of a run for people (README "Outputs"), a per-frame sink at the serial end:
+//   OUT/frames/frame_NNNNNN.png   every output.every_n_frames-th frame unit (NNNNNN = unit seq),
+//                                 panels left to right: [left camera] | LG | SG | FG | life-long
+//                                 map around the vehicle. LG/SG/FG forward up (vehicle frame), the
+//                                 life-long window north up with the trajectory so far in yellow.
+//   OUT/drive.avi                 the same images as an MJPG video (output.video)
+//   OUT/map_lifelong.png          at the end: the life-long states of the whole map, north up,
+//                                 one pixel per global cell, the whole trajectory in yellow
+//   OUT/map_fused.png             at the end: the fused global masses (mass colours), trajectory too
+// The final images cover window_of_map(): every tile of the map; pixel (row r, column c) is world
+// cell (gx0 + H − 1 − r, gy0 + c), gx0/gy0 those of OUT/map/geometry.json's origin.
+// Cheap at the serial end: only every Nth unit is drawn, into cv::Mat buffers reused across frames.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "evigrid/geometry.hpp"
+#include "pipeline/core_stages.hpp"
+#include "pipeline/sink.hpp"
+#include "tools/output/output_config.hpp"
+
+namespace evigrid::output {
+
+class FrameImageSink final : public pipeline::FrameSink {
+ public:
+  FrameImageSink(const pipeline::CoreMapStage& map, const OutputConfig& config, const std::filesystem::path& out_dir);
+  void on_frame(const pipeline::FrameUnit& unit) override;
+  void on_finish() override;
+
+  [[nodiscard]] std::uint64_t images_written() const { return images_written_; }
+
+ private:
+  void render(const pipeline::FrameUnit& unit);
+
+  const pipeline::CoreMapStage& map_;
+  OutputConfig config_;
+  std::filesystem::path out_dir_;
+  std::vector<Pose2> trajectory_;
+  std::uint64_t units_ = 0;
+  std::uint64_t images_written_ = 0;
+  bool video_failed_ = false;
+  cv::VideoWriter video_;
+  // Reused buffers.
+  cv::Mat grid_, panel_, camera_bgr_, composite_, window_;
+};
+
+}  // namespace evigrid::output

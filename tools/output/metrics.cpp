@@ -1,0 +1,155 @@
+// metrics.csv and the metric plots (see metrics.hpp).
+#include "tools/output/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <spdlog/spdlog.h>
+
+#include "tools/output/plot.hpp"
+
+namespace evigrid::output {
+
+void QualitySums::add(const GridQuality& q) {
+  cells += q.cells;
+  observed += q.observed_cells;
+  entropy += q.mean_entropy * static_cast<double>(q.cells);
+  specificity += q.mean_specificity * static_cast<double>(q.cells);
+  obs_entropy += q.observed_mean_entropy * static_cast<double>(q.observed_cells);
+  obs_specificity += q.observed_mean_specificity * static_cast<double>(q.observed_cells);
+}
+
+GridQuality QualitySums::mean() const {
+  GridQuality q;
+  q.cells = cells;
+  q.observed_cells = observed;
+  if (cells > 0) {
+    q.mean_entropy = entropy / static_cast<double>(cells);
+    q.mean_specificity = specificity / static_cast<double>(cells);
+  }
+  if (observed > 0) {
+    q.observed_mean_entropy = obs_entropy / static_cast<double>(observed);
+    q.observed_mean_specificity = obs_specificity / static_cast<double>(observed);
+  }
+  return q;
+}
+
+MetricsSink::MetricsSink(const pipeline::CoreMapStage& map, const std::filesystem::path& out_dir)
+    : map_(map), out_dir_(out_dir) {
+  std::filesystem::create_directories(out_dir_);
+  const auto file = out_dir_ / "metrics.csv";
+  f_ = std::fopen(file.string().c_str(), "w");
+  if (f_ == nullptr) throw std::runtime_error("cannot write " + file.string());
+  std::fputs("frame,seq,t_us", f_);
+  for (const char* g : {"laser", "stereo", "fused"}) {
+    std::fprintf(f_, ",%s_entropy,%s_specificity,%s_obs_entropy,%s_obs_specificity,%s_observed_cells", g, g, g, g, g);
+  }
+  std::fputs(",cells,fusion_conflict_mean,arrived_sum,left_sum,changed_cells,U,CF,CU,CO,FO\n", f_);
+  rows_.reserve(1 << 14);
+}
+
+MetricsSink::~MetricsSink() {
+  if (f_ != nullptr) std::fclose(f_);
+}
+
+void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
+  const GlobalMap& map = map_.map();
+  const GlobalMapParams& tiling = map.params();
+
+  // Tiles under the local grid's footprint in the world (with one cell of margin).
+  const Pose2 p = to_pose2(unit.reference_pose);
+  const GridGeometry& g = unit.fused_grid.geometry();
+  const double c = std::cos(p.yaw_rad), s = std::sin(p.yaw_rad);
+  const double xs[2] = {g.origin_x_m, g.origin_x_m + g.width * g.resolution_m};
+  const double ys[2] = {g.origin_y_m, g.origin_y_m + g.height * g.resolution_m};
+  double wx0 = 1e300, wx1 = -1e300, wy0 = 1e300, wy1 = -1e300;
+  for (const double x : xs) {
+    for (const double y : ys) {
+      const double wx = p.x_m + c * x - s * y, wy = p.y_m + s * x + c * y;
+      wx0 = std::min(wx0, wx), wx1 = std::max(wx1, wx), wy0 = std::min(wy0, wy), wy1 = std::max(wy1, wy);
+    }
+  }
+  const double m = tiling.resolution_m;
+  const TileCoord t0 = tile_of(world_cell_of(wx0 - m, wy0 - m, tiling), tiling);
+  const TileCoord t1 = tile_of(world_cell_of(wx1 + m, wy1 + m, tiling), tiling);
+  for (std::int32_t tx = t0.tx; tx <= t1.tx; ++tx) {
+    for (std::int32_t ty = t0.ty; ty <= t1.ty; ++ty) {
+      const MapTile* tile = map.find_tile(TileCoord{tx, ty});
+      if (tile == nullptr) continue;
+      auto& q = cache_[tile->coord];
+      q[0] = grid_quality(tile->laser);
+      q[1] = grid_quality(tile->stereo);
+      q[2] = grid_quality(tile->fused);
+    }
+  }
+  std::array<QualitySums, 3> sums{};
+  for (const auto& [coord, q] : cache_) {
+    for (std::size_t l = 0; l < 3; ++l) sums[l].add(q[l]);
+  }
+
+  double conflict = 0.0;
+  for (const float k : unit.conflict_plane()) conflict += k;
+  const std::size_t local_cells = unit.conflict_plane().size();
+  conflict = local_cells > 0 ? conflict / static_cast<double>(local_cells) : 0.0;
+  const MergeReport& report = map_.last_fused_report();
+  double arrived = 0.0, left = 0.0;
+  for (const MergeReport::Cell& cell : report.cells) {
+    arrived += cell.arrived;
+    left += cell.left;
+  }
+
+  std::array<std::uint64_t, 5> states{};
+  const LifelongLayer& ll = map_.lifelong_layer();
+  const LifelongParams& lp = map_.params().lifelong;
+  ll.for_each_tile([&](const LifelongTile& tile) {
+    for (std::size_t i = 0; i < tile.state.size(); ++i) ++states[static_cast<std::size_t>(ll.effective_state(tile, i, lp))];
+  });
+
+  Row row;
+  std::fprintf(f_, "%llu,%llu,%lld", static_cast<unsigned long long>(frames_), static_cast<unsigned long long>(unit.seq),
+               static_cast<long long>(unit.reference_stamp.time_since_epoch().count()));
+  for (std::size_t l = 0; l < 3; ++l) {
+    const GridQuality q = sums[l].mean();
+    row.q[l] = {q.mean_entropy, q.mean_specificity, q.observed_mean_entropy, q.observed_mean_specificity};
+    std::fprintf(f_, ",%.6f,%.6f,%.6f,%.6f,%zu", q.mean_entropy, q.mean_specificity, q.observed_mean_entropy,
+                 q.observed_mean_specificity, q.observed_cells);
+  }
+  std::fprintf(f_, ",%zu,%.6f,%.4f,%.4f,%zu,%llu,%llu,%llu,%llu,%llu\n", sums[2].cells, conflict, arrived, left,
+               report.changed_cells, static_cast<unsigned long long>(states[0]),
+               static_cast<unsigned long long>(states[1]), static_cast<unsigned long long>(states[2]),
+               static_cast<unsigned long long>(states[3]), static_cast<unsigned long long>(states[4]));
+  rows_.push_back(row);
+  ++frames_;
+}
+
+void MetricsSink::on_finish() {
+  if (f_ != nullptr) std::fflush(f_);
+  write_metric_plots(out_dir_ / "plots", rows_);
+}
+
+void write_metric_plots(const std::filesystem::path& dir, const std::vector<MetricsSink::Row>& rows) {
+  std::filesystem::create_directories(dir);
+  const std::array<const char*, 3> names{"laser", "stereo", "fused"};
+  const std::array<cv::Scalar, 3> colours{cv::Scalar(200, 90, 0), cv::Scalar(0, 150, 0), cv::Scalar(0, 0, 220)};
+  const std::array<const char*, 2> what{"entropy", "specificity"};
+  for (std::size_t k = 0; k < 2; ++k) {
+    cv::Mat image(2 * 300, 720, CV_8UC3, cv::Scalar(255, 255, 255));
+    for (std::size_t panel = 0; panel < 2; ++panel) {
+      std::vector<PlotSeries> series;
+      for (std::size_t l = 0; l < 3; ++l) {
+        PlotSeries s{names[l], colours[l], {}};
+        s.y.reserve(rows.size());
+        for (const MetricsSink::Row& r : rows) s.y.push_back(r.q[l][k + 2 * panel]);
+        series.push_back(std::move(s));
+      }
+      const std::string title = std::string("mean ") + what[k] + (panel == 0 ? " (all cells)" : " (observed cells)");
+      draw_line_plot(image, cv::Rect(0, static_cast<int>(panel) * 300, 720, 300), title, "frame", series);
+    }
+    const auto file = dir / (std::string(what[k]) + ".png");
+    if (!cv::imwrite(file.string(), image)) spdlog::warn("could not write {}", file.string());
+  }
+}
+
+}  // namespace evigrid::output

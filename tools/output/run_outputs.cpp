@@ -1,0 +1,54 @@
+// The run's output sinks (see run_outputs.hpp).
+#include "tools/output/run_outputs.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "evigrid/map_store.hpp"
+
+namespace evigrid::output {
+
+MapSaveSink::MapSaveSink(const pipeline::CoreMapStage& map, const std::filesystem::path& file, double interval_s)
+    : map_(map), file_(file), interval_s_(interval_s) {}
+
+void MapSaveSink::on_frame(const pipeline::FrameUnit& unit) {
+  if (unit.origin) origin_ = unit.origin;
+  if (interval_s_ <= 0.0) return;
+  if (!last_save_) {
+    last_save_ = unit.reference_stamp;
+    return;
+  }
+  if (to_seconds(unit.reference_stamp - *last_save_) >= interval_s_) {
+    save();
+    last_save_ = unit.reference_stamp;
+  }
+}
+
+void MapSaveSink::on_finish() { save(); }
+
+void MapSaveSink::save() {
+  if (!origin_) return;  // no frame reached the map: nothing to keep
+  try {
+    save_map(file_, map_.map(), map_.lifelong_layer(), MapOrigin{origin_->northing_m, origin_->easting_m});
+    ++saves_;
+  } catch (const MapFileError& e) {
+    // A sink must not throw; the previous file is intact (the save is atomic).
+    spdlog::error("{}", e.what());
+  }
+}
+
+RunOutputs::RunOutputs(const pipeline::CoreMapStage& map, const OutputConfig& config,
+                       const std::filesystem::path& out_dir) {
+  if (config.metrics) metrics_ = std::make_unique<MetricsSink>(map, out_dir);
+  if (config.every_n_frames > 0 || config.video) images_ = std::make_unique<FrameImageSink>(map, config, out_dir);
+  saver_ = std::make_unique<MapSaveSink>(map, out_dir / "map.evigmap", config.map_save_interval_s);
+}
+
+std::vector<pipeline::FrameSink*> RunOutputs::sinks() const {
+  std::vector<pipeline::FrameSink*> s;
+  if (metrics_) s.push_back(metrics_.get());
+  if (images_) s.push_back(images_.get());
+  s.push_back(saver_.get());
+  return s;
+}
+
+}  // namespace evigrid::output

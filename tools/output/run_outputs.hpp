@@ -1,0 +1,52 @@
+// The user-facing outputs of a mapping run besides OUT/map/ and trajectory.csv, as per-frame sinks
+// built from the `output` config section (README "Outputs"):
+//   FrameImageSink  OUT/frames/*.png, OUT/drive.avi, OUT/map_lifelong.png, OUT/map_fused.png
+//   MetricsSink     OUT/metrics.csv, OUT/plots/{entropy,specificity}.png
+//   MapSaveSink     OUT/map.evigmap (map_store.hpp): every output.map_save_interval_s of log time
+//                   and at the end, each save atomic (an interrupted save keeps the previous file)
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "evigrid/pose_track.hpp"
+#include "pipeline/core_stages.hpp"
+#include "pipeline/sink.hpp"
+#include "tools/output/frame_images.hpp"
+#include "tools/output/metrics.hpp"
+#include "tools/output/output_config.hpp"
+
+namespace evigrid::output {
+
+class MapSaveSink final : public pipeline::FrameSink {
+ public:
+  MapSaveSink(const pipeline::CoreMapStage& map, const std::filesystem::path& file, double interval_s);
+  void on_frame(const pipeline::FrameUnit& unit) override;
+  void on_finish() override;
+  [[nodiscard]] int saves() const { return saves_; }
+
+ private:
+  void save();
+  const pipeline::CoreMapStage& map_;
+  std::filesystem::path file_;
+  double interval_s_;
+  std::optional<LocalOrigin> origin_;
+  std::optional<Timestamp> last_save_;
+  int saves_ = 0;
+};
+
+/// The sinks the config asks for, in the order they run.
+class RunOutputs {
+ public:
+  RunOutputs(const pipeline::CoreMapStage& map, const OutputConfig& config, const std::filesystem::path& out_dir);
+  [[nodiscard]] std::vector<pipeline::FrameSink*> sinks() const;
+
+ private:
+  std::unique_ptr<MetricsSink> metrics_;
+  std::unique_ptr<FrameImageSink> images_;
+  std::unique_ptr<MapSaveSink> saver_;
+};
+
+}  // namespace evigrid::output
