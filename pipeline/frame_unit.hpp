@@ -8,11 +8,14 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <span>
 #include <string_view>
 
 #include "evigrid/geometry.hpp"
 #include "evigrid/grid.hpp"
 #include "evigrid/messages.hpp"
+#include "evigrid/pose_track.hpp"
 #include "evigrid/time.hpp"
 #include "pipeline/channel.hpp"
 
@@ -70,7 +73,8 @@ struct StereoScratch {
 };
 
 struct FrameUnit {
-  explicit FrameUnit(const GridGeometry& local) : laser_grid(local), stereo_grid(local), fused_grid(local) {
+  explicit FrameUnit(const GridGeometry& local)
+      : laser_grid(local), stereo_grid(local), stereo_discounted(local), fused_grid(local) {
     conflict = make_aligned_floats(local.cells());
   }
 
@@ -92,18 +96,32 @@ struct FrameUnit {
   Pose3 reference_pose = Pose3::Identity();
   /// The scanner in the reference vehicle frame: T_ref⁻¹·T_L·T_vehicle←scanner.
   Pose3 scanner_in_reference = Pose3::Identity();
+  /// The local world origin the poses are relative to (known once the first fix arrived).
+  std::optional<LocalOrigin> origin;
 
   // Local grids in the reference vehicle frame (allocated once with the unit).
   EvidenceGrid laser_grid;   // LG (vacuous when !has_laser)
   EvidenceGrid stereo_grid;  // SG, undiscounted (vacuous when !has_stereo)
+  EvidenceGrid stereo_discounted;  // SG' (by distance to the camera), written by the fusion stage
   EvidenceGrid fused_grid;   // FG = LG ⊕ SG'
   AlignedFloats conflict;    // per-cell conflict K of the fusion
+  [[nodiscard]] std::span<float> conflict_plane() { return {conflict.get(), fused_grid.cells()}; }
+  [[nodiscard]] std::span<const float> conflict_plane() const { return {conflict.get(), fused_grid.cells()}; }
 
   std::unique_ptr<StereoScratch> stereo_scratch;
   StageStamps stamps;
 
   /// Branches (stereo, laser) still running for this unit; the last one forwards it to fusion.
   std::atomic<int> branches_left{0};
+
+  /// Every stage calls hand_in() first and hand_out() last. The flow graph already orders the
+  /// stages of a unit, but through oneTBB's compiled library, which ThreadSanitizer does not see;
+  /// this counter states the same order in instrumented code (one uncontended atomic per stage).
+  void hand_in() const { (void)handoff_.load(std::memory_order_acquire); }
+  void hand_out() { handoff_.fetch_add(1, std::memory_order_acq_rel); }
+
+ private:
+  std::atomic<std::uint32_t> handoff_{0};
 };
 
 }  // namespace evigrid::pipeline

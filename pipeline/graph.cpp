@@ -30,6 +30,7 @@ std::size_t concurrency(int c) { return c <= 0 ? static_cast<std::size_t>(flow::
 
 /// The branch that finishes last forwards the unit (its writes are published by acq_rel).
 void join_branch(Ptr u, Forward::output_ports_type& out) {
+  u->hand_out();
   if (u->branches_left.fetch_sub(1, std::memory_order_acq_rel) == 1) std::get<0>(out).try_put(u);
 }
 
@@ -45,16 +46,19 @@ class FlowGraph final : public Graph {
         split_(g_),
         stereo_prep_(g_, concurrency(impl.params.config.stereo_concurrency),
                      [this](Ptr u) {
+                       u->hand_in();
                        const StereoGridStage* st = impl_.stages.stereo;
                        if (u->has_stereo && st != nullptr) {
                          u->stamps.begin(Stage::kStereoPrep);
                          st->prepare(*u->stereo, *u->stereo_scratch);
                          u->stamps.end(Stage::kStereoPrep);
                        }
+                       u->hand_out();
                        return u;
                      }),
         stereo_model_(g_, concurrency(impl.params.config.stereo_concurrency),
                       [this](Ptr u, Forward::output_ports_type& out) {
+                        u->hand_in();
                         const StereoGridStage* st = impl_.stages.stereo;
                         u->stamps.begin(Stage::kStereoModel);
                         u->stereo_grid.reset_vacuous();
@@ -64,6 +68,7 @@ class FlowGraph final : public Graph {
                       }),
         laser_grid_(g_, concurrency(impl.params.config.laser_concurrency),
                     [this](Ptr u, Forward::output_ports_type& out) {
+                      u->hand_in();
                       const LaserGridStage* st = impl_.stages.laser;
                       u->stamps.begin(Stage::kLaserGrid);
                       u->laser_grid.reset_vacuous();
@@ -73,16 +78,18 @@ class FlowGraph final : public Graph {
                     }),
         fusion_(g_, concurrency(impl.params.config.fusion_concurrency),
                 [this](Ptr u) {
+                  u->hand_in();
                   u->stamps.begin(Stage::kFusion);
                   const FusionStage* st = impl_.stages.fusion;
                   const EvidenceGrid* lg = u->has_laser ? &u->laser_grid : nullptr;
                   const EvidenceGrid* sg = u->has_stereo ? &u->stereo_grid : nullptr;
                   if (st != nullptr) {
-                    st->fuse(lg, sg, u->fused_grid, u->conflict.get());
+                    st->fuse(lg, sg, u->stereo_discounted, u->fused_grid, u->conflict_plane());
                   } else {
                     u->fused_grid.reset_vacuous();
                   }
                   u->stamps.end(Stage::kFusion);
+                  u->hand_out();
                   return u;
                 }),
         sequencer_(g_, [](const Ptr& u) { return static_cast<std::size_t>(u->seq); }),

@@ -7,6 +7,20 @@
 
 #include "pipeline/pipeline_impl.hpp"
 
+#if defined(__SANITIZE_THREAD__)
+// ThreadSanitizer: oneTBB's compiled library (not instrumented) orders the hand-off of tasks and the
+// teardown of graph nodes, so TSan reports races inside TBB's own data. Suppressed by their TOP
+// frame only (race_top), so that a race in a node body (our code, called from TBB) still reports.
+// Our own data crossing threads is ordered in instrumented code (FrameUnit::hand_in/hand_out, the
+// SPSC rings, units_done), see frame_unit.hpp.
+extern "C" const char* __tsan_default_suppressions() {
+  return "race_top:tbb::detail::\n"
+         "race_top:std::__atomic_base<tbb::detail::\n"
+         "race:evigrid::pipeline::(anonymous namespace)::FlowGraph::~FlowGraph\n"
+         "called_from_lib:libtbb.so\n";
+}
+#endif
+
 namespace evigrid::pipeline {
 
 namespace {
@@ -141,6 +155,7 @@ void Pipeline::Impl::submit(const Association& a, FrameUnit* u) {
   } else {
     u->stereo = nullptr;
   }
+  u->origin = stages.poses->origin();
   u->reference_stamp = a.reference_stamp();
   u->reference_pose = a.reference_pose();
   // The scanner in the reference frame (t_S for a pair): T_S⁻¹·T_L·T_vehicle←scanner.
@@ -158,6 +173,7 @@ void Pipeline::Impl::submit(const Association& a, FrameUnit* u) {
   auto& st = u->stamps.stage[static_cast<std::size_t>(Stage::kAssociate)];
   st.start = newest_publish;
   st.end = mono_now();
+  u->hand_out();
   graph->submit(u);
 }
 
@@ -197,6 +213,7 @@ void Pipeline::Impl::pump_loop() {
 }
 
 void Pipeline::Impl::finish_unit(FrameUnit* u) {
+  u->hand_in();
   u->stamps.begin(Stage::kMerge);
   if (stages.map != nullptr) stages.map->merge(*u);
   u->stamps.end(Stage::kMerge);
@@ -209,7 +226,7 @@ void Pipeline::Impl::finish_unit(FrameUnit* u) {
   // This node is the only pusher of the channels' back rings and of free_units.
   if (u->has_laser) laser.recycle(u->laser_slot);
   if (u->has_stereo) stereo.recycle(u->stereo_slot);
-  units_done.fetch_add(1, std::memory_order_relaxed);
+  units_done.fetch_add(1, std::memory_order_release);  // wait() acquires: all of the above precedes it
   free_units.push(u);
   pump_waker.notify();
 }
@@ -259,6 +276,7 @@ void Pipeline::wait() {
   impl_->graph->wait();
   impl_->pump.join();
   impl_->graph->wait();  // close() happened on the pump: nothing can be left, but be exact
+  (void)impl_->units_done.load(std::memory_order_acquire);  // the serial end's writes, stated for TSan
   for (FrameSink* s : impl_->stages.sinks) s->on_finish();
   impl_->waited = true;
 }

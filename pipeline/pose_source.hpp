@@ -1,7 +1,7 @@
 // The pose lookup seam of the pipeline: where the vehicle was at a sensor time. The pump feeds it
 // every INS fix and odometry message in publish order and asks it for the pose of each laser scan
 // and stereo pair at that frame's own stamp. The implementation over helper B's PoseTrack
-// (INS interpolation, gap limit, local origin) lives in pipeline/pose_track_source.hpp; tests use
+// (INS interpolation, gap limit, local origin) lives in pipeline/core_stages.hpp; tests use
 // their own. Single-threaded: only the pump calls it.
 #pragma once
 
@@ -9,15 +9,10 @@
 
 #include "evigrid/geometry.hpp"
 #include "evigrid/messages.hpp"
+#include "evigrid/pose_track.hpp"
 #include "evigrid/time.hpp"
 
 namespace evigrid::pipeline {
-
-/// The local world origin: world x = northing − northing_m, world y = easting − easting_m.
-struct WorldOrigin {
-  double northing_m = 0.0;
-  double easting_m = 0.0;
-};
 
 class PoseSource {
  public:
@@ -38,7 +33,7 @@ class PoseSource {
   /// No more input will come: a Pending answer becomes None from now on.
   virtual void finish() = 0;
   /// The local origin once known (from the first fix or a loaded map).
-  [[nodiscard]] virtual std::optional<WorldOrigin> origin() const = 0;
+  [[nodiscard]] virtual std::optional<LocalOrigin> origin() const = 0;
 };
 
 }  // namespace evigrid::pipeline

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 
 #include "evigrid/geometry.hpp"
 #include "evigrid/grid.hpp"
@@ -38,9 +39,11 @@ class StereoGridStage {
 class FusionStage {
  public:
   virtual ~FusionStage() = default;
-  /// FG = LG ⊕ SG' with SG' the distance-discounted SG; either input may be absent (nullptr):
-  /// then FG is the other one (SG' for a stereo-only unit). Writes the per-cell conflict K.
-  virtual void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, EvidenceGrid& fg, float* conflict) const = 0;
+  /// FG = LG ⊕ SG' with SG' the distance-discounted SG (written to `sg_discounted`); either input
+  /// may be absent (nullptr): then FG is the other one (SG' for a stereo-only unit). Writes the
+  /// per-cell conflict K (0 where there was nothing to combine).
+  virtual void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, EvidenceGrid& sg_discounted, EvidenceGrid& fg,
+                    std::span<float> conflict) const = 0;
 };
 
 class MapStage {

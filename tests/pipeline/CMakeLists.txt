@@ -1,3 +1,4 @@
 evigrid_add_test(test_pipeline_channel SOURCES test_channel.cpp LIBS evigrid_pipeline LABELS pipeline)
 evigrid_add_test(test_time_association SOURCES test_time_association.cpp LIBS evigrid_pipeline LABELS pipeline)
 evigrid_add_test(test_pipeline_graph SOURCES test_pipeline.cpp LIBS evigrid_pipeline LABELS pipeline TIMEOUT 300)
+evigrid_add_test(test_replay_mapping SOURCES test_replay_mapping.cpp LIBS evigrid_run LABELS pipeline TIMEOUT 600)

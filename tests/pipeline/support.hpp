@@ -1,5 +1,5 @@
 // Test doubles for the pipeline tests: a pose source interpolating INS fixes linearly (the real
-// one is helper B's PoseTrack behind pipeline/pose_track_source.hpp), simple deterministic stages
+// one is helper B's PoseTrack behind pipeline/core_stages.hpp), simple deterministic stages
 // and a synthetic time-ordered log publisher.
 #pragma once
 
@@ -40,7 +40,7 @@ class LinearPoses final : public PoseSource {
     return Result{Status::kReady, pose_from_xyzrpy(x, y, 0.0, 0.0, 0.0, yaw)};
   }
   void finish() override { finished_ = true; }
-  [[nodiscard]] std::optional<WorldOrigin> origin() const override { return WorldOrigin{}; }
+  [[nodiscard]] std::optional<LocalOrigin> origin() const override { return LocalOrigin{}; }
 
  private:
   std::vector<InsPose> fixes_;
@@ -79,7 +79,9 @@ class MeanStereo final : public StereoGridStage {
 /// Dempster's rule per cell (scalar, for the tests only; the product uses helper A's kernel).
 class PlainFusion final : public FusionStage {
  public:
-  void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, EvidenceGrid& fg, float* conflict) const override {
+  void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, EvidenceGrid& sgd, EvidenceGrid& fg,
+            std::span<float> conflict) const override {
+    (void)sgd;
     for (std::size_t i = 0; i < fg.cells(); ++i) {
       const Bba a = lg ? lg->at(i) : kVacuous;
       const Bba b = sg ? sg->at(i) : kVacuous;

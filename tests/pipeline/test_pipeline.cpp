@@ -207,3 +207,45 @@ TEST(PipelineGraph, ReplayOutputIsBitIdenticalForOneAndTwoThreads) {
 
 }  // namespace
 }  // namespace evigrid::pipeline
+
+namespace evigrid::pipeline {
+namespace {
+
+std::uint64_t pairs_with_tolerance(double ms) {
+  Rig rig(Mode::kReplay);
+  rig.params.config.pair_tolerance_ms = ms;
+  SynthLog log;
+  log.duration_s = 2.0;
+  PipelineCounters c;
+  replay(rig, log, &c);
+  return c.pairs;
+}
+
+TEST(PipelineGraph, PairToleranceDecidesWhichFramesAreFusedAsPairs) {
+  EXPECT_EQ(pairs_with_tolerance(0.0), 0U);  // laser and stereo stamps never coincide here
+  EXPECT_GT(pairs_with_tolerance(25.0), 10U);
+  EXPECT_GE(pairs_with_tolerance(40.0), pairs_with_tolerance(25.0));
+}
+
+TEST(PipelineGraph, LivePendingLimitBoundsHowManyFramesWaitAndSoTheDrops) {
+  auto drops = [](std::size_t pending) {
+    Rig rig(Mode::kLive);
+    rig.params.config.live_max_pending = pending;
+    rig.params.config.laser_slots = 16;
+    rig.params.config.stereo_slots = 16;
+    rig.params.config.ins_slots = 64;
+    rig.sink.slow_us = 20'000;
+    Pipeline p(rig.params, rig.stages);
+    p.start();
+    SynthLog log;
+    log.duration_s = 2.0;
+    publish_synth_log(p.publishers(), log);
+    p.end_of_input();
+    p.wait();
+    return p.counters().streams.laser.dropped_oldest;
+  };
+  EXPECT_GT(drops(1), drops(12));
+}
+
+}  // namespace
+}  // namespace evigrid::pipeline

@@ -147,3 +147,47 @@ TEST_F(LiveAssociationTest, BeyondTheLimitTheOldestIsDroppedAndCounted) {
 
 }  // namespace
 }  // namespace evigrid::pipeline
+
+// Dead reckoning (live runs without an INS) lives beside the association it feeds.
+#include "pipeline/dead_reckoning.hpp"
+
+namespace evigrid::pipeline {
+namespace {
+
+Odometry odo(std::int64_t t_ms, double v, double w) {
+  Odometry o;
+  o.stamp = from_micros(t_ms * 1000);
+  o.speed_mps = v;
+  o.yaw_rate_radps = w;
+  return o;
+}
+
+TEST(DeadReckoningPoses, IntegratesSpeedAndYawRateBetweenMessages) {
+  DeadReckoningPoses p(false);
+  EXPECT_EQ(p.query(from_micros(0)).status, PoseSource::Status::kPending);
+  p.add(odo(0, 2.0, 0.0));
+  p.add(odo(1000, 2.0, 0.5));
+  p.add(odo(2000, 0.0, 0.0));
+  const auto a = p.query(from_micros(500'000));
+  ASSERT_EQ(a.status, PoseSource::Status::kReady);
+  EXPECT_NEAR(a.pose.translation().x(), 1.0, 1e-12);  // 2 m/s for 0.5 s, straight
+  const auto b = p.query(from_micros(2'000'000));
+  ASSERT_EQ(b.status, PoseSource::Status::kReady);
+  // Second second: heading 0 -> 0.5 rad, midpoint 0.25 rad, 2 m travelled.
+  EXPECT_NEAR(b.pose.translation().x(), 2.0 + 2.0 * std::cos(0.25), 1e-9);
+  EXPECT_NEAR(b.pose.translation().y(), 2.0 * std::sin(0.25), 1e-9);
+  EXPECT_NEAR(to_pose2(b.pose).yaw_rad, 0.5, 1e-12);
+  EXPECT_EQ(p.query(from_micros(2'500'000)).status, PoseSource::Status::kPending);
+  p.finish();
+  EXPECT_EQ(p.query(from_micros(2'500'000)).status, PoseSource::Status::kNone);
+}
+
+TEST(DeadReckoningPoses, StationaryRigIsAlwaysAtTheOrigin) {
+  DeadReckoningPoses p(true);
+  const auto a = p.query(from_micros(123));
+  ASSERT_EQ(a.status, PoseSource::Status::kReady);
+  EXPECT_TRUE(a.pose.isApprox(Pose3::Identity()));
+}
+
+}  // namespace
+}  // namespace evigrid::pipeline

@@ -1,0 +1,46 @@
+// The map a run writes under OUT/map/ (team convention, README "Outputs"):
+//   geometry.json   where the rasters lie on the UTM grid (raster_geometry.hpp)
+//   fused.npy       float32 (H, W, 4): [m(∅), m(F), m(O), m(Ω)] of the fused global grid
+//   laser.npy       the same for the laser-only global grid
+//   stereo.npy      the same for the stereo-only global grid
+//   lifelong.png    uint8 (H, W): life-long state, 0 U, 1 CF, 2 CU, 3 CO, 4 FO (timeouts applied)
+// The rasters cover the bounding box of the map's tiles; cells outside every tile are vacuous / U.
+// And OUT/trajectory.csv, one row per frame that went into the map, with the pose used for it:
+//   t_us,stream,northing,easting,down,roll,pitch,yaw   (stream: laser or stereo; [m], [rad])
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+
+#include "evigrid/global_map.hpp"
+#include "evigrid/lifelong.hpp"
+#include "evigrid/pose_track.hpp"
+#include "pipeline/sink.hpp"
+#include "tools/output/raster_geometry.hpp"
+
+namespace evigrid::output {
+
+/// The raster covering every tile of `map` (and of `lifelong`), in UTM.
+RasterGeometry map_raster_geometry(const GlobalMap& map, const LifelongLayer* lifelong, const LocalOrigin& origin);
+
+/// Writes OUT/map/ as above (each file atomically). Throws std::runtime_error naming the file.
+void write_map(const std::filesystem::path& map_dir, const GlobalMap& map, const LifelongLayer& lifelong,
+               const LifelongParams& lifelong_params, const LocalOrigin& origin);
+
+/// Appends a row per laser scan and stereo pair of each unit, with the pose it was placed with.
+/// Buffered stdio: no allocation per frame.
+class TrajectoryWriter final : public pipeline::FrameSink {
+ public:
+  explicit TrajectoryWriter(const std::filesystem::path& file);
+  ~TrajectoryWriter() override;
+  TrajectoryWriter(const TrajectoryWriter&) = delete;
+  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
+  void on_frame(const pipeline::FrameUnit& unit) override;
+  void on_finish() override;
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::filesystem::path file_;
+};
+
+}  // namespace evigrid::output

@@ -1,0 +1,135 @@
+// The composition of a mapping run (see mapping_session.hpp).
+#include "tools/run/mapping_session.hpp"
+
+#include <csignal>
+#include <ctime>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include "evigrid/local_grid.hpp"
+#include "evigrid/map_store.hpp"
+
+namespace evigrid::cli {
+
+namespace {
+
+// Model parameters from the config. Sections whose reader has not landed keep the defaults of
+// their structs (laser, fusion, grid, temporal, lifelong): wire them here when they do.
+struct Models {
+  LaserModelParams laser;
+  FusionParams fusion;
+  GridParams grid;
+  TemporalParams temporal;
+  LifelongParams lifelong;
+};
+Models models_from(const config::Config& cfg) {
+  (void)cfg;
+  return Models{};
+}
+
+}  // namespace
+
+MappingSession::MappingSession(const config::Config& cfg, pipeline::Mode mode, const SensorSetup& sensors,
+                               const std::filesystem::path& out_dir)
+    : out_dir_(out_dir),
+      track_(cfg.poses, sensors.T_vehicle_ins),
+      poses_(track_),
+      dead_reckoning_(sensors.poses == SensorSetup::PoseInput::kStationary),
+      laser_(models_from(cfg).laser),
+      stereo_(sensors.stereo, sensors.maps),
+      fusion_(models_from(cfg).fusion, local_grid_geometry(models_from(cfg).grid.local)),
+      map_(pipeline::MapStageParams{models_from(cfg).grid.global, models_from(cfg).temporal, models_from(cfg).lifelong}),
+      trajectory_(out_dir / "trajectory.csv"),
+      lifelong_params_(models_from(cfg).lifelong) {
+  params_.config = cfg.pipeline;
+  params_.mode = mode;
+  params_.local_grid = local_grid_geometry(models_from(cfg).grid.local);
+  params_.scanner_in_vehicle = sensors.T_vehicle_ldmrs;
+  stages_.laser = &laser_;
+  stages_.stereo = &stereo_;
+  stages_.fusion = &fusion_;
+  stages_.map = &map_;
+  stages_.poses = sensors.poses == SensorSetup::PoseInput::kIns ? static_cast<pipeline::PoseSource*>(&poses_)
+                                                                 : &dead_reckoning_;
+  stages_.sinks = {&trajectory_};
+  outputs_ = std::make_unique<output::RunOutputs>(map_, cfg.output, out_dir);
+  for (pipeline::FrameSink* s : outputs_->sinks()) stages_.sinks.push_back(s);
+}
+
+MappingSession::~MappingSession() = default;
+
+void MappingSession::add_sink(pipeline::FrameSink* sink) {
+  if (pipeline_) throw std::logic_error("MappingSession: add sinks before start()");
+  stages_.sinks.push_back(sink);
+}
+
+void MappingSession::continue_from(const std::filesystem::path& map_file) {
+  if (pipeline_) throw std::logic_error("MappingSession: continue_from() before start()");
+  // The tiling must be the configured one (load_map refuses another); the file's origin becomes
+  // the world origin, so the new drive's poses land on the saved cells.
+  StoredMap stored = load_map(map_file, map_.params().global);
+  map_.map() = std::move(stored.map);
+  map_.lifelong_layer() = std::move(stored.lifelong);
+  track_.set_origin(LocalOrigin{stored.origin.northing_m, stored.origin.easting_m});
+  spdlog::info("continuing {} ({} tiles, origin N {} E {})", map_file.string(), map_.map().tile_count(),
+               stored.origin.northing_m, stored.origin.easting_m);
+}
+
+void MappingSession::start() {
+  pipeline_ = std::make_unique<pipeline::Pipeline>(params_, stages_);
+  pipeline_->start();
+  running_.store(pipeline_.get());
+  if (stop_requested_.load()) pipeline_->stop();
+}
+
+void MappingSession::request_stop() {
+  stop_requested_.store(true);
+  if (pipeline::Pipeline* p = running_.load()) p->stop();
+}
+
+void MappingSession::finish() {
+  const pipeline::PipelineCounters c = pipeline_->counters();
+  const auto& s = c.streams;
+  spdlog::info("mapped {} frame units ({} laser+stereo pairs, {} laser alone, {} stereo alone)", c.units, c.pairs,
+               c.laser_alone, c.stereo_alone);
+  spdlog::info("laser: {} published, {} dropped, {} lost for want of a slot, {} without pose", s.laser.published,
+               s.laser.dropped_oldest, s.laser.dropped_no_slot, s.laser.skipped);
+  spdlog::info("stereo: {} published, {} dropped, {} lost for want of a slot, {} without pose", s.stereo.published,
+               s.stereo.dropped_oldest, s.stereo.dropped_no_slot, s.stereo.skipped);
+  const auto st = stereo_.status_counts();
+  std::uint64_t bad = 0;
+  for (std::size_t i = 1; i < st.size(); ++i) bad += st[i];
+  if (bad > 0) spdlog::warn("stereo: {} frames gave no evidence (no texture, no valid disparity, wrong size)", bad);
+  if (poses_.refused() > 0) spdlog::warn("poses: {} INS fixes refused", poses_.refused());
+  const LocalOrigin origin = stages_.poses->origin().value_or(LocalOrigin{});
+  output::write_map(out_dir_ / "map", map_.map(), map_.lifelong_layer(), lifelong_params_, origin);
+  spdlog::info("wrote {} ({} tiles) and {}", (out_dir_ / "map").string(), map_.map().tile_count(),
+               (out_dir_ / "trajectory.csv").string());
+}
+
+// --- signals ---------------------------------------------------------------------------------
+
+SignalWatcher::SignalWatcher(std::function<void()> on_signal) : on_signal_(std::move(on_signal)) {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  thread_ = std::thread([this, set] {
+    const timespec timeout{0, 100'000'000};
+    while (!done_.load()) {
+      if (sigtimedwait(&set, nullptr, &timeout) > 0 && !signalled_.exchange(true)) {
+        spdlog::warn("signal received: finishing the frames in flight, then writing the outputs");
+        if (on_signal_) on_signal_();
+      }
+    }
+  });
+}
+
+SignalWatcher::~SignalWatcher() {
+  done_ = true;
+  thread_.join();
+}
+
+}  // namespace evigrid::cli

@@ -1,0 +1,100 @@
+// A mapping run, composed: the core models built from the config, the pipeline over them, the
+// trajectory sink and, at the end, OUT/map/. Shared by `evigrid replay` and `evigrid run`
+// (and the bench): the subcommand owns the drivers and hands them session.pipeline().publishers().
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "evigrid/pose_track.hpp"
+#include "evigrid/stereo_params.hpp"
+#include "evigrid/stereo_prepare.hpp"
+#include "pipeline/core_stages.hpp"
+#include "pipeline/dead_reckoning.hpp"
+#include "pipeline/pipeline.hpp"
+#include "tools/config/config.hpp"
+#include "tools/output/map_writer.hpp"
+#include "tools/output/run_outputs.hpp"
+
+namespace evigrid::cli {
+
+/// What the sensors' calibration says (from the log folder, or from config for live sensors).
+struct SensorSetup {
+  Pose3 T_vehicle_ldmrs = Pose3::Identity();
+  Pose3 T_vehicle_ins = Pose3::Identity();
+  StereoParams stereo;  // camera intrinsics/baseline filled from the calibration
+  RemapTables maps;     // empty: images already rectified
+  /// Poses: INS fixes through PoseTrack (replay), or dead reckoning from odometry (live without
+  /// an INS), or none at all: a vehicle standing at the origin.
+  enum class PoseInput : std::uint8_t { kIns, kOdometry, kStationary };
+  PoseInput poses = PoseInput::kIns;
+};
+
+class MappingSession {
+ public:
+  MappingSession(const config::Config& cfg, pipeline::Mode mode, const SensorSetup& sensors,
+                 const std::filesystem::path& out_dir);
+  ~MappingSession();
+  MappingSession(const MappingSession&) = delete;
+  MappingSession& operator=(const MappingSession&) = delete;
+
+  [[nodiscard]] pipeline::Pipeline& pipeline() { return *pipeline_; }
+  /// Adds a per-frame sink before start() (the sink must outlive the session).
+  void add_sink(pipeline::FrameSink* sink);
+  /// --map FILE: continue a saved map (map_store.hpp): its layers, life-long layer and clock, and its
+  /// world origin. Call before start(). Throws MapFileError naming the file (truncated, corrupt,
+  /// other tiling) or std::logic_error when poses do not come from the INS track.
+  void continue_from(const std::filesystem::path& map_file);
+
+  /// Starts the pipeline. Call once the sinks are added.
+  void start();
+  /// From any thread (the signal watcher): drivers see acquire() == nullptr, frames in flight
+  /// finish. Safe before start() (the pipeline then stops as soon as it starts).
+  void request_stop();
+  /// After pipeline().wait(): writes OUT/map/ and logs a summary of the counters.
+  void finish();
+
+  [[nodiscard]] const pipeline::CoreMapStage& map_stage() const { return map_; }
+
+ private:
+  std::filesystem::path out_dir_;
+  PoseTrack track_;
+  pipeline::PoseTrackSource poses_;
+  pipeline::DeadReckoningPoses dead_reckoning_;
+  pipeline::CoreLaserStage laser_;
+  pipeline::CoreStereoStage stereo_;
+  pipeline::CoreFusionStage fusion_;
+  pipeline::CoreMapStage map_;
+  output::TrajectoryWriter trajectory_;
+  pipeline::PipelineStages stages_;
+  pipeline::PipelineParams params_;
+  std::unique_ptr<pipeline::Pipeline> pipeline_;
+  std::atomic<pipeline::Pipeline*> running_{nullptr};
+  std::atomic<bool> stop_requested_{false};
+  LifelongParams lifelong_params_;
+  std::unique_ptr<output::RunOutputs> outputs_;  // images, video, metrics, OUT/map.evigmap
+};
+
+/// SIGINT/SIGTERM -> `on_signal` (once), from a watcher thread: handlers do nothing but the
+/// signals are blocked in every thread and taken with sigtimedwait. Construct it before any other
+/// thread so that they all inherit the mask.
+class SignalWatcher {
+ public:
+  explicit SignalWatcher(std::function<void()> on_signal);
+  ~SignalWatcher();
+  SignalWatcher(const SignalWatcher&) = delete;
+  SignalWatcher& operator=(const SignalWatcher&) = delete;
+  [[nodiscard]] bool signalled() const { return signalled_.load(); }
+
+ private:
+  std::function<void()> on_signal_;
+  std::atomic<bool> done_{false};
+  std::atomic<bool> signalled_{false};
+  std::thread thread_;
+};
+
+}  // namespace evigrid::cli

@@ -1,0 +1,89 @@
+// `evigrid replay` mapping (see replay_mapping.hpp).
+#include "tools/run/replay_mapping.hpp"
+
+#include <chrono>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "drivers/replay/replay_config.hpp"
+#include "tools/replay_pass.hpp"
+
+namespace evigrid::cli {
+
+SensorSetup sensors_from_calibration(const drivers::replay::Calibration& calib, const StereoParams& stereo) {
+  SensorSetup s;
+  s.T_vehicle_ldmrs = calib.T_vehicle_ldmrs;
+  s.T_vehicle_ins = calib.T_vehicle_ins;
+  s.stereo = stereo;
+  if (calib.left.fx_px > 0.0) {
+    s.stereo.camera.f_px = calib.left.fx_px;
+    s.stereo.camera.cx_px = calib.left.cx_px;
+    s.stereo.camera.cy_px = calib.left.cy_px;
+  }
+  if (calib.baseline_m > 0.0) s.stereo.camera.baseline_m = calib.baseline_m;
+  s.stereo.camera.camera_to_vehicle = calib.T_vehicle_stereo;
+  if (calib.has_lut()) {
+    s.maps = RemapTables{calib.left_map_x, calib.left_map_y, calib.right_map_x, calib.right_map_y};
+    s.stereo.image.rectification = Rectification::kMaps;
+  }
+  return s;
+}
+
+int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* progress_out, bool tty,
+               ReplayRunStats* stats) {
+  namespace rp = drivers::replay;
+  // Signals are blocked in every thread from here on and taken by the watcher.
+  std::atomic<MappingSession*> session_for_signal{nullptr};
+  SignalWatcher signals([&session_for_signal] {
+    if (MappingSession* s = session_for_signal.load()) s->request_stop();
+  });
+
+  rp::RobotcarLog log = rp::RobotcarLog::open(o.log_dir, rp::log_options(cfg.replay));
+  rp::ReplayOptions ro = rp::replay_options(cfg.replay, log);
+  if (o.realtime) ro.paced = *o.realtime;
+  if (o.speed) ro.speed = *o.speed;
+
+  MappingSession session(cfg, pipeline::Mode::kReplay, sensors_from_calibration(log.calibration(), cfg.stereo),
+                         o.out_dir);
+  if (o.map_file) session.continue_from(*o.map_file);
+  for (pipeline::FrameSink* sink : o.extra_sinks) session.add_sink(sink);
+  session.start();
+  session_for_signal.store(&session);
+  if (signals.signalled()) session.request_stop();
+
+  SensorPublishers pubs = session.pipeline().publishers();
+  pubs.odometry = nullptr;
+  rp::ReplayDriver driver(log, pubs, ro);
+  spdlog::info("mapping {} ({} scans, {} stereo pairs, {} INS fixes){}", o.log_dir.string(), log.ldmrs_stamps().size(),
+               log.stereo_stamps().size(), log.ins().size(),
+               ro.paced ? fmt::format(", paced x{}", ro.speed) : std::string(", unpaced"));
+  const auto started = std::chrono::steady_clock::now();
+  std::thread feeder([&] {
+    if (progress_out != nullptr) {
+      run_with_progress(driver, progress_out, tty, "replay");  // starts the driver, waits for its end
+    } else {
+      driver.start();
+      driver.join();
+    }
+    session.pipeline().end_of_input();
+  });
+  session.pipeline().wait();  // this thread runs graph tasks until every frame is through
+  feeder.join();
+  if (stats != nullptr) {
+    stats->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    stats->pipeline = session.pipeline().counters();
+    stats->driver = driver.counts();
+    if (!driver.schedule().empty()) {
+      stats->log_duration_s =
+          to_seconds(driver.schedule().back().stamp - driver.schedule().front().stamp);
+    }
+  }
+  session_for_signal.store(nullptr);
+  if (progress_out != nullptr) print_replay_counts(progress_out, log, driver.counts());
+  session.finish();
+  if (signals.signalled()) spdlog::info("stopped by signal after {} of {} log items", driver.processed(), driver.total());
+  return 0;
+}
+
+}  // namespace evigrid::cli
