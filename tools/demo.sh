@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the main job on the built-in default:
-# a simulated drive (sim/) mapped end to end (out/).
+# a simulated drive (sim/) mapped end to end (out/), then scored against its ground truth
+# (out/eval.json and a table).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
 ./build/tools/evigrid sim --out sim
 ./build/tools/evigrid replay sim --out out
+./build/tools/evigrid eval out --truth sim
