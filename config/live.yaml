@@ -271,3 +271,51 @@ output:
   metrics: true
   # Log time between periodic saves of OUT/map.evigmap [s]; 0: save only at the end.
   map_save_interval_s: 60.0
+
+ldmrs:
+  # SICK LD-MRS Ethernet driver (evigrid run / record). The sensor is the TCP server.
+  # Address of the scanner (its factory default is 192.168.0.1); `evigrid ldmrs-emulator` serves 127.0.0.1.
+  host: 192.168.0.1
+  # TCP port of the binary protocol (12002 on the sensor).
+  port: 12002
+  # Scan frequency [Hz]: 12.5, 25 or 50 (constant resolution 0.25, 0.25, 0.5 deg).
+  scan_frequency_hz: 12.5
+  # Field of view [deg], DIN 70000 (positive to the left). start > end; start <= 50, end >= -60.
+  # Sent as even 1/32-deg ticks (an odd tick value moves one tick inwards: a firmware workaround).
+  start_angle_deg: 50.0
+  end_angle_deg: -60.0
+  # Ask the sensor for error/warning messages (counted and logged by name).
+  error_output: true
+  # Set the sensor's NTP clock to host time at start-up (the driver maps times either way).
+  sync_clock: true
+  # Read the beam tilt (0x3302) and upside-down mode (0x1109) at start-up and use them for elevations.
+  read_beam_tilt: true
+  # Time allowed for the TCP connection [s].
+  connect_timeout_s: 2.0
+  # Time allowed for each command's reply [s].
+  reply_timeout_s: 2.0
+  # No scan for this long while measuring means a dead link: reconnect [s]. 0 disables.
+  data_timeout_s: 2.0
+  # Reconnect backoff: first wait, doubling up to the maximum [s].
+  backoff_initial_s: 0.1
+  backoff_max_s: 5.0
+  # Scanner-to-host clock offset: minimum over this many scans (jitter only adds delay).
+  time_window_scans: 50
+  # An offset change larger than this is a clock jump and restarts the estimate [s].
+  clock_jump_s: 0.5
+  mounting:
+    # Transform points out of the scanner frame with this pose (x fwd, y right, z down; [m], [rad]).
+    # false: points stay in the scanner frame (the pipeline applies the extrinsics).
+    enabled: false
+    x_m: 0.0
+    y_m: 0.0
+    z_m: 0.0
+    roll_rad: 0.0
+    pitch_rad: 0.0
+    yaw_rad: 0.0
+
+record:
+  # evigrid record: stop after this long [s]; 0 records until SIGINT/SIGTERM. --duration overrides it.
+  duration_s: 0
+  # Record the LD-MRS configured in section ldmrs. --ldmrs HOST[:PORT] overrides the address.
+  ldmrs: true
