@@ -243,6 +243,29 @@ lifelong:
   # Mass the winning hypothesis of a merged cell needs to count as an observation.
   min_mass: 0.5
 
+sim:
+  # What `evigrid sim` simulates: urban (the default drive, tools/sim/README.md), wall (a textured
+  # wall at a known distance ahead, ego still), box (one box on the road), empty (flat empty road).
+  # --scenario overrides it.
+  scenario: urban
+  # Seed of every random draw (sensor noise, the urban layout): same seed, same files. --seed overrides.
+  seed: 1
+  # Simulated seconds; 0 keeps the scenario's default (urban 35 s). --duration overrides it.
+  duration_s: 0
+  # Rendered image size [px]; the intrinsics scale with it (XB3 wide pair: 1280 x 960).
+  image_width: 1280
+  image_height: 960
+  # Cell size of the ground-truth rasters under ground_truth/ [m].
+  truth_resolution_m: 0.2
+  # LD-MRS range noise, 1 sigma [m].
+  range_noise_m: 0.03
+  # Probability that an LD-MRS return is lost.
+  dropout: 0.02
+  # Image noise, 1 sigma [grey levels].
+  image_noise: 2.0
+  # PNG compression of the stereo images: 0 (fastest, biggest) ... 9 (smallest, slowest).
+  png_compression: 1
+
 output:
   # A frame image (OUT/frames/frame_NNNNNN.png) and a video frame every N frame units; 0: none.
   every_n_frames: 5

@@ -1,0 +1,3 @@
+evigrid_add_test(test_sim_sensors SOURCES test_sim_sensors.cpp LIBS evigrid_sim LABELS sim)
+evigrid_add_test(test_sim_log SOURCES test_sim_log.cpp LIBS evigrid_sim evigrid_output LABELS sim TIMEOUT 600)
+evigrid_add_test(test_sim_config SOURCES test_sim_config.cpp LIBS evigrid_sim evigrid_config LABELS sim)

@@ -1,0 +1,242 @@
+// `evigrid sim`'s output read back: determinism for a seed (hash of every written file), the wall
+// at its distance in the LD-MRS points the replay reader returns, the INS on the UTM grid, and the
+// ground-truth files decoding and agreeing with the scene.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "drivers/replay/robotcar_reader.hpp"
+#include "tools/output/raster_geometry.hpp"
+#include "tools/sim/simulate.hpp"
+#include "tools/sim/truth.hpp"
+
+namespace evigrid::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("evigrid_sim_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// FNV-1a over every file's relative path and bytes, in path order.
+std::uint64_t hash_tree(const fs::path& root) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    if (e.is_regular_file()) files.push_back(fs::relative(e.path(), root));
+  }
+  std::sort(files.begin(), files.end());
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](const std::string& s) {
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
+  };
+  for (const fs::path& f : files) {
+    mix(f.string());
+    mix(slurp(root / f));
+  }
+  return h;
+}
+
+SimOptions small(const std::string& scenario, std::uint64_t seed, double duration_s) {
+  SimOptions o;
+  o.scenario = scenario;
+  o.seed = seed;
+  o.duration_s = duration_s;
+  o.image_width = 320;
+  o.image_height = 240;
+  return o;
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(slurp(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cols;
+    std::stringstream ls(line);
+    std::string c;
+    while (std::getline(ls, c, ',')) cols.push_back(c);
+    rows.push_back(cols);
+  }
+  return rows;
+}
+
+TEST(SimLog, SameSeedGivesIdenticalFilesOtherSeedDiffers) {
+  const fs::path a = fresh_dir("det_a"), b = fresh_dir("det_b"), c = fresh_dir("det_c");
+  write_simulation(scene_from_options(small("wall", 5, 0.3)), a);
+  write_simulation(scene_from_options(small("wall", 5, 0.3)), b);
+  write_simulation(scene_from_options(small("wall", 6, 0.3)), c);
+  EXPECT_EQ(hash_tree(a), hash_tree(b));
+  EXPECT_NE(hash_tree(a), hash_tree(c));
+  for (const fs::path& d : {a, b, c}) fs::remove_all(d);
+}
+
+TEST(SimLog, ReaderSeesTheWallAtItsDistanceAndInsOnTheUtmGrid) {
+  const fs::path dir = fresh_dir("wall");
+  SimOptions o = small("wall", 2, 0.5);
+  Scene scene = scene_from_options(o);
+  const double wall_x = scene.objects.front().pose.x_m - 0.25 - scene.ego.x_m.front();  // front face ahead of camera
+  const SimSummary sum = write_simulation(scene, dir);
+  EXPECT_EQ(sum.stereo_pairs, 8U);   // 16 Hz over 0.5 s (first at +1 ms)
+  EXPECT_EQ(sum.ldmrs_scans, 7U);    // 12.5 Hz (first at +3 ms)
+  EXPECT_EQ(sum.ins_rows, 26U);      // 50 Hz, both ends
+
+  drivers::replay::RobotcarLog::Options ro;
+  ro.image_size = cv::Size(320, 240);
+  auto log = drivers::replay::RobotcarLog::open(dir, ro);
+  ASSERT_EQ(log.ldmrs_stamps().size(), 7U);
+  ASSERT_EQ(log.stereo_stamps().size(), 8U);
+  ASSERT_EQ(log.ins().size(), 26U);
+  const auto& cal = log.calibration();
+  EXPECT_NEAR(cal.baseline_m, 0.239983, 1e-6);
+  EXPECT_NEAR(cal.left.fx_px, 983.044006 * 320.0 / 1280.0, 1e-6);
+  LaserScan scan;
+  ASSERT_EQ(log.read_ldmrs(3, scan), drivers::replay::ReadStatus::kOk);
+  ASSERT_GT(scan.points.size(), 500U);
+  int per_layer[4] = {0, 0, 0, 0};
+  std::vector<double> xs;
+  for (const LaserPoint& p : scan.points) {
+    const Eigen::Vector3d v = cal.T_vehicle_ldmrs * Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
+    EXPECT_NEAR(v.x(), wall_x, 0.15);  // 3 σ of 3 cm range noise, plus float32 storage
+    xs.push_back(v.x());
+    ASSERT_GE(p.layer, 0) << "layer recovered from the elevation";
+    ++per_layer[p.layer];
+  }
+  std::nth_element(xs.begin(), xs.begin() + static_cast<long>(xs.size() / 2), xs.end());
+  EXPECT_NEAR(xs[xs.size() / 2], wall_x, 0.01);
+  for (int n : per_layer) EXPECT_GT(n, 100);
+
+  const InsPose& ins0 = log.ins().front();
+  EXPECT_NEAR(ins0.northing_m, 5735250.0, 5.0);
+  EXPECT_NEAR(ins0.easting_m, 620350.0, 5.0);
+  EXPECT_LT(std::abs(ins0.roll_rad), 0.05);
+  EXPECT_LT(std::abs(ins0.pitch_rad), 0.05);
+  StereoPair pair;
+  ASSERT_EQ(log.read_stereo(0, pair), drivers::replay::ReadStatus::kOk);
+  EXPECT_EQ(pair.left.cols, 320);
+  EXPECT_EQ(pair.left.rows, 240);
+  EXPECT_EQ(pair.format, PixelFormat::kBayerGB8);
+  fs::remove_all(dir);
+}
+
+TEST(SimTruth, FilesDecodeAndAgreeWithTheScene) {
+  const fs::path dir = fresh_dir("truth");
+  const Scene scene = scene_from_options(small("urban", 1, 1.0));
+  write_simulation(scene, dir);
+  const fs::path gt = dir / "ground_truth";
+  for (const char* f : {"truth_geometry.json", "truth_labels.png", "truth_obstacle_ids.png", "truth_seen_frames.png",
+                        "obstacles.csv", "objects.csv", "vehicle.csv", "README.txt"}) {
+    EXPECT_TRUE(fs::exists(gt / f)) << f;
+  }
+  const output::RasterGeometry g = output::read_geometry_json(gt / "truth_geometry.json");
+  EXPECT_DOUBLE_EQ(g.resolution_m, 0.2);
+  const cv::Mat labels = cv::imread((gt / "truth_labels.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat ids = cv::imread((gt / "truth_obstacle_ids.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(labels.type(), CV_8UC1);
+  ASSERT_EQ(ids.type(), CV_16UC1);
+  ASSERT_EQ(labels.rows, g.height);
+  ASSERT_EQ(labels.cols, g.width);
+  ASSERT_EQ(ids.size(), labels.size());
+  std::map<int, int> count;
+  for (int iy = 0; iy < labels.rows; ++iy) {
+    for (int ix = 0; ix < labels.cols; ++ix) {
+      const int l = labels.at<std::uint8_t>(iy, ix);
+      const int id = ids.at<std::uint16_t>(iy, ix);
+      ++count[l];
+      ASSERT_LE(l, 3);
+      if (l == 2) {
+        EXPECT_GT(id, 0) << "static occupied cell without an obstacle id";
+      }
+      if (l == 1) {
+        EXPECT_EQ(id, 0) << "free cell with an obstacle id";
+      }
+    }
+  }
+  EXPECT_GT(count[1], 1000);
+  EXPECT_GT(count[2], 100);
+  // A known obstacle: the truck's open door. Its cells carry its id, at its scene position.
+  const SceneObject* door = nullptr;
+  for (const SceneObject& o : scene.objects) {
+    if (o.cls == ObjectClass::kDoor) door = &o;
+  }
+  ASSERT_NE(door, nullptr);
+  int door_cells = 0;
+  for (int iy = 0; iy < ids.rows; ++iy) {
+    for (int ix = 0; ix < ids.cols; ++ix) {
+      if (ids.at<std::uint16_t>(iy, ix) != door->id) continue;
+      ++door_cells;
+      const double n = g.centre_northing(ix) - scene.origin_northing_m;
+      const double e = g.centre_easting(iy) - scene.origin_easting_m;
+      EXPECT_LT(std::hypot(n - door->pose.x_m, e - door->pose.y_m), 2.2);
+      EXPECT_EQ(labels.at<std::uint8_t>(iy, ix), 2) << "the door is in view from the start";
+    }
+  }
+  EXPECT_GE(door_cells, 5);
+  const auto obstacles = read_csv(gt / "obstacles.csv");
+  ASSERT_EQ(obstacles.front(), (std::vector<std::string>{"id", "class", "dynamic", "height_band", "laser_hits"}));
+  EXPECT_EQ(obstacles.size(), scene.objects.size() + 1);
+  const auto objects = read_csv(gt / "objects.csv");
+  int moving = 0;
+  for (const SceneObject& o : scene.objects) moving += o.dynamic ? 1 : 0;
+  EXPECT_EQ(objects.size(), 1U + 11U * static_cast<std::size_t>(moving));  // 10 Hz over 1 s, both ends
+  const auto vehicle = read_csv(gt / "vehicle.csv");
+  ASSERT_EQ(vehicle.size(), 1U + 51U);
+  EXPECT_NEAR(std::stod(vehicle[1][1]), scene.origin_northing_m + scene.ego.x_m.front(), 1e-3);
+  fs::remove_all(dir);
+}
+
+TEST(SimTruth, UrbanDoorAndGateArmAreNeverHitBicyclesRarely) {
+  // The whole default drive's laser pass (no images): the claims the evaluation relies on.
+  const Scene scene = make_scenario("urban", 1);
+  TruthAccumulator truth(scene);
+  Rng rng(11);
+  LaserScan scan;
+  LaserTruth lt;
+  for (std::int64_t t = 3000; t <= static_cast<std::int64_t>(scene.duration_s * 1e6); t += 80000) {
+    simulate_ldmrs(scene, scene.start + Micros{t}, rng, scan, &lt);
+    truth.add_scan(scene.start + Micros{t}, scan, lt);
+  }
+  std::uint64_t car_hits = 0;
+  for (const ObstacleTruth& o : truth.obstacles()) {
+    if (o.cls == ObjectClass::kParkedCar) car_hits = std::max(car_hits, o.laser_hits);
+  }
+  int bikes = 0;
+  for (const ObstacleTruth& o : truth.obstacles()) {
+    if (o.cls == ObjectClass::kDoor || o.cls == ObjectClass::kGateArm) {
+      EXPECT_EQ(o.laser_hits, 0U) << class_name(o.cls);
+      EXPECT_EQ(o.height_band, kBandAbove) << class_name(o.cls);
+    }
+    if (o.cls == ObjectClass::kBicycle) {
+      ++bikes;
+      EXPECT_GT(o.laser_hits, 0U) << "a bicycle must have some returns";
+      EXPECT_LT(o.laser_hits * 5, car_hits) << "few returns compared with a car";
+    }
+    if (o.cls == ObjectClass::kPole && o.height_band != 0) {
+      EXPECT_GT(o.laser_hits, 0U) << "pole " << o.id;
+    }
+  }
+  EXPECT_EQ(bikes, 2);
+}
+
+}  // namespace
+}  // namespace evigrid::sim

@@ -1,0 +1,70 @@
+// Ground truth of a simulated drive, accumulated while the sensors are simulated and written under
+// SIMDIR/ground_truth/ in the team's format (tools/sim/README.md, team notes):
+//   truth_geometry.json, truth_labels.png (uint8 0 unobserved, 1 free, 2 static occupied, 3 moving
+//   object at some time and never static), truth_obstacle_ids.png (uint16), truth_seen_frames.png
+//   (uint16: sensor frames that observed the cell), obstacles.csv, objects.csv, vehicle.csv, README.txt.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <vector>
+
+#include "evigrid/messages.hpp"
+#include "tools/sim/render.hpp"
+#include "tools/sim/scene.hpp"
+
+namespace evigrid::sim {
+
+/// Per-obstacle facts (obstacles.csv).
+struct ObstacleTruth {
+  int id = 0;
+  ObjectClass cls = ObjectClass::kBuilding;
+  bool dynamic = false;
+  std::uint8_t height_band = 0;  // bit 1 below / 2 within / 4 above the laser planes, when in the fan
+  std::uint64_t laser_hits = 0;  // simulated LD-MRS points on it over the drive
+};
+
+/// Height-band bits of obstacles.csv.
+inline constexpr std::uint8_t kBandBelow = 1;
+inline constexpr std::uint8_t kBandWithin = 2;
+inline constexpr std::uint8_t kBandAbove = 4;
+
+class TruthAccumulator {
+ public:
+  explicit TruthAccumulator(const Scene& scene);
+
+  /// A simulated scan at t (points in the scanner frame, truth from simulate_ldmrs).
+  void add_scan(Timestamp t, const LaserScan& scan, const LaserTruth& truth);
+  /// The left view's truth of a stereo frame at t; every `stride`-th pixel marks what it sees
+  /// (within `max_range_m`) as observed.
+  void add_stereo(Timestamp t, const StereoTruth& truth, int stride = 4, double max_range_m = 40.0);
+
+  [[nodiscard]] int width() const { return width_; }    // cells along x (northing)
+  [[nodiscard]] int height() const { return height_; }  // cells along y (easting)
+  /// Label per cell (row-major [iy][ix]) as it would be written now.
+  [[nodiscard]] std::vector<std::uint8_t> labels() const;
+  [[nodiscard]] const std::vector<std::uint16_t>& static_ids() const { return static_id_; }
+  [[nodiscard]] std::vector<ObstacleTruth> obstacles() const { return obstacles_; }
+
+  /// Writes every ground-truth file under `dir` (created). Throws std::runtime_error naming the file.
+  void write(const std::filesystem::path& dir) const;
+
+ private:
+  [[nodiscard]] long cell_of(double x_m, double y_m) const;  // -1 outside
+  void mark_seen(long cell, std::uint32_t frame);
+  void rasterise(const SceneObject& o, const Pose2& pose, const std::function<void(long)>& f) const;
+
+  const Scene& scene_;
+  int width_ = 0;
+  int height_ = 0;
+  std::vector<std::uint16_t> static_id_;
+  std::vector<std::uint16_t> moving_id_;
+  std::vector<std::uint16_t> seen_;
+  std::vector<std::uint32_t> last_frame_;
+  std::uint32_t frame_ = 0;
+  std::vector<ObstacleTruth> obstacles_;  // index = object index in scene.objects
+  std::vector<double> min_up_m_, max_up_m_;  // vertical extent of each object above the road
+};
+
+}  // namespace evigrid::sim
