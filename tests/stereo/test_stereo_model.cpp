@@ -6,6 +6,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "evigrid/stereo_processor.hpp"
 #include "tests/stereo/stereo_test_scene.hpp"
@@ -299,6 +301,38 @@ TEST(StereoBadInput, AllInvalidDisparityImageFeedsNothingToTheModel) {
     EXPECT_EQ(cv::countNonZero(uc), 0);
     EXPECT_EQ(cv::countNonZero(gm), 0);
   }
+}
+
+
+TEST(StereoDebug, ImagesShowTheSeedsFigure3Parts) {
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{10.0, 11.0, -1.0, 1.0, 0.0, 1.5});
+  StereoProcessor proc(params_for(sc.camera));
+  EvidenceGrid sg(local_geometry());
+  ASSERT_EQ(proc.process(render_test_pair(sc), sg).status, StereoStatus::kOk);
+  const StereoDebugImages im = proc.debug_images();
+  EXPECT_EQ(im.left.size(), cv::Size(640, 480));
+  EXPECT_EQ(im.disparity.size(), cv::Size(640, 480));
+  EXPECT_EQ(im.v_disparity.rows, 480);
+  EXPECT_EQ(im.u_disparity.cols, 640);
+  EXPECT_EQ(im.figure.cols, 640 + im.v_disparity.cols);
+  EXPECT_EQ(im.figure.rows, 3 * 480 + im.u_disparity.rows);
+  // The ground and obstacle images are disjoint parts of the disparity image; both non-empty.
+  cv::Mat g, o;
+  cv::cvtColor(im.ground, g, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(im.obstacles, o, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(g), 10000);
+  EXPECT_GT(cv::countNonZero(o), 1000);
+  EXPECT_EQ(cv::countNonZero((g > 0) & (o > 0)), 0);
+  // The box (10 m ahead, 0.3–1.8 m below the camera: rows ≈ 261–334, columns ≈ 272–371 at half
+  // resolution) is obstacle; the road below it is not.
+  EXPECT_GT(cv::countNonZero(o(cv::Rect(300, 270, 40, 50))), 1000);
+  EXPECT_LT(cv::countNonZero(o(cv::Rect(300, 345, 40, 20))), 50);
+  // The fitted ground line is drawn in red on the V-disparity image.
+  cv::Mat red;
+  cv::inRange(im.v_disparity, cv::Scalar(0, 0, 250), cv::Scalar(0, 0, 255), red);
+  EXPECT_GT(cv::countNonZero(red), 100);
 }
 
 }  // namespace
