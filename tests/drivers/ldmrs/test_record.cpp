@@ -1,0 +1,90 @@
+// `evigrid record --ldmrs 127.0.0.1:PORT` against the emulator writes a RobotCar-format log that the
+// replay reader reads back with the points the emulator sent, within the 1 cm wire resolution.
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "drivers/ldmrs/protocol.hpp"
+#include "drivers/replay/robotcar_reader.hpp"
+#include "tools/emulator/ldmrs_emulator.hpp"
+
+namespace evigrid::drivers::ldmrs {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("evigrid_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+int run_cli(const std::string& args) {
+  const std::string cmd = std::string(EVIGRID_CLI) + " " + args;
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST(LdmrsRecord, RecordedLogReadsBackWithTheSentPointsWithinOneCentimetre) {
+  emulator::EmulatorOptions o;
+  o.rate_hz = 50.0;
+  o.scan_limit = 15;
+  emulator::LdmrsEmulator emu(o);
+  emu.start();
+  const fs::path out = fresh_dir("record");
+  // Exits by itself after --duration; the emulator stops streaming after 15 scans.
+  ASSERT_EQ(run_cli("record --log-level warn --out " + out.string() + " --ldmrs 127.0.0.1:" +
+                    std::to_string(emu.port()) + " --duration 4"),
+            0);
+  emu.stop();
+  EXPECT_FALSE(emu.measuring());  // the recorder sent Stop Measure
+
+  replay::RobotcarLog log = replay::RobotcarLog::open(out);
+  const std::size_t n = log.ldmrs_stamps().size();
+  ASSERT_GE(n, 1U);
+  // Every scan sent before Stop Measure reached the recorder (TCP keeps order).
+  EXPECT_EQ(n, emu.scans_sent());
+  std::vector<WirePoint> sent;
+  LaserScan s;
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(log.read_ldmrs(i, s), replay::ReadStatus::kOk);
+    emu.scan_points(i + 1, sent);  // file i is scan k = i + 1 (the pillar moves every scan)
+    ASSERT_EQ(s.points.size(), sent.size()) << "scan " << i;
+    for (std::size_t j = 0; j < sent.size(); ++j) {
+      const WirePoint back = to_wire_point(s.points[j].x_m, s.points[j].y_m, s.points[j].z_m);
+      ASSERT_EQ(back.angle_ticks, sent[j].angle_ticks) << i << "/" << j;
+      ASSERT_NEAR(back.distance_cm, sent[j].distance_cm, 1) << i << "/" << j;
+      ASSERT_EQ(back.layer, sent[j].layer) << i << "/" << j;
+      EXPECT_EQ(s.points[j].layer, sent[j].layer);  // recovered from the elevation by the reader
+    }
+    if (i > 0) {
+      EXPECT_GT(log.ldmrs_stamps()[i], log.ldmrs_stamps()[i - 1]);
+    }
+  }
+  fs::remove_all(out);
+}
+
+TEST(LdmrsRecord, NothingToRecordIsAnError) {
+  const fs::path dir = fresh_dir("record_cfg");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "c.yaml";
+  {
+    std::FILE* f = std::fopen(cfg.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("record:\n  ldmrs: false\n", f);
+    std::fclose(f);
+  }
+  EXPECT_EQ(run_cli("record --config " + cfg.string() + " --out " + (dir / "out").string() + " --duration 1 2>/dev/null"), 2);
+  fs::remove_all(dir);
+}
+
+TEST(LdmrsEmulatorCli, ServesForTheGivenDurationAndExitsZero) {
+  EXPECT_EQ(run_cli("ldmrs-emulator --port 0 --duration 0.3 --fault garbage:3 --fault drop:5:2 --log-level warn > /dev/null"), 0);
+  EXPECT_NE(run_cli("ldmrs-emulator --port 0 --duration 0.3 --fault bogus:3 2>/dev/null"), 0);
+}
+
+}  // namespace
+}  // namespace evigrid::drivers::ldmrs
