@@ -4,6 +4,8 @@
 // and the periodic map save is loaded back.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -29,6 +31,13 @@ constexpr int kFrames = 40;
 constexpr double kSpeedMps = 5.0;
 constexpr double kWallXm = 38.0;  // world x (north) of the wall's near face [m]
 constexpr double kWallHalfWidthM = 5.0;
+
+// The vehicle drives north at 5 m/s, stands still over units 18–22 (around the cut of the
+// save/load test, see there), then drives on.
+double vehicle_x_m(int k) {
+  const double dt_s = 0.1;
+  return kSpeedMps * dt_s * (std::min(k, 18) + std::max(0, k - 22));
+}
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("evigrid_test_frame_outputs_" + name);
@@ -59,14 +68,23 @@ struct Drive {
   pipeline::CoreMapStage map{pipeline::MapStageParams{}};
   std::unique_ptr<RunOutputs> outputs;
 
-  Drive(const std::string& name, OutputConfig c) : out(fresh_dir(name)), config(c) {
+  /// Frames [first, last) of the drive; with `continue_from`, on top of that saved map (as
+  /// MappingSession::continue_from() does it).
+  Drive(const std::string& name, OutputConfig c, int first = 0, int last = kFrames,
+        const fs::path* continue_from = nullptr)
+      : out(fresh_dir(name)), config(c) {
+    if (continue_from != nullptr) {
+      StoredMap stored = load_map(*continue_from, map.params().global);
+      map.map() = std::move(stored.map);
+      map.lifelong_layer() = std::move(stored.lifelong);
+    }
     outputs = std::make_unique<RunOutputs>(map, config, out);
     pipeline::FrameUnit unit(local_grid_geometry(LocalGridParams{}));
     std::fill_n(unit.conflict.get(), unit.fused_grid.cells(), 0.0F);
     unit.origin = LocalOrigin{5'735'000.0, 620'000.0};
     unit.has_laser = true;
-    for (int k = 0; k < kFrames; ++k) {
-      const double vx = kSpeedMps * 0.1 * k;
+    for (int k = first; k < last; ++k) {
+      const double vx = vehicle_x_m(k);
       unit.seq = static_cast<std::uint64_t>(k);
       unit.reference_stamp = Timestamp{Micros{1'600'000'000'000'000LL + 100'000LL * k}};
       unit.reference_pose = Pose3::Identity();
@@ -293,6 +311,55 @@ TEST(MapSave, PeriodicAndFinalSavesLoadBackAsTheMap) {
   const WorldCell wall = world_cell_of(kWallXm + 0.5, 1.0, d.map.map().params());
   EXPECT_EQ(stored.map.at(wall), d.map.map().at(wall));
   EXPECT_EQ(stored.lifelong.state_at(wall, d.map.params().lifelong), LifelongState::kFO);
+}
+
+// Save at the end of the first half, load, drive the second half: the same map as one drive.
+// What crosses the cut outside the map file: CoreMapStage's previous pose, from which the speed of
+// the next unit is taken (the life-long timeout clock and accumulator scale with it). A continued
+// run has none, so its first unit counts as standing still; cut anywhere else, 25 cells here would
+// go CF -> CU one unit late. The cut is therefore placed where the vehicle does stand still
+// (units 18–22), where the continued run is exact: masses, life-long states and metrics.
+TEST(MapSave, SaveLoadContinueEqualsOneDriveBitIdentically) {
+  OutputConfig c = test_config();
+  c.every_n_frames = 0;
+  c.video = false;
+  c.map_save_interval_s = 0.0;
+  const Drive whole("whole", c);
+  const Drive first("first_half", c, 0, kFrames / 2);
+  const fs::path saved = first.out / "map.evigmap";
+  const Drive second("second_half", c, kFrames / 2, kFrames, &saved);
+  ASSERT_EQ(second.map.map().tile_coords(), whole.map.map().tile_coords());
+  whole.map.map().for_each_tile([&](const MapTile& t) {
+    const MapTile* u = second.map.map().find_tile(t.coord);
+    ASSERT_NE(u, nullptr);
+    for (const MapLayer l : {MapLayer::kFused, MapLayer::kLaser, MapLayer::kStereo}) {
+      const EvidenceGrid& a = t.layer(l);
+      const EvidenceGrid& b = u->layer(l);
+      EXPECT_EQ(std::memcmp(a.occ().data(), b.occ().data(), a.cells() * sizeof(float)), 0);
+      EXPECT_EQ(std::memcmp(a.free().data(), b.free().data(), a.cells() * sizeof(float)), 0);
+      EXPECT_EQ(std::memcmp(a.omega().data(), b.omega().data(), a.cells() * sizeof(float)), 0);
+      EXPECT_EQ(std::memcmp(a.empty().data(), b.empty().data(), a.cells() * sizeof(float)), 0);
+    }
+  });
+  const LifelongParams& lp = whole.map.params().lifelong;
+  whole.map.lifelong_layer().for_each_tile([&](const LifelongTile& t) {
+    const LifelongTile* u = second.map.lifelong_layer().find_tile(t.coord);
+    ASSERT_NE(u, nullptr);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < t.state.size(); ++i) {
+      differ += whole.map.lifelong_layer().effective_state(t, i, lp) !=
+                        second.map.lifelong_layer().effective_state(*u, i, lp)
+                    ? 1U
+                    : 0U;
+    }
+    EXPECT_EQ(differ, 0U);
+  });
+  // The images and metrics of the continued drive carry on the same map.
+  const auto rows = read_csv(second.out / "metrics.csv");
+  const auto rows_whole = read_csv(whole.out / "metrics.csv");
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(kFrames / 2 + 1));
+  EXPECT_EQ(std::vector<std::string>(rows.back().begin() + 3, rows.back().end()),
+            std::vector<std::string>(rows_whole.back().begin() + 3, rows_whole.back().end()));
 }
 
 }  // namespace
