@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
@@ -112,7 +113,10 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
                static_cast<long long>(unit.reference_stamp.time_since_epoch().count()));
   for (std::size_t l = 0; l < 3; ++l) {
     const GridQuality q = sums[l].mean();
-    row.q[l] = {q.mean_entropy, q.mean_specificity, q.observed_mean_entropy, q.observed_mean_specificity};
+    // No observed cell: no observed mean (a gap in the plot rather than a misleading 0).
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    row.q[l] = {q.mean_entropy, q.mean_specificity, q.observed_cells > 0 ? q.observed_mean_entropy : nan,
+                q.observed_cells > 0 ? q.observed_mean_specificity : nan};
     std::fprintf(f_, ",%.6f,%.6f,%.6f,%.6f,%zu", q.mean_entropy, q.mean_specificity, q.observed_mean_entropy,
                  q.observed_mean_specificity, q.observed_cells);
   }

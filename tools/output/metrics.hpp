@@ -56,7 +56,8 @@ class MetricsSink final : public pipeline::FrameSink {
   void on_frame(const pipeline::FrameUnit& unit) override;
   void on_finish() override;
 
-  /// Per-frame values kept for the plots: [layer][0 entropy, 1 specificity, 2 obs entropy, 3 obs spec].
+  /// Per-frame values kept for the plots: [layer][0 entropy, 1 specificity, 2 obs entropy, 3 obs spec]
+  /// (the observed means NaN while nothing is observed).
   struct Row {
     std::array<std::array<double, 4>, 3> q{};
   };

@@ -49,6 +49,7 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   if (!o.can) spdlog::warn("no --can: no odometry, the vehicle is taken as standing still at the origin");
 
   MappingSession session(cfg, pipeline::Mode::kLive, sensors, o.out_dir);
+  if (o.map_file) session.continue_from(*o.map_file);
   session.start();
   session_for_signal.store(&session);
   pipeline::Pipeline& p = session.pipeline();

@@ -18,6 +18,7 @@ struct LiveMapOptions {
   std::optional<std::string> camera;  // LEFT,RIGHT device ids (overrides camera.left/right)
   std::optional<std::string> can;     // interface (overrides can.interface)
   double duration_s = 0.0;            // 0: until a signal
+  std::optional<std::filesystem::path> map_file;  // --map: continue a saved map
 };
 
 int map_live(const config::Config& cfg, const LiveMapOptions& options);
