@@ -214,6 +214,9 @@ void Pipeline::Impl::pump_loop() {
 
 void Pipeline::Impl::finish_unit(FrameUnit* u) {
   u->hand_in();
+  // Consecutive runs of this serial node may be on different threads; TBB orders them inside its
+  // compiled library, so state it for TSan too (the map and the sinks carry state across units).
+  (void)end_handoff.load(std::memory_order_acquire);
   u->stamps.begin(Stage::kMerge);
   if (stages.map != nullptr) stages.map->merge(*u);
   u->stamps.end(Stage::kMerge);
@@ -226,6 +229,7 @@ void Pipeline::Impl::finish_unit(FrameUnit* u) {
   // This node is the only pusher of the channels' back rings and of free_units.
   if (u->has_laser) laser.recycle(u->laser_slot);
   if (u->has_stereo) stereo.recycle(u->stereo_slot);
+  end_handoff.fetch_add(1, std::memory_order_acq_rel);
   units_done.fetch_add(1, std::memory_order_release);  // wait() acquires: all of the above precedes it
   free_units.push(u);
   pump_waker.notify();

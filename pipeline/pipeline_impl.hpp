@@ -67,6 +67,7 @@ struct Pipeline::Impl {
   std::optional<Association> decided;
 
   std::atomic<std::uint64_t> units_done{0};
+  std::atomic<std::uint32_t> end_handoff{0};  // orders consecutive runs of the serial end (TSan)
   std::atomic<std::uint64_t> pairs{0};
   std::atomic<std::uint64_t> laser_alone{0};
   std::atomic<std::uint64_t> stereo_alone{0};

@@ -1,13 +1,61 @@
-// `evigrid replay`: maps a recorded log.
+// `evigrid replay LOG --out DIR [--realtime] [--speed X] [--map FILE]`: maps a recorded log
+// (RobotCar format) end to end through the pipeline and writes OUT/map/ and OUT/trajectory.csv,
+// with a progress display on stderr. `--read-only` runs helper B's reading pass instead (every
+// message read and counted, nothing mapped). SIGINT/SIGTERM: the frames in flight finish, the
+// outputs are written, exit 0.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "drivers/replay/replay_config.hpp"
 #include "tools/cli_common.hpp"
+#include "tools/progress.hpp"
+#include "tools/replay_pass.hpp"
+#include "tools/run/replay_mapping.hpp"
 
 namespace evigrid::cli {
 
 void register_replay(CLI::App& app, Context& ctx) {
   CLI::App* sub = app.add_subcommand("replay", "maps a recorded log");
   add_common_options(sub, ctx.common);
-  sub->callback([&ctx] {
-    ctx.run = [](const config::Config&) { return not_implemented("evigrid replay", 6); };
+  struct Args {
+    std::string log;
+    std::string out;
+    bool realtime = false;
+    double speed = 0.0;
+    std::string map;
+    bool read_only = false;
+  };
+  auto args = std::make_shared<Args>();
+  sub->add_option("LOG", args->log, "RobotCar-format log folder")->required()->check(CLI::ExistingDirectory);
+  sub->add_option("--out", args->out, "output folder (map/, trajectory.csv); required unless --read-only");
+  sub->add_flag("--realtime", args->realtime, "pace by the recorded timestamps (x --speed)");
+  sub->add_option("--speed", args->speed, "with --realtime: recorded seconds per wall second")
+      ->check(CLI::Range(0.001, 1000.0));
+  sub->add_option("--map", args->map, "continue a saved map (map persistence, issue 7)");
+  sub->add_flag("--read-only", args->read_only, "only read and count every message (no mapping)");
+  sub->callback([&ctx, args] {
+    if (!args->read_only && args->out.empty()) throw CLI::RequiredError("--out");
+    ctx.run = [args](const config::Config& cfg) {
+      const bool tty = stderr_is_tty();
+      if (args->read_only) {
+        namespace rp = drivers::replay;
+        rp::RobotcarLog log = rp::RobotcarLog::open(args->log, rp::log_options(cfg.replay));
+        rp::ReplayOptions ro = rp::replay_options(cfg.replay, log);
+        if (args->realtime) ro.paced = true;
+        if (args->speed > 0.0) ro.speed = args->speed;
+        const ReplayPassResult r = run_reading_pass(log, ro, stderr, tty);
+        print_replay_counts(stderr, log, r.counts);
+        return 0;
+      }
+      ReplayMapOptions o;
+      o.log_dir = args->log;
+      o.out_dir = args->out;
+      if (args->realtime) o.realtime = true;
+      if (args->speed > 0.0) o.speed = args->speed;
+      if (!args->map.empty()) o.map_file = args->map;
+      return map_replay(cfg, o, stderr, tty);
+    };
   });
 }
 

@@ -14,8 +14,7 @@ namespace evigrid::cli {
 
 namespace {
 
-// Model parameters from the config. Sections whose reader has not landed keep the defaults of
-// their structs (laser, fusion, grid, temporal, lifelong): wire them here when they do.
+// Model parameters from the config sections (grid, laser, fusion, temporal, lifelong).
 struct Models {
   LaserModelParams laser;
   FusionParams fusion;
@@ -24,8 +23,7 @@ struct Models {
   LifelongParams lifelong;
 };
 Models models_from(const config::Config& cfg) {
-  (void)cfg;
-  return Models{};
+  return Models{cfg.laser, cfg.fusion, cfg.grid, cfg.temporal, cfg.lifelong};
 }
 
 }  // namespace
