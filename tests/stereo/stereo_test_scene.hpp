@@ -13,6 +13,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "evigrid/grid.hpp"
 #include "evigrid/messages.hpp"
 #include "evigrid/stereo_params.hpp"
 
@@ -148,6 +149,30 @@ inline StereoCamera test_camera(int width, double height_m, double pitch_rad) {
   cam.nominal_height_m = height_m;
   cam.nominal_pitch_rad = pitch_rad;
   return cam;
+}
+
+/// The local grid of the mapping core's defaults (0.4 m, x −10…50 m, y ±25 m, 150 × 125 cells).
+inline GridGeometry test_local_geometry() {
+  GridGeometry g;
+  g.resolution_m = 0.4;
+  g.origin_x_m = -10.0;
+  g.origin_y_m = -25.0;
+  g.width = 150;
+  g.height = 125;
+  return g;
+}
+
+/// Occupied mass summed over the cells whose centre lies in [x0, x1] × [y0, y1] (vehicle frame).
+inline double occ_sum_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
+  const GridGeometry& g = sg.geometry();
+  double s = 0;
+  for (int iy = 0; iy < g.height; ++iy) {
+    for (int ix = 0; ix < g.width; ++ix) {
+      const double x = g.centre_x(ix), y = g.centre_y(iy);
+      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) s += sg.at(CellIndex{ix, iy}).occ;
+    }
+  }
+  return s;
 }
 
 }  // namespace evigrid::test

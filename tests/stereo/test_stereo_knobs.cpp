@@ -32,15 +32,7 @@ const StereoPair& pair() {
   return p;
 }
 
-GridGeometry geometry() {
-  GridGeometry g;
-  g.resolution_m = 0.4;
-  g.origin_x_m = -10.0;
-  g.origin_y_m = -25.0;
-  g.width = 150;
-  g.height = 125;
-  return g;
-}
+GridGeometry geometry() { return test::test_local_geometry(); }
 
 struct Result {
   StereoFrameStats stats;
@@ -70,15 +62,7 @@ const Result& base() {
 }
 
 double occ_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
-  const GridGeometry& g = sg.geometry();
-  double s = 0;
-  for (int iy = 0; iy < g.height; ++iy) {
-    for (int ix = 0; ix < g.width; ++ix) {
-      const double x = g.centre_x(ix), y = g.centre_y(iy);
-      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) s += sg.at(CellIndex{ix, iy}).occ;
-    }
-  }
-  return s;
+  return test::occ_sum_in(sg, x0, x1, y0, y1);
 }
 double box_occ(const Result& r) { return occ_in(r.sg, 18.0, 23.5, -2.0, 2.0); }
 double gate_occ(const Result& r) { return occ_in(r.sg, 6.5, 10.0, -4.5, -1.0); }

@@ -19,16 +19,7 @@ using test::render_test_pair;
 using test::TestBox;
 using test::TestScene;
 
-/// The local grid of the mapping core's defaults (0.4 m, x −10…50 m, y ±25 m).
-GridGeometry local_geometry() {
-  GridGeometry g;
-  g.resolution_m = 0.4;
-  g.origin_x_m = -10.0;
-  g.origin_y_m = -25.0;
-  g.width = 150;
-  g.height = 125;
-  return g;
-}
+GridGeometry local_geometry() { return test::test_local_geometry(); }
 
 StereoParams params_for(const StereoCamera& cam) {
   StereoParams p;
@@ -58,17 +49,8 @@ double max_occ(const EvidenceGrid& sg) {
   return *std::max_element(o.begin(), o.end());
 }
 
-/// Occupied mass summed over the cells whose centre lies in [x0, x1] × [y0, y1].
 double occ_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
-  const GridGeometry& g = sg.geometry();
-  double s = 0;
-  for (int iy = 0; iy < g.height; ++iy) {
-    for (int ix = 0; ix < g.width; ++ix) {
-      const double x = g.centre_x(ix), y = g.centre_y(iy);
-      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) s += sg.at(CellIndex{ix, iy}).occ;
-    }
-  }
-  return s;
+  return test::occ_sum_in(sg, x0, x1, y0, y1);
 }
 
 TEST(StereoGround, FittedLineGivesTrueCameraHeightAndPitch) {

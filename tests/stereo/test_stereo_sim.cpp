@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "evigrid/stereo_processor.hpp"
+#include "tests/stereo/stereo_test_scene.hpp"
 #include "tools/sim/render.hpp"
 #include "tools/sim/scene.hpp"
 
@@ -26,15 +27,7 @@ StereoParams params_for(const sim::Scene& s) {
   return p;
 }
 
-GridGeometry local_geometry() {
-  GridGeometry g;
-  g.resolution_m = 0.4;
-  g.origin_x_m = -10.0;
-  g.origin_y_m = -25.0;
-  g.width = 150;
-  g.height = 125;
-  return g;
-}
+GridGeometry local_geometry() { return test::test_local_geometry(); }
 
 struct SimRun {
   StereoFrameStats stats;
