@@ -82,9 +82,9 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
   const Pose2 here = trajectory_.back();
   const WorldWindow w = window_around(tiling, here.x_m, here.y_m, config_.window_half_extent_m);
   render_lifelong(map_.lifelong_layer(), map_.params().lifelong, w, window_);
-  cv::resize(window_, panel_, cv::Size(h, h), 0, 0, cv::INTER_NEAREST);
-  draw_trajectory(panel_, tiling, w, trajectory_, 2);
-  place_panel(panel_, composite_, x0, "life-long (north up)");
+  cv::resize(window_, window_panel_, cv::Size(h, h), 0, 0, cv::INTER_NEAREST);
+  draw_trajectory(window_panel_, tiling, w, trajectory_, 2);
+  place_panel(window_panel_, composite_, x0, "life-long (north up)");
 
   char name[32];
   std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(unit.seq));
@@ -110,12 +110,12 @@ void FrameImageSink::on_finish() {
   const GlobalMap& map = map_.map();
   if (map.tile_count() == 0) return;
   const WorldWindow w = window_of_map(map);
-  render_lifelong(map_.lifelong_layer(), map_.params().lifelong, w, window_);
-  draw_trajectory(window_, map.params(), w, trajectory_, 1);
-  write_png(out_dir_ / "map_lifelong.png", window_);
-  render_global_masses(map, MapLayer::kFused, w, window_);
-  draw_trajectory(window_, map.params(), w, trajectory_, 1);
-  write_png(out_dir_ / "map_fused.png", window_);
+  render_lifelong(map_.lifelong_layer(), map_.params().lifelong, w, final_);
+  draw_trajectory(final_, map.params(), w, trajectory_, 1);
+  write_png(out_dir_ / "map_lifelong.png", final_);
+  render_global_masses(map, MapLayer::kFused, w, final_);
+  draw_trajectory(final_, map.params(), w, trajectory_, 1);
+  write_png(out_dir_ / "map_fused.png", final_);
 }
 
 }  // namespace evigrid::output

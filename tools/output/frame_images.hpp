@@ -45,8 +45,8 @@ class FrameImageSink final : public pipeline::FrameSink {
   std::uint64_t images_written_ = 0;
   bool video_failed_ = false;
   cv::VideoWriter video_;
-  // Reused buffers.
-  cv::Mat grid_, panel_, camera_bgr_, composite_, window_;
+  // Reused buffers (each keeps one size over the run, so none is reallocated after the first image).
+  cv::Mat grid_, panel_, camera_bgr_, composite_, window_, window_panel_, final_;
 };
 
 }  // namespace evigrid::output
