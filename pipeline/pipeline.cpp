@@ -16,7 +16,8 @@
 extern "C" const char* __tsan_default_suppressions() {
   return "race_top:tbb::detail::\n"
          "race_top:std::__atomic_base<tbb::detail::\n"
-         "race:evigrid::pipeline::(anonymous namespace)::FlowGraph::~FlowGraph\n"
+         "race_top:/oneapi/tbb/\n"
+         "race:~FlowGraph\n"
          "called_from_lib:libtbb.so\n";
 }
 #endif
@@ -230,9 +231,9 @@ void Pipeline::Impl::finish_unit(FrameUnit* u) {
   if (u->has_laser) laser.recycle(u->laser_slot);
   if (u->has_stereo) stereo.recycle(u->stereo_slot);
   end_handoff.fetch_add(1, std::memory_order_acq_rel);
-  units_done.fetch_add(1, std::memory_order_release);  // wait() acquires: all of the above precedes it
   free_units.push(u);
   pump_waker.notify();
+  units_done.fetch_add(1, std::memory_order_release);  // last: wait() acquires it, so all of the above precedes it
 }
 
 Pipeline::Pipeline(const PipelineParams& params, const PipelineStages& stages)

@@ -4,4 +4,5 @@ evigrid_add_test(test_pipeline_graph SOURCES test_pipeline.cpp LIBS evigrid_pipe
 evigrid_add_test(test_replay_mapping SOURCES test_replay_mapping.cpp LIBS evigrid_run LABELS pipeline TIMEOUT 600)
 # Long-running: skipped unless EVIGRID_SOAK=1 (see the file); select it with `ctest -L soak`.
 evigrid_add_test(test_soak SOURCES test_soak.cpp LIBS evigrid_run LABELS soak TIMEOUT 7200)
+evigrid_add_test(test_replay_cli SOURCES test_replay_cli.cpp LIBS evigrid_drivers evigrid_config LABELS pipeline TIMEOUT 600 NEEDS_CLI)
 evigrid_add_test(test_pipeline_config SOURCES test_pipeline_config.cpp LIBS evigrid_config LABELS pipeline)
