@@ -77,5 +77,38 @@ TEST(SimStereo, WallDisparityMatchesFocalTimesBaselineOverDepth) {
   EXPECT_NEAR(median(d), expected, 1.0) << "expected " << expected;
 }
 
+TEST(SimStereo, UrbanCameraSeesTheDoorAndTheGateArmFromTheStart) {
+  ScenarioParams p;
+  p.image_width = 640;
+  p.image_height = 480;
+  const Scene s = make_scenario("urban", 1, p);
+  int door = 0, arm = 0;
+  for (const SceneObject& o : s.objects) {
+    if (o.cls == ObjectClass::kDoor) door = o.id;
+    if (o.cls == ObjectClass::kGateArm) arm = o.id;
+  }
+  Rng rng(1);
+  StereoPair pair;
+  StereoTruth truth;
+  // Over the 3 s standstill and the first second of driving.
+  for (double t : {0.0, 2.0, 3.5}) {
+    render_stereo(s, s.start + seconds_to_micros(t), rng, pair, &truth);
+    int door_px = 0, arm_px = 0, sky_px = 0, ground_px = 0;
+    for (int v = 0; v < truth.object_id.rows; ++v) {
+      for (int u = 0; u < truth.object_id.cols; ++u) {
+        const int id = truth.object_id.at<int>(v, u);
+        door_px += id == door ? 1 : 0;
+        arm_px += id == arm ? 1 : 0;
+        sky_px += id == kSkyId ? 1 : 0;
+        ground_px += id == kGroundId ? 1 : 0;
+      }
+    }
+    EXPECT_GT(door_px, 1500) << "t=" << t;  // ~1 m x 1 m at 7 m is ~2000 px at half resolution
+    EXPECT_GT(arm_px, 400) << "t=" << t;
+    EXPECT_GT(sky_px, 1000) << "t=" << t;
+    EXPECT_GT(ground_px, 50000) << "t=" << t;
+  }
+}
+
 }  // namespace
 }  // namespace evigrid::sim
