@@ -1,0 +1,87 @@
+// The latency bench: percentiles, report round trip through --compare, and `evigrid bench` end to
+// end on a short simulated drive (fields present, frames counted, nothing dropped in replay).
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "tools/bench/latency.hpp"
+
+namespace evigrid::bench {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Percentiles, NearestRank) {
+  std::vector<float> v;
+  for (int i = 100; i >= 1; --i) v.push_back(static_cast<float>(i));  // 1 … 100, unsorted
+  const Percentiles p = percentiles(v);
+  EXPECT_EQ(p.count, 100U);
+  EXPECT_DOUBLE_EQ(p.p50_ms, 50.0);
+  EXPECT_DOUBLE_EQ(p.p90_ms, 90.0);
+  EXPECT_DOUBLE_EQ(p.p99_ms, 99.0);
+  EXPECT_DOUBLE_EQ(p.max_ms, 100.0);
+  const Percentiles one = percentiles({7.0F});
+  EXPECT_DOUBLE_EQ(one.p50_ms, 7.0);
+  EXPECT_DOUBLE_EQ(one.p99_ms, 7.0);
+  EXPECT_EQ(percentiles({}).count, 0U);
+}
+
+BenchReport sample(double scale) {
+  BenchReport r;
+  r.date = "2026-12-13";
+  r.machine = "test";
+  r.log = "/tmp/log";
+  r.settings = {{"disparity", "StereoBM"}};
+  RunReport run;
+  run.name = "paced";
+  run.wall_s = 10.0;
+  run.log_duration_s = 10.0;
+  run.realtime_factor = 1.0;
+  run.units = 300;
+  run.stages["laser_grid"] = Percentiles{300, 1.0 * scale, 1.5 * scale, 2.0 * scale, 3.0 * scale};
+  run.stages["end_to_end"] = Percentiles{300, 20.0 * scale, 30.0 * scale, 40.0 * scale, 50.0 * scale};
+  r.runs.push_back(run);
+  return r;
+}
+
+TEST(BenchReport, CompareReadsWhatToJsonWrites) {
+  const fs::path dir = fs::temp_directory_path() / ("evigrid_bench_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "a.json") << to_json(sample(1.0));
+  std::ofstream(dir / "b.json") << to_json(sample(2.0));
+  const std::string cmp = compare_reports((dir / "a.json").string(), (dir / "b.json").string());
+  EXPECT_NE(cmp.find("end_to_end"), std::string::npos) << cmp;
+  EXPECT_NE(cmp.find("+100.0%"), std::string::npos) << cmp;  // every figure doubled
+  EXPECT_NE(to_table(sample(1.0)).find("laser_grid"), std::string::npos);
+  std::ofstream(dir / "c.json") << "{}";
+  EXPECT_THROW(compare_reports((dir / "a.json").string(), (dir / "c.json").string()), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+TEST(EvigridBench, ShortSimulatedDriveReportsEveryField) {
+  const fs::path dir = fs::temp_directory_path() / ("evigrid_bench_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path json = dir / "bench.json";
+  const std::string cmd = std::string(EVIGRID_CLI) + " bench --duration 3 --no-paced --log-level warn --work " +
+                          (dir / "work").string() + " --json " + json.string() + " > " + (dir / "table.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(json);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  for (const char* field : {"\"unpaced\"", "\"realtime_factor\"", "\"cpu_ms_per_unit\"", "\"allocations_per_unit\"",
+                            "\"peak_rss_mb\"", "\"end_to_end\"", "\"laser_grid\"", "\"stereo_prep\"", "\"merge\"",
+                            "\"dropped\": {\"ins\": 0, \"laser\": 0, \"stereo\": 0}"}) {
+    EXPECT_NE(text.find(field), std::string::npos) << field << "\n" << text;
+  }
+  EXPECT_EQ(text.find("\"count\": 0,"), std::string::npos) << "a stage measured nothing:\n" << text;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace evigrid::bench
