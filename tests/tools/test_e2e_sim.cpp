@@ -1,0 +1,66 @@
+// End to end through the CLI: `evigrid sim` (a short urban drive) → `evigrid replay` → `evigrid eval`,
+// then those of issue 7's properties that hold on that short drive are asserted on OUT/eval.json.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+#include <sstream>
+#include <string>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+namespace {
+namespace fs = std::filesystem;
+
+/// The number after `"key": ` inside the JSON object that follows `"section": ` (flat search; the
+/// eval JSON's field names are unique within a section).
+double json_number(const std::string& json, const std::string& section, const std::string& key) {
+  const std::size_t s = json.find("\"" + section + "\": {");
+  if (s == std::string::npos) throw std::runtime_error("no section " + section);
+  const std::size_t e = json.find('}', s);
+  const std::size_t k = json.find("\"" + key + "\": ", s);
+  if (k == std::string::npos || k > e) throw std::runtime_error("no key " + section + "." + key);
+  return std::stod(json.substr(k + key.size() + 4));
+}
+
+int run(const std::string& cmd) {
+  std::cerr << "+ " << cmd << "\n";
+  return std::system(cmd.c_str());
+}
+
+TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
+  const fs::path dir = fs::temp_directory_path() / ("evigrid_e2e_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cli = EVIGRID_CLI;
+  const std::string cfg = std::string(" --config ") + EVIGRID_SOURCE_DIR + "/config/sim.yaml";
+  const fs::path sim = dir / "sim";
+  const fs::path out = dir / "out";
+  // 5 s: the truck door and the raised gate arm (never hit by the laser) are seen from standstill.
+  ASSERT_EQ(run(cli + " sim" + cfg + " --out " + sim.string() + " --duration 5"), 0);
+  ASSERT_EQ(run(cli + " replay" + cfg + " " + sim.string() + " --out " + out.string()), 0);
+  ASSERT_EQ(run(cli + " eval" + cfg + " " + out.string() + " --truth " + sim.string()), 0);
+  std::ifstream in(out / "eval.json");
+  ASSERT_TRUE(in) << "no eval.json";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string json = ss.str();
+  // Issue 7's thresholds that hold on this 5 s drive (measured 11:13: fused unhit recall 17 %, laser
+  // unhit 14.5 %, fused precision 78 %, SA 0 % since the ego stands still for 3 s: those are not met
+  // yet and are not asserted here; see the e2e report).
+  EXPECT_GT(json_number(json, "fused", "unhit_surface_cells"), 0) << json;
+  // Stereo sees the obstacles the laser never hit better than the laser does.
+  EXPECT_GT(json_number(json, "stereo", "unhit_recall"), json_number(json, "laser", "unhit_recall") + 0.2) << json;
+  // Fusion adds to the laser's recall; the laser grid's occupied cells are right.
+  EXPECT_GT(json_number(json, "fused", "recall"), json_number(json, "laser", "recall")) << json;
+  EXPECT_GE(json_number(json, "laser", "precision"), 0.95) << json;
+  // No moving object ends FO.
+  EXPECT_GT(json_number(json, "lifelong", "dynamic_cells"), 0) << json;
+  EXPECT_EQ(json_number(json, "lifelong", "dynamic_fo"), 0) << json;
+  fs::remove_all(dir);
+}
+
+}  // namespace
