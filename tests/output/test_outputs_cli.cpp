@@ -89,7 +89,7 @@ std::size_t column(const std::vector<std::string>& header, const std::string& na
 class OutputsCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / "evigrid_test_outputs_cli";
+    dir_ = fs::temp_directory_path() / ("evigrid_test_outputs_cli_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     std::ofstream(dir_ / "small.yaml") << kConfig;
