@@ -5,6 +5,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
-./build/tools/evigrid sim --out sim
-./build/tools/evigrid replay sim --out out
-./build/tools/evigrid eval out --truth sim
+./build/tools/evigrid sim --config config/sim.yaml --out sim
+./build/tools/evigrid replay sim --config config/sim.yaml --out out
+./build/tools/evigrid eval out --config config/sim.yaml --truth sim
