@@ -67,6 +67,11 @@ void CoreStereoStage::model(StereoScratch& scratch, EvidenceGrid& sg) const {
   status_[static_cast<std::size_t>(s.status)].fetch_add(1, std::memory_order_relaxed);
 }
 
+const StereoProcessor* CoreStereoStage::processor_of(const StereoScratch* scratch) {
+  const auto* s = dynamic_cast<const ProcessorScratch*>(scratch);
+  return s != nullptr && s->status == StereoStatus::kOk ? &s->processor : nullptr;
+}
+
 std::array<std::uint64_t, kStereoStatusCount> CoreStereoStage::status_counts() const {
   std::array<std::uint64_t, kStereoStatusCount> out{};
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = status_[i].load(std::memory_order_relaxed);

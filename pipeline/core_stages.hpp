@@ -62,6 +62,9 @@ class CoreStereoStage final : public StereoGridStage {
   void model(StereoScratch& scratch, EvidenceGrid& sg) const override;
   /// Frames per StereoStatus (kOk included).
   [[nodiscard]] std::array<std::uint64_t, kStereoStatusCount> status_counts() const;
+  /// The processor that made a unit's SG, for its intermediate images (the Fig. 3 debug output);
+  /// nullptr when the scratch is not this stage's or the frame was skipped.
+  [[nodiscard]] static const StereoProcessor* processor_of(const StereoScratch* scratch);
 
  private:
   StereoParams params_;

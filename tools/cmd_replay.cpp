@@ -25,6 +25,7 @@ void register_replay(CLI::App& app, Context& ctx) {
     double speed = 0.0;
     std::string map;
     bool read_only = false;
+    int debug_stereo = 0;
   };
   auto args = std::make_shared<Args>();
   sub->add_option("LOG", args->log, "RobotCar-format log folder")->required()->check(CLI::ExistingDirectory);
@@ -34,6 +35,12 @@ void register_replay(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(0.001, 1000.0));
   sub->add_option("--map", args->map, "continue a saved map (map persistence, issue 7)");
   sub->add_flag("--read-only", args->read_only, "only read and count every message (no mapping)");
+  sub->add_option("--debug-stereo", args->debug_stereo,
+                  "write the stereo model's intermediate images (disparity, ground and obstacle masks, V- and "
+                  "U-disparity: the paper's Fig. 3) of every Nth stereo frame to OUT/debug_stereo/")
+      ->expected(0, 1)
+      ->default_str("10")
+      ->check(CLI::Range(1, 100000));
   sub->callback([&ctx, args] {
     if (!args->read_only && args->out.empty()) throw CLI::RequiredError("--out");
     ctx.run = [args](const config::Config& cfg) {
@@ -54,6 +61,7 @@ void register_replay(CLI::App& app, Context& ctx) {
       if (args->realtime) o.realtime = true;
       if (args->speed > 0.0) o.speed = args->speed;
       if (!args->map.empty()) o.map_file = args->map;
+      o.debug_stereo_every = args->debug_stereo;
       return map_replay(cfg, o, stderr, tty);
     };
   });

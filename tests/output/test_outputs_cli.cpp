@@ -251,3 +251,31 @@ TEST_F(OutputsCli, ContinuingTheSavedMapOnTheSameDriveKeepsItsOriginAndGrowsNoNe
 
 }  // namespace
 }  // namespace evigrid::output
+
+namespace evigrid::output {
+namespace {
+
+TEST_F(OutputsCli, DebugStereoWritesTheFigure3ImagesOfEveryNthStereoFrame) {
+  const fs::path out = dir_ / "debug";
+  ASSERT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", out.string(), "--config",
+                     (dir_ / "small.yaml").string(), "--debug-stereo=4"},
+                    dir_ / "debug.log"),
+            0)
+      << bytes(dir_ / "debug.log");
+  int figures = 0;
+  for (const auto& e : fs::directory_iterator(out / "debug_stereo")) {
+    const std::string name = e.path().filename().string();
+    if (name.find("_figure.png") == std::string::npos) continue;
+    ++figures;
+    const std::string stem = name.substr(0, name.find('_'));
+    for (const char* part : {"disparity", "ground", "obstacles", "v_disparity", "u_disparity", "left"}) {
+      const cv::Mat img = cv::imread((out / "debug_stereo" / (stem + "_" + part + ".png")).string());
+      EXPECT_FALSE(img.empty()) << stem << " " << part;
+    }
+  }
+  EXPECT_GT(figures, 0);
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace evigrid::output

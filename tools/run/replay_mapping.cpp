@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include "drivers/replay/replay_config.hpp"
+#include "tools/output/stereo_debug.hpp"
 #include "tools/replay_pass.hpp"
 
 namespace evigrid::cli {
@@ -48,6 +49,11 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
                          o.out_dir);
   if (o.map_file) session.continue_from(*o.map_file);
   for (pipeline::FrameSink* sink : o.extra_sinks) session.add_sink(sink);
+  std::unique_ptr<output::StereoDebugSink> debug_stereo;
+  if (o.debug_stereo_every > 0) {
+    debug_stereo = std::make_unique<output::StereoDebugSink>(o.out_dir / "debug_stereo", o.debug_stereo_every);
+    session.add_sink(debug_stereo.get());
+  }
   session.start();
   session_for_signal.store(&session);
   if (signals.signalled()) session.request_stop();

@@ -21,6 +21,7 @@ struct ReplayMapOptions {
   std::optional<bool> realtime;  // overrides replay.realtime
   std::optional<double> speed;   // overrides replay.speed
   std::optional<std::filesystem::path> map_file;  // --map: continue a saved map (issue 7)
+  int debug_stereo_every = 0;  // --debug-stereo: every Nth stereo unit's Fig. 3 images (0: off)
   std::vector<pipeline::FrameSink*> extra_sinks;  // e.g. the latency bench's probe (outlive the call)
 };
 
