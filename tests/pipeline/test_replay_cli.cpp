@@ -62,7 +62,8 @@ int wait_exit(pid_t pid) {
 class ReplayCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / "evigrid_test_replay_cli";
+    // One folder per process: ctest -j runs this suite's tests as parallel processes.
+    dir_ = fs::temp_directory_path() / ("evigrid_test_replay_cli_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     write_log(dir_ / "log");

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <tbb/global_control.h>
@@ -41,13 +42,13 @@ fs::path run(const fs::path& log, const fs::path& out, int threads) {
 
 class ReplayMapping : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { log_ = write_log(fs::temp_directory_path() / "evigrid_test_replay_mapping_log"); }
+  static void SetUpTestSuite() { log_ = write_log((fs::temp_directory_path() / ("evigrid_test_replay_mapping_log_" + std::to_string(::getpid())))); }
   static fs::path log_;
 };
 fs::path ReplayMapping::log_;
 
 TEST_F(ReplayMapping, WritesTheMapGeometryAndTrajectory) {
-  const fs::path out = run(log_, fs::temp_directory_path() / "evigrid_test_replay_mapping_a", 2);
+  const fs::path out = run(log_, (fs::temp_directory_path() / ("evigrid_test_replay_mapping_a_" + std::to_string(::getpid()))), 2);
   const output::RasterGeometry g = output::read_geometry_json(out / "map" / "geometry.json");
   ASSERT_GT(g.width, 0);
   ASSERT_GT(g.height, 0);
@@ -104,8 +105,8 @@ TEST_F(ReplayMapping, WritesTheMapGeometryAndTrajectory) {
 }
 
 TEST_F(ReplayMapping, OutputIsBitIdenticalForOneAndTwoThreads) {
-  const fs::path a = run(log_, fs::temp_directory_path() / "evigrid_test_replay_mapping_t1", 1);
-  const fs::path b = run(log_, fs::temp_directory_path() / "evigrid_test_replay_mapping_t2", 2);
+  const fs::path a = run(log_, (fs::temp_directory_path() / ("evigrid_test_replay_mapping_t1_" + std::to_string(::getpid()))), 1);
+  const fs::path b = run(log_, (fs::temp_directory_path() / ("evigrid_test_replay_mapping_t2_" + std::to_string(::getpid()))), 2);
   for (const char* f : {"map/geometry.json", "map/fused.npy", "map/laser.npy", "map/stereo.npy", "map/lifelong.png",
                         "trajectory.csv"}) {
     const std::string x = bytes(a / f), y = bytes(b / f);

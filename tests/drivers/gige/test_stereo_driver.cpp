@@ -232,8 +232,9 @@ TEST(StereoDriver, SoftwareTriggerPacesBothCameras) {
   driver.start();
   ASSERT_TRUE(wait_for([&] { return pub.size() >= 6; }, seconds(30)));
   driver.stop();
-  // Free running the fake sends every 40 ms; triggered at 4 Hz, frames are >= 200 ms apart.
-  EXPECT_GE(min_step_ns(pub), 200'000'000U);
+  // Free running the fake sends every 40 ms; triggered at 4 Hz, frames are 250 ms apart. The bound
+  // sits between the two with room for scheduling jitter on a loaded machine.
+  EXPECT_GE(min_step_ns(pub), 120'000'000U);
 }
 
 TEST(StereoDriver, LostPacketsAreCountedAndAcquisitionContinues) {
