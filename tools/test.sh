@@ -4,4 +4,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
 cd build
-ctest --output-on-failure -j2 --timeout 600
+# Serial: several suites run servers, fake cameras and whole replays; one at a time keeps their
+# timing honest on a 2-core machine (the suite takes about 2-3 minutes).
+ctest --output-on-failure --timeout 600

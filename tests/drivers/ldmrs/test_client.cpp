@@ -365,8 +365,9 @@ TEST(LdmrsClientEmulator, UnsupportedUpsideDownParameterIsAFailedReplyNotAFailed
   EXPECT_TRUE(client2.sensor_info().upside_down_supported);
   EXPECT_TRUE(client2.sensor_info().upside_down);
   EXPECT_NEAR(client2.sensor_info().beam_tilt_rad, -0.01, 1e-12);
-  // The tilt moves the points: same wire data, different z.
-  EXPECT_NE(rec.messages()[0]->points[0].z_m, rec2.messages()[0]->points[0].z_m);
+  // The tilt moves the points: same wire data, different z. Compared on the last scans, which
+  // surely follow the start-up sequence that read the tilt.
+  EXPECT_NE(rec.messages().back()->points[0].z_m, rec2.messages().back()->points[0].z_m);
 }
 
 TEST(LdmrsClientEmulator, SensorClockIsMappedToHostTime) {
