@@ -11,24 +11,9 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
+#include "bench/alloc_counter.hpp"
 #include "evigrid/stereo_processor.hpp"
 #include "tests/stereo/stereo_test_scene.hpp"
-
-namespace {
-std::atomic<long long> g_allocs{0};
-}  // namespace
-
-// noinline: GCC otherwise pairs the inlined malloc/free with new/delete and warns.
-__attribute__((noinline)) void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-__attribute__((noinline)) void* operator new[](std::size_t n) { return operator new(n); }
-__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete[](void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace evigrid {
 namespace {
@@ -96,7 +81,7 @@ StereoParams params_for(const benchmark::State& state) {
 
 void report_allocs(benchmark::State& state, long long before) {
   state.counters["allocs_per_iter"] = benchmark::Counter(
-      static_cast<double>(g_allocs.load() - before) / static_cast<double>(state.iterations()));
+      static_cast<double>(evigrid::bench::allocations() - before) / static_cast<double>(state.iterations()));
 }
 
 void BM_Demosaic(benchmark::State& state) {
@@ -104,7 +89,7 @@ void BM_Demosaic(benchmark::State& state) {
   ImagePreparer prep(p.camera, p.image);
   const StereoPair& in = input_pair(static_cast<int>(state.range(0)));
   prep.demosaic(in.left, in.right, in.format);
-  const long long a0 = g_allocs.load();
+  const long long a0 = evigrid::bench::allocations();
   for (auto _ : state) benchmark::DoNotOptimize(prep.demosaic(in.left, in.right, in.format));
   report_allocs(state, a0);
 }
@@ -130,7 +115,7 @@ void BM_Rectify(benchmark::State& state) {
   const StereoPair& in = input_pair(static_cast<int>(state.range(0)));
   prep.demosaic(in.left, in.right, in.format);
   prep.rectify();
-  const long long a0 = g_allocs.load();
+  const long long a0 = evigrid::bench::allocations();
   for (auto _ : state) {
     prep.demosaic(in.left, in.right, in.format);  // resets the stage pointers; timed apart above
     prep.rectify();
@@ -145,7 +130,7 @@ void BM_Downscale(benchmark::State& state) {
   const StereoPair& in = input_pair();
   prep.demosaic(in.left, in.right, in.format);
   prep.downscale();
-  const long long a0 = g_allocs.load();
+  const long long a0 = evigrid::bench::allocations();
   for (auto _ : state) prep.downscale();
   report_allocs(state, a0);
 }
@@ -155,7 +140,7 @@ void BM_Disparity(benchmark::State& state) {
   const StereoPair& in = input_pair();
   proc.prepare(in.left, in.right, in.format);
   proc.compute_disparity();
-  const long long a0 = g_allocs.load();
+  const long long a0 = evigrid::bench::allocations();
   for (auto _ : state) benchmark::DoNotOptimize(proc.compute_disparity());
   report_allocs(state, a0);
   state.SetLabel(state.range(1) == 1 ? "SGBM 3-way (+V-disparity)" : "BM (+V-disparity)");
@@ -169,7 +154,7 @@ void BM_VDisparity(benchmark::State& state) {
   proc.compute_disparity();
   cv::Mat vdisp;
   compute_v_disparity(proc.disparity16(), p.disparity.num_disparities, vdisp);
-  const long long a0 = g_allocs.load();
+  const long long a0 = evigrid::bench::allocations();
   for (auto _ : state) benchmark::DoNotOptimize(compute_v_disparity(proc.disparity16(), p.disparity.num_disparities, vdisp));
   report_allocs(state, a0);
 }
@@ -179,7 +164,7 @@ void BM_GroundFit(benchmark::State& state) {
   const StereoPair& in = input_pair();
   proc.prepare(in.left, in.right, in.format);
   proc.compute_disparity();
-  const long long a0 = g_allocs.load();
+  const long long a0 = evigrid::bench::allocations();
   for (auto _ : state) benchmark::DoNotOptimize(proc.estimate_ground().slope);
   report_allocs(state, a0);
 }
@@ -191,7 +176,7 @@ void BM_ObstaclesUDisparity(benchmark::State& state) {
   proc.compute_disparity();
   proc.estimate_ground();
   proc.detect_obstacles();
-  const long long a0 = g_allocs.load();
+  const long long a0 = evigrid::bench::allocations();
   for (auto _ : state) benchmark::DoNotOptimize(proc.detect_obstacles());
   report_allocs(state, a0);
 }
@@ -205,7 +190,7 @@ void BM_Projection(benchmark::State& state) {
   proc.estimate_ground();
   proc.detect_obstacles();
   int cells = proc.project(sg);
-  const long long a0 = g_allocs.load();
+  const long long a0 = evigrid::bench::allocations();
   for (auto _ : state) benchmark::DoNotOptimize(cells = proc.project(sg));
   report_allocs(state, a0);
   state.counters["udisp_cells"] = cells;
@@ -216,7 +201,7 @@ void BM_WholeChain(benchmark::State& state) {
   EvidenceGrid sg(local_geometry());
   const StereoPair& in = input_pair();
   proc.process(in, sg);  // warm-up
-  const long long a0 = g_allocs.load();
+  const long long a0 = evigrid::bench::allocations();
   for (auto _ : state) benchmark::DoNotOptimize(proc.process(in, sg).status);
   report_allocs(state, a0);
   state.SetLabel(state.range(1) == 1 ? "SGBM" : "BM");
