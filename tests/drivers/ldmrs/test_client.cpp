@@ -2,9 +2,11 @@
 // fault is survived and counted (exact counts where the plan makes them deterministic); a restarted
 // emulator is reconnected to; the start-up sequence and shutdown behave as the reference says.
 // No wall-clock assertions: every wait is a bounded poll with a generous limit.
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <numbers>
 #include <thread>
 #include <vector>
 
@@ -368,6 +370,58 @@ TEST(LdmrsClientEmulator, UnsupportedUpsideDownParameterIsAFailedReplyNotAFailed
   // The tilt moves the points: same wire data, different z. Compared on the last scans, which
   // surely follow the start-up sequence that read the tilt.
   EXPECT_NE(rec.messages().back()->points[0].z_m, rec2.messages().back()->points[0].z_m);
+}
+
+TEST(LdmrsClientEmulator, ReadBeamTiltOffSkipsTheParameterAndLeavesPointsUntilted) {
+  EmulatorOptions o = fast_emulator(3);
+  o.parameters[param::kBeamTilt] = param_from_int16(-100);
+  LdmrsEmulator emu(o);
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsConfig cfg = client_config(emu.port());
+  cfg.read_beam_tilt = false;
+  LdmrsClient client(cfg, rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
+  client.stop();
+  EXPECT_EQ(client.sensor_info().beam_tilt_rad, 0.0);
+  // Of the three Get Parameter of the default start-up (beam tilt, upside down, current angles)
+  // only the angles' remains.
+  const std::vector<std::uint16_t> cmds = emu.commands();
+  EXPECT_EQ(std::count(cmds.begin(), cmds.end(), command::kGetParameter), 1);
+  std::vector<WirePoint> expected;
+  const LaserScan& s = *rec.messages().back();
+  emu.scan_points(s.scan_number, expected);
+  ASSERT_EQ(s.points.size(), expected.size());
+  const LaserPoint want = to_laser_point(expected[0], 0, kTicksPerRotation, {});
+  EXPECT_FLOAT_EQ(s.points[0].z_m, want.z_m);
+}
+
+TEST(LdmrsClientEmulator, MountingMovesPointsIntoTheVehicleFrame) {
+  LdmrsEmulator emu(fast_emulator(3));
+  emu.start();
+  RecordingPublisher<LaserScan> rec;
+  LdmrsConfig cfg = client_config(emu.port());
+  cfg.mounting.enabled = true;
+  cfg.mounting.x_m = 1.5;
+  cfg.mounting.z_m = -1.0;
+  cfg.mounting.yaw_rad = std::numbers::pi / 2;  // scanner looking left
+  LdmrsClient client(cfg, rec);
+  client.start();
+  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
+  client.stop();
+  const LaserScan& s = *rec.messages().back();
+  std::vector<WirePoint> expected;
+  emu.scan_points(s.scan_number, expected);
+  ASSERT_EQ(s.points.size(), expected.size());
+  ASSERT_GT(expected.size(), 100U);
+  for (std::size_t j = 0; j < expected.size(); j += 97) {
+    const LaserPoint p = to_laser_point(expected[j], 0, kTicksPerRotation, {});  // scanner frame
+    // Rz(90°): (x, y, z) -> (-y, x, z), then the translation.
+    EXPECT_NEAR(s.points[j].x_m, 1.5 - p.y_m, 1e-4);
+    EXPECT_NEAR(s.points[j].y_m, p.x_m, 1e-4);
+    EXPECT_NEAR(s.points[j].z_m, p.z_m - 1.0, 1e-4);
+  }
 }
 
 TEST(LdmrsClientEmulator, SensorClockIsMappedToHostTime) {
