@@ -27,6 +27,8 @@ namespace {
 constexpr std::string_view kSource = "gige";
 // How long one blocking pop waits; bounds the stop latency and the software-trigger jitter.
 constexpr std::chrono::milliseconds kPopWait{20};
+// Receive buffer of each stream's UDP socket [bytes] (see open_camera).
+constexpr int kSocketBufferBytes = 16 << 20;
 
 /// Owns a GError and says what it was.
 struct GErrorHolder {
@@ -248,15 +250,32 @@ struct StereoDriver::Impl {
     }
     try {
       configure(c);
+      if (arv_camera_is_gv_device(c.camera)) {
+        // Plain UDP sockets, never Aravis' packet-socket (AF_PACKET ring) receiver: that one binds
+        // to the whole interface and attaches its BPF filter only afterwards, so GVSP packets that
+        // another camera on the same interface is already sending (the left camera, while the
+        // right stream is created; the other camera, when one is reopened) land in the new stream.
+        // Two cameras whose frame ids run in step (a synchronised stereo head, or two fakes) then
+        // get their packets merged into one "complete" frame: a right image whose first rows were
+        // the left camera's. A UDP socket only ever receives its own port.
+        ArvGvDevice* gv = ARV_GV_DEVICE(arv_camera_get_device(c.camera));
+        arv_gv_device_set_stream_options(
+            gv, static_cast<ArvGvStreamOption>(arv_gv_device_get_stream_options(gv) |
+                                               ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED));
+      }
       c.stream = arv_camera_create_stream(c.camera, nullptr, nullptr, &err.error);
       if (c.stream == nullptr) {
         throw CameraError(c.label() + ": cannot create the stream: " + err.message());
       }
       if (ARV_IS_GV_STREAM(c.stream)) {
+        // The UDP socket must hold a few whole frames of bursts: the packet-socket ring it
+        // replaces held 32 MiB; Aravis' automatic size (one payload) drops packets on a loaded
+        // machine. The kernel caps it at net.core.rmem_max.
         g_object_set(c.stream, "packet-resend",
                      cfg.packet_resend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS
                                        : ARV_GV_STREAM_PACKET_RESEND_NEVER,
-                     nullptr);
+                     "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
+                     kSocketBufferBytes, nullptr);
       }
       const guint payload = arv_camera_get_payload(c.camera, &err.error);
       check(c, err, "PayloadSize (read)");

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -92,10 +93,40 @@ TEST(StereoDriver, MissingDeviceNamesAreRefusedAtStart) {
   }
 }
 
-// DISABLED: about one run in four a right image differs from the served texture (line "right pixels
-// of pair"); not yet diagnosed (the fake's fill callback against the stream, or a real pairing
-// bug). Run with --gtest_also_run_disabled_tests. Tracked in the session note (issue 5).
-TEST(StereoDriver, DISABLED_TwoCamerasDeliverIntactPairedImages) {
+/// Why `got` differs from what the fake camera served (empty when it does not): the differing
+/// pixels and rows, and whether it is the other camera's texture (a stream fed by the wrong camera).
+std::string mismatch(const cv::Mat& got, const cv::Mat& served, const cv::Mat& other) {
+  if (got.size() != served.size() || got.type() != served.type()) {
+    return "size " + std::to_string(got.cols) + "x" + std::to_string(got.rows) + " type " + std::to_string(got.type());
+  }
+  const cv::Mat diff = got.rowRange(1, got.rows) != served.rowRange(1, served.rows);
+  const int n = cv::countNonZero(diff);
+  if (n == 0) return "";
+  int first_row = -1;
+  int last_row = -1;
+  for (int r = 0; r < diff.rows; ++r) {
+    if (cv::countNonZero(diff.row(r)) == 0) continue;
+    if (first_row < 0) first_row = r + 1;
+    last_row = r + 1;
+  }
+  int rows_of_other = 0;  // rows holding the other camera's pixels instead (merged frames)
+  for (int r = 1; r < got.rows; ++r) {
+    if (cv::countNonZero(got.row(r) != other.row(r)) == 0) ++rows_of_other;
+  }
+  return std::to_string(n) + " pixels differ, rows " + std::to_string(first_row) + ".." + std::to_string(last_row) +
+         ", " + std::to_string(rows_of_other) + " rows are the other camera's";
+}
+
+// Pixels that arrive are the pixels the fake served, in the pair they were served in. Only what
+// the fake cameras guarantee is asserted: over loopback under load a frame can lose packets (then
+// it is dropped and counted, LostPacketsAreCountedAndAcquisitionContinues checks that) or a
+// camera can miss its heartbeat and be reopened; neither may ever corrupt a published image.
+// This test once failed about one run in 20-50 here (one in four elsewhere): Aravis' packet-socket
+// receiver took the left camera's GVSP packets while the right stream was being created, and as
+// both fakes number their frames alike they were merged into the right stream's first frame
+// (rows 1..447 or only the leader from the left camera). The driver now uses UDP sockets
+// (stereo_driver.cpp, open_camera); the row-0 stamp checks below catch a stray leader.
+TEST(StereoDriver, TwoCamerasDeliverIntactPairedImages) {
   EVIGRID_RUN_IN_NETNS();
   const cv::Mat left = random_texture(512, 512, 11);
   const cv::Mat right = shifted(left);
@@ -112,19 +143,32 @@ TEST(StereoDriver, DISABLED_TwoCamerasDeliverIntactPairedImages) {
   driver.stop();
 
   const StereoDriverCounters c = driver.counters();
-  EXPECT_EQ(c.stream_buffers, 8U);  // stream_buffers per camera, pushed once
+  // stream_buffers per camera, pushed once per open (a reopened camera gets a fresh set).
+  EXPECT_EQ(c.stream_buffers, 8U + 4U * c.reopens);
   EXPECT_EQ(c.pairs, pub.size());
-  EXPECT_EQ(c.dropped_incomplete, 0U);
+  const auto served_stamps = [](const FakeCamera& cam) {
+    std::vector<std::uint64_t> v;
+    for (const auto& f : cam.fills()) v.push_back(f.timestamp_ns);
+    return v;
+  };
+  const std::vector<std::uint64_t> stamps_l = served_stamps(cam_l);
+  const std::vector<std::uint64_t> stamps_r = served_stamps(cam_r);
   std::uint64_t last_seq = 0;
   bool first = true;
   for (const auto& p : pub.messages()) {
-    ASSERT_TRUE(pixels_equal(p->left, left)) << "left pixels of pair " << p->seq;
-    ASSERT_TRUE(pixels_equal(p->right, right)) << "right pixels of pair " << p->seq;
-    EXPECT_EQ(p->format, PixelFormat::kMono8);
     const auto tl = evigrid::testing::stamp_of(p->left);
     const auto tr = evigrid::testing::stamp_of(p->right);
+    const std::string pair = "pair " + std::to_string(p->seq) + " (left stamp " + std::to_string(tl) +
+                             ", right stamp " + std::to_string(tr) + ", " + std::to_string(c.dropped_incomplete) +
+                             " incomplete, " + std::to_string(c.reopens) + " reopens)";
+    ASSERT_EQ(mismatch(p->left, left, right), "") << "left pixels of " << pair;
+    ASSERT_EQ(mismatch(p->right, right, left), "") << "right pixels of " << pair;
+    // Each image is a frame its own camera filled (row 0 carries the fill's device timestamp).
+    EXPECT_NE(std::find(stamps_l.begin(), stamps_l.end(), tl), stamps_l.end()) << pair;
+    EXPECT_NE(std::find(stamps_r.begin(), stamps_r.end(), tr), stamps_r.end()) << pair;
+    EXPECT_EQ(p->format, PixelFormat::kMono8);
     const auto skew_ns = static_cast<std::int64_t>(tr) - static_cast<std::int64_t>(tl);
-    EXPECT_LE(std::llabs(skew_ns), cfg.pair_tolerance_us * 1000) << "pair " << p->seq;
+    EXPECT_LE(std::llabs(skew_ns), cfg.pair_tolerance_us * 1000) << pair;
     EXPECT_EQ(p->pair_skew_us, skew_ns / 1000);
     EXPECT_GT(to_micros(p->stamp), 0);
     if (!first) {
@@ -237,6 +281,10 @@ TEST(StereoDriver, SoftwareTriggerPacesBothCameras) {
   CameraConfig cfg = two_camera_config();
   cfg.trigger = "software";
   cfg.frame_rate_hz = 4.0;
+  // The driver triggers the cameras one GVCP write after the other, so their frames are a round
+  // trip apart: about a millisecond, but beyond the default 5 ms on a loaded or sanitised (TSan)
+  // run. 50 ms still lies far below the 250 ms trigger period, so no frame can pair wrongly.
+  cfg.pair_tolerance_us = 50'000;
   StereoDriver driver(cfg, pub);
   driver.start();
   ASSERT_TRUE(wait_for([&] { return pub.size() >= 6; }, seconds(30)));
