@@ -113,14 +113,12 @@ bool Pipeline::Impl::take_message() {
     case kIns: {
       const SlotIndex i = ins.pop();
       stages.poses->add(ins.at(i));
-      assoc.advance(ins.at(i).stamp);
       ins.spill(i, Spill::kConsumed);
       break;
     }
     case kOdo: {
       const SlotIndex i = odometry.pop();
       stages.poses->add(odometry.at(i));
-      assoc.advance(odometry.at(i).stamp);
       odometry.spill(i, Spill::kConsumed);
       break;
     }

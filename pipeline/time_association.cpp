@@ -1,4 +1,5 @@
-// Time association: pose per frame at its own stamp, mutual-nearest laser/stereo pairing.
+// Time association: pose per frame at its own stamp; pairing with frames already held, never waiting
+// for a partner still to come (rule in time_association.hpp).
 #include "pipeline/time_association.hpp"
 
 #include <algorithm>
@@ -26,15 +27,9 @@ void TimeAssociation::add(Stream s, const PendingFrame& f) {
   while (b.size() > limit) {
     give_back_front(s, params_.mode == Mode::kLive ? GiveBack::kDropped : GiveBack::kSkipped);
   }
-  advance(f.stamp);
-}
-
-void TimeAssociation::advance(Timestamp t) {
-  if (!horizon_ || t > *horizon_) horizon_ = t;
 }
 
 void TimeAssociation::finish() {
-  finished_ = true;
   poses_.finish();
 }
 
@@ -68,32 +63,33 @@ std::optional<Association> TimeAssociation::next() {
       return a;
     };
 
-    // Every frame of the other stream is at or after x, so its front is x's nearest partner.
+    // Every frame of the other stream held here is at or after x, so its front is x's nearest
+    // partner among the frames that have arrived. Frames still to come are not waited for.
     if (!buf(ys).empty()) {
       const PendingFrame y = buf(ys).front();
       const Micros dt = y.stamp - x.stamp;
-      if (dt > tol) return emit_alone();  // later frames of ys are even farther
       const bool later_x_nearer = buf(xs).size() > 1 && std::chrono::abs(buf(xs)[1].stamp - y.stamp) < dt;
-      if (later_x_nearer) return emit_alone();
-      // A frame of xs not seen yet could still be nearer to y until the horizon passes y + dt.
-      if (!finished_ && (!horizon_ || *horizon_ < y.stamp + dt)) return std::nullopt;
-      const PoseSource::Result py = poses_.query(y.stamp);
-      if (py.status == PoseSource::Status::kNone) {
-        give_back_front(ys, GiveBack::kSkipped);
-        continue;
+      if (dt <= tol && !later_x_nearer) {
+        const PoseSource::Result py = poses_.query(y.stamp);
+        if (py.status == PoseSource::Status::kNone) {
+          give_back_front(ys, GiveBack::kSkipped);
+          continue;
+        }
+        if (py.status == PoseSource::Status::kReady) {
+          buf(xs).pop_front();
+          buf(ys).pop_front();
+          Association a;
+          a.laser = xs == Stream::kLaser ? x : y;
+          a.stereo = xs == Stream::kLaser ? y : x;
+          a.laser_pose = xs == Stream::kLaser ? px.pose : py.pose;
+          a.stereo_pose = xs == Stream::kLaser ? py.pose : px.pose;
+          return a;
+        }
+        // y's pose is still pending (live only: in replay a frame held here is older than the fix
+        // that made x's pose known): x does not wait for it.
       }
-      if (py.status == PoseSource::Status::kPending) return std::nullopt;
-      buf(xs).pop_front();
-      buf(ys).pop_front();
-      Association a;
-      a.laser = xs == Stream::kLaser ? x : y;
-      a.stereo = xs == Stream::kLaser ? y : x;
-      a.laser_pose = xs == Stream::kLaser ? px.pose : py.pose;
-      a.stereo_pose = xs == Stream::kLaser ? py.pose : px.pose;
-      return a;
     }
-    if (finished_ || (horizon_ && *horizon_ > x.stamp + tol)) return emit_alone();
-    return std::nullopt;
+    return emit_alone();
   }
 }
 

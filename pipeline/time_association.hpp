@@ -6,15 +6,20 @@
 //  * every frame gets the vehicle pose at its OWN stamp (PoseSource::query); a frame waits in
 //    here until the pose source can answer (the INS fix after it has arrived), and is skipped and
 //    counted when it cannot (before the record, inside a gap);
-//  * a laser scan L and a stereo pair S are paired when |t_L − t_S| ≤ pair_tolerance and they are
-//    mutually nearest (no other known frame of either stream is closer to the partner); each frame
-//    is used at most once, so no evidence is counted twice in the temporal merge;
+//  * nothing waits for a future partner. Frames are decided oldest first (by stamp, then publish
+//    ticket), each as soon as its OWN pose is known. At that moment the frame X is paired with the
+//    oldest frame Y of the other stream that has ALREADY ARRIVED (is held here), when
+//    |t_X − t_Y| ≤ pair_tolerance, no later held frame of X's stream is nearer to Y, and Y's pose
+//    is known too; otherwise X goes alone (FG = LG or FG = SG') at once. A frame that arrives later
+//    is never waited for: the only wait is for the pose fix at or after the frame's stamp (the INS
+//    period, 20 ms at 50 Hz). Each frame is used at most once, so no evidence is counted twice in
+//    the temporal merge. In replay the pump decides after every message, in the log's (strictly
+//    time-ordered) publish order, so what is held at each decision — hence every pairing — depends
+//    on the message order alone: deterministic, and the same for any thread count;
 //  * a pair is fused in the vehicle frame at the STEREO time t_S: the laser grid is ray-cast with the
 //    scanner pose expressed in that frame, T_S⁻¹·T_L·T_vehicle←scanner, so the laser evidence sits
 //    where the vehicle saw it at t_L without resampling a grid; then FG = LG ⊕ SG' and FG is placed
-//    in the world with the pose at t_S (the paper's LG ⊕ SG, both grids in one vehicle frame);
-//  * a frame with no partner within the tolerance is emitted alone (FG = LG or FG = SG') once the
-//    stream horizon (the newest stamp seen on any stream) has passed its stamp + the tolerance.
+//    in the world with the pose at t_S (the paper's LG ⊕ SG, both grids in one vehicle frame).
 // Bounded: a stream may hold at most `limit` frames here. Beyond it the oldest is given back —
 // counted as a drop in live mode (newest frames win), as a skip in replay (only when poses are
 // missing for longer than the pool covers; deterministic because it depends on the order only).
@@ -70,8 +75,6 @@ class TimeAssociation {
 
   /// A frame in publish order. May give back the oldest frame of the stream (limit).
   void add(Stream s, const PendingFrame& f);
-  /// Any message (INS included) tells how far time has advanced.
-  void advance(Timestamp t);
   /// The next decided association, if one is decided now. Call until it returns nullopt.
   [[nodiscard]] std::optional<Association> next();
   /// End of input: everything held becomes decidable (pending poses become None).
@@ -89,8 +92,6 @@ class TimeAssociation {
   GiveBackFn give_back_;
   Buffer laser_;
   Buffer stereo_;
-  std::optional<Timestamp> horizon_;
-  bool finished_ = false;
 };
 
 }  // namespace evigrid::pipeline

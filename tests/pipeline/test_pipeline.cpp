@@ -108,7 +108,9 @@ TEST(PipelineGraph, ReplayIsLosslessAndStrictlyOrderedWithAProducerFasterThanThe
   EXPECT_EQ(rig.sink.laser_frames + c.streams.laser.skipped, n_laser);
   EXPECT_EQ(rig.sink.stereo_frames + c.streams.stereo.skipped, n_stereo);
   EXPECT_LE(c.streams.laser.skipped + c.streams.stereo.skipped, 2U);
-  EXPECT_GT(c.pairs, 20U);
+  // Pairs: a laser scan and a stereo pair between the same two INS fixes (the partner has arrived
+  // when the frame's pose becomes known): 12 of the 38 scans here.
+  EXPECT_GE(c.pairs, 10U);
   ASSERT_EQ(rig.sink.seqs.size(), c.units);
   for (std::size_t i = 0; i < rig.sink.seqs.size(); ++i) ASSERT_EQ(rig.sink.seqs[i], i);
   for (std::size_t i = 1; i < rig.sink.refs.size(); ++i) ASSERT_LE(rig.sink.refs[i - 1], rig.sink.refs[i]);
@@ -223,8 +225,13 @@ std::uint64_t pairs_with_tolerance(double ms) {
 
 TEST(PipelineGraph, PairToleranceDecidesWhichFramesAreFusedAsPairs) {
   EXPECT_EQ(pairs_with_tolerance(0.0), 0U);  // laser and stereo stamps never coincide here
-  EXPECT_GT(pairs_with_tolerance(25.0), 10U);
-  EXPECT_GE(pairs_with_tolerance(40.0), pairs_with_tolerance(25.0));
+  const std::uint64_t p5 = pairs_with_tolerance(5.0);
+  const std::uint64_t p25 = pairs_with_tolerance(25.0);
+  EXPECT_GE(p25, 6U);  // 8 of the 25 scans share an INS interval with a stereo pair
+  EXPECT_LT(p5, p25);
+  // A partner must have arrived before the frame's own pose fix (20 ms here): beyond that, a
+  // larger tolerance adds no pair, since nothing waits for a frame still to come.
+  EXPECT_EQ(pairs_with_tolerance(40.0), p25);
 }
 
 TEST(PipelineGraph, LivePendingLimitBoundsHowManyFramesWaitAndSoTheDrops) {

@@ -1,7 +1,9 @@
-// Time association: a pose at each frame's own stamp, mutual-nearest pairing within a tolerance,
-// bounded holding (live drops the oldest, counted).
+// Time association: a pose at each frame's own stamp, pairing only with frames already arrived
+// (mutual nearest, within a tolerance; nothing waits for a partner still to come), bounded holding
+// (live drops the oldest, counted).
 #include "pipeline/time_association.hpp"
 
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -41,9 +43,18 @@ class TimeAssociationTest : public ::testing::Test {
       given.push_back({s, i, w});
     });
   }
-  void ins(std::int64_t t_ms, double x) {
-    poses.add(fix(t_ms, x));
-    assoc->advance(from_micros(t_ms * 1000));
+  void ins(std::int64_t t_ms, double x) { poses.add(fix(t_ms, x)); }
+  /// Every association decided now, as "L<t_L>+S<t_S>", "L<t_L>" or "S<t_S>" [ms].
+  std::vector<std::string> decide() {
+    std::vector<std::string> out;
+    while (auto a = assoc->next()) {
+      std::string u;
+      if (a->laser) u += "L" + std::to_string(to_micros(a->laser->stamp) / 1000);
+      if (a->laser && a->stereo) u += "+";
+      if (a->stereo) u += "S" + std::to_string(to_micros(a->stereo->stamp) / 1000);
+      out.push_back(u);
+    }
+    return out;
   }
   LinearPoses poses;
   std::unique_ptr<TimeAssociation> assoc;
@@ -74,7 +85,7 @@ TEST_F(TimeAssociationTest, FramesFartherApartThanTheToleranceGoAlone) {
   ASSERT_TRUE(a);
   EXPECT_TRUE(a->laser && !a->stereo);
   a = assoc->next();
-  ASSERT_TRUE(a) << "the horizon (100 ms) is past 40 + 25 ms";
+  ASSERT_TRUE(a) << "the stereo pair's pose is known: it goes alone at once";
   EXPECT_TRUE(!a->laser && a->stereo);
   EXPECT_FALSE(assoc->next());
 }
@@ -96,15 +107,89 @@ TEST_F(TimeAssociationTest, PairsOnlyMutuallyNearestFrames) {
   EXPECT_EQ(a->stereo->slot, 2U);
 }
 
-TEST_F(TimeAssociationTest, WaitsUntilNoNearerFrameCanStillArrive) {
+TEST_F(TimeAssociationTest, PairsWithAPartnerThatArrivedBeforeItsPoseWasKnown) {
   ins(0, 0.0);
-  assoc->add(Stream::kLaser, frame(1, 0, ticket++));
-  assoc->add(Stream::kStereo, frame(2, 20, ticket++));
-  ins(30, 1.0);  // horizon 30 < 20 + 20: a laser at 21..39 could still be nearer to S
-  EXPECT_FALSE(assoc->next());
-  ins(50, 2.0);
-  const auto a = assoc->next();
-  ASSERT_TRUE(a && a->laser && a->stereo);
+  assoc->add(Stream::kLaser, frame(1, 3, ticket++));
+  EXPECT_TRUE(decide().empty()) << "the laser's pose waits for the fix after 3 ms";
+  assoc->add(Stream::kStereo, frame(2, 15, ticket++));
+  EXPECT_TRUE(decide().empty());
+  ins(20, 1.0);
+  EXPECT_EQ(decide(), (std::vector<std::string>{"L3+S15"}));
+}
+
+TEST_F(TimeAssociationTest, NeverWaitsForAPartnerStillToCome) {
+  ins(0, 0.0);
+  assoc->add(Stream::kLaser, frame(1, 3, ticket++));
+  ins(20, 1.0);
+  EXPECT_EQ(decide(), (std::vector<std::string>{"L3"}))
+      << "decided at the fix: a stereo pair within the tolerance may still come, it is not waited for";
+  assoc->add(Stream::kStereo, frame(2, 21, ticket++));  // 18 ms after the laser: too late to pair
+  EXPECT_TRUE(decide().empty());
+  ins(40, 2.0);
+  EXPECT_EQ(decide(), (std::vector<std::string>{"S21"}));
+}
+
+TEST_F(TimeAssociationTest, SimulatedRatesAreDecidedAtTheFixAfterEachFrame) {
+  // The simulator's clocks: INS every 20 ms, stereo at 1 + 62.5·k ms, LD-MRS at 3 + 80·k ms,
+  // published in time order. Each frame is decided at the first fix at or after its stamp, paired
+  // only with a frame of the other stream that arrived before that fix.
+  std::vector<std::vector<std::string>> after_fix;
+  auto fix_at = [&](std::int64_t t) {
+    ins(t, static_cast<double>(t));
+    after_fix.push_back(decide());
+  };
+  auto laser = [&](std::int64_t t) {
+    assoc->add(Stream::kLaser, frame(static_cast<SlotIndex>(t), t, ticket++));
+    EXPECT_TRUE(decide().empty()) << "laser at " << t << " ms: its pose is not known yet";
+  };
+  auto stereo = [&](std::int64_t t) {
+    assoc->add(Stream::kStereo, frame(static_cast<SlotIndex>(t), t, ticket++));
+    EXPECT_TRUE(decide().empty()) << "stereo at " << t << " ms: its pose is not known yet";
+  };
+  fix_at(0);
+  stereo(1);
+  laser(3);
+  fix_at(20);
+  fix_at(40);
+  fix_at(60);
+  stereo(63);
+  fix_at(80);
+  laser(83);
+  fix_at(100);
+  fix_at(120);
+  stereo(126);
+  fix_at(140);
+  fix_at(160);
+  laser(163);
+  fix_at(180);
+  stereo(188);
+  fix_at(200);
+  using V = std::vector<std::string>;
+  const std::vector<V> expected{V{}, V{"L3+S1"}, V{}, V{}, V{"S63"}, V{"L83"}, V{}, V{"S126"}, V{}, V{"L163"},
+                                V{"S188"}};
+  EXPECT_EQ(after_fix, expected) << "S63 and L83 are 20 ms apart, but L83 arrives after S63 was decided";
+}
+
+TEST(LiveTimeAssociation, APartnerWhosePoseIsPendingIsNotWaitedFor) {
+  // Live frames may arrive out of stamp order: the stereo pair at 30 ms is held (no fix after it
+  // yet) when the laser scan at 12 ms arrives with its pose known: the scan goes alone.
+  LinearPoses poses;
+  AssociationParams p;
+  p.mode = Mode::kLive;
+  TimeAssociation assoc(p, poses, [](Stream, SlotIndex, GiveBack) {});
+  poses.add(fix(0, 0.0));
+  poses.add(fix(20, 1.0));
+  assoc.add(Stream::kStereo, frame(1, 30, 0));
+  EXPECT_FALSE(assoc.next());
+  assoc.add(Stream::kLaser, frame(2, 12, 1));
+  auto a = assoc.next();
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(a->laser && !a->stereo);
+  EXPECT_FALSE(assoc.next());
+  poses.add(fix(40, 2.0));
+  a = assoc.next();
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(!a->laser && a->stereo);
 }
 
 TEST_F(TimeAssociationTest, FrameWithoutPoseIsSkippedAndGivenBack) {
