@@ -102,7 +102,8 @@ pipeline:
   laser_concurrency: 2
   fusion_concurrency: 2
   # A laser scan and a stereo pair closer in time than this (and mutually nearest) are fused as
-  # a pair, FG = LG (+) SG', in the stereo frame's time [ms]; others are merged alone.
+  # a pair, FG = LG (+) SG', in the stereo frame's time [ms]; others are merged alone. Nothing waits
+  # for a partner: a frame pairs only with one that arrived before its own pose was known.
   pair_tolerance_ms: 25.0
   # Live: unprocessed frames a stream may hold before the oldest is dropped (and counted).
   live_max_pending: 2
