@@ -52,6 +52,9 @@ eval:
   observed_threshold: 0.99
   # A prediction matches the truth within this distance [m].
   tolerance_m: 0.5
+  # SA scores the static cells the truth saw in at least this many sensor frames (scans + stereo
+  # frames): the accumulator's 1.5 s at the simulator's 12.5 + 16 frames/s. 0 scores every cell.
+  min_seen_frames: 43
 
 replay:
   # Folder holding extrinsics/*.txt and models/*.txt (+ *_distortion_lut.bin). Empty: the log folder

@@ -37,6 +37,8 @@ class EvalFixture : public ::testing::Test {
     ids(cv::Rect(10, 8, 4, 4)) = 3;
     cv::imwrite((gt / "truth_labels.png").string(), labels);
     cv::imwrite((gt / "truth_obstacle_ids.png").string(), ids);
+    seen_ = cv::Mat(20, 50, CV_16U, cv::Scalar(100));  // every cell observed in 100 frames
+    write_seen();
     std::ofstream(gt / "obstacles.csv") << "id,class,dynamic,height_band,laser_hits\n1,wall,0,2,120\n"
                                            "2,gate,0,4,0\n3,pedestrian,1,2,40\n";
     // Map: 0.4 m cells over the same area, everything observed free-ish.
@@ -46,6 +48,7 @@ class EvalFixture : public ::testing::Test {
     states_ = cv::Mat(10, 25, CV_8U, cv::Scalar(1));  // CF
   }
   void TearDown() override { fs::remove_all(root_); }
+  void write_seen() { cv::imwrite((root_ / "sim" / "ground_truth" / "truth_seen_frames.png").string(), seen_); }
 
   std::vector<float> masses(float occ) const {
     std::vector<float> m(static_cast<std::size_t>(map_geometry_.width * map_geometry_.height) * 4);
@@ -76,6 +79,7 @@ class EvalFixture : public ::testing::Test {
   output::RasterGeometry map_geometry_;
   std::vector<float> fused_, laser_, stereo_;
   cv::Mat states_;
+  cv::Mat seen_;
 };
 
 TEST_F(EvalFixture, ScoresMatchHandCount) {
@@ -129,6 +133,53 @@ TEST_F(EvalFixture, ToleranceChangesTheMatch) {
   EvalParams loose;
   loose.tolerance_m = 1.5;
   EXPECT_GT(evaluate(root_ / "out", root_ / "sim", loose).fused.true_positive, 0U);
+}
+
+TEST_F(EvalFixture, SaScoresOnlyStaticCellsSeenLongEnough) {
+  // The wall (truth x 30..31, y 5..14) held occupied in the fused map; its rows y 5..7 end FO,
+  // rows y 8..14 end CO. The truth saw rows y 8..14 in only 10 frames: with min_seen_frames 43
+  // they are not scored and SA is 6/6; with min_seen_frames 0 every wall cell is and SA is 6/20.
+  for (int iy = 2; iy <= 7; ++iy) {
+    occupy(fused_, 15, iy);
+    states_.at<std::uint8_t>(iy, 15) = iy <= 3 ? 4 : 3;  // map rows 2..3 = truth y 4..7
+  }
+  seen_(cv::Rect(30, 8, 2, 7)) = 10;
+  write_seen();
+  write_map();
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(r.lifelong.static_cells, 6U);  // truth y 5..7, both columns
+  EXPECT_EQ(r.lifelong.static_fo, 6U);
+  EXPECT_EQ(r.lifelong.static_cells_short, 14U);
+  EXPECT_DOUBLE_EQ(r.lifelong.sa, 1.0);
+  EvalParams all;
+  all.min_seen_frames = 0;
+  const EvalResult every = evaluate(root_ / "out", root_ / "sim", all);
+  EXPECT_EQ(every.lifelong.static_cells, 20U);
+  EXPECT_EQ(every.lifelong.static_fo, 6U);
+  EXPECT_EQ(every.lifelong.static_cells_short, 0U);
+  EXPECT_DOUBLE_EQ(every.lifelong.sa, 6.0 / 20.0);
+}
+
+TEST_F(EvalFixture, MovingObjectCellsBesideStaticStructureAreNotScoredForDa) {
+  // A pedestrian's footprint touching the wall's side (truth x 32..33, y 8..9, the wall at x 31):
+  // the map cell x 16 that covers it ends FO. All four cells lie within tolerance (0.5 m) of the
+  // wall: not scored. With a 0.2 m tolerance only x 32 (0.2 m from the wall) is; x 33 (0.4 m) is
+  // scored, and it is FO.
+  cv::Mat labels = cv::imread((root_ / "sim" / "ground_truth" / "truth_labels.png").string(), cv::IMREAD_UNCHANGED);
+  labels(cv::Rect(32, 8, 2, 2)) = 3;
+  cv::imwrite((root_ / "sim" / "ground_truth" / "truth_labels.png").string(), labels);
+  occupy(fused_, 16, 4);  // map x 16 = truth x 32..33, map y 4 = truth y 8..9
+  states_.at<std::uint8_t>(4, 16) = 4;
+  write_map();
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(r.lifelong.dynamic_near_static, 4U);
+  EXPECT_EQ(r.lifelong.dynamic_cells, 16U);  // the other moving object's footprint
+  EXPECT_EQ(r.lifelong.dynamic_fo, 0U);
+  EvalParams tight;
+  tight.tolerance_m = 0.2;
+  const EvalResult t = evaluate(root_ / "out", root_ / "sim", tight);
+  EXPECT_EQ(t.lifelong.dynamic_near_static, 2U);  // x 32 only (0.2 m from x 31)
+  EXPECT_EQ(t.lifelong.dynamic_fo, 2U);           // x 33 (0.4 m away) is scored and FO
 }
 
 TEST_F(EvalFixture, UnobservedCellsAreNotScored) {

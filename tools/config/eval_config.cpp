@@ -7,6 +7,7 @@ void read_eval(ConfigNode node, eval::EvalParams& p) {
   node.get("occupied_threshold", p.occupied_threshold, 0.0, 1.0);
   node.get("observed_threshold", p.observed_threshold, 0.0, 1.0);
   node.get("tolerance_m", p.tolerance_m, 0.0, 10.0);
+  node.get("min_seen_frames", p.min_seen_frames, 0, 65535);
   node.finish();
 }
 

@@ -125,6 +125,7 @@ struct TruthLayers {
   RasterGeometry geometry;
   cv::Mat labels;   // CV_8U
   cv::Mat ids;      // CV_16U
+  cv::Mat seen;     // CV_16U, sensor frames that observed the cell
   cv::Mat surface;  // CV_8U, 1 on static surface cells
   cv::Mat unhit_surface;
   cv::Mat dist_static;   // to label 2
@@ -136,6 +137,7 @@ TruthLayers load_truth(const std::filesystem::path& dir) {
   t.geometry = output::read_geometry_json(dir / "truth_geometry.json");
   t.labels = read_png(dir / "truth_labels.png", CV_8U, t.geometry);
   t.ids = read_png(dir / "truth_obstacle_ids.png", CV_16U, t.geometry);
+  t.seen = read_png(dir / "truth_seen_frames.png", CV_16U, t.geometry);
   const auto obstacles = read_obstacles(dir / "obstacles.csv");
   cv::Mat free_mask = t.labels == kTruthFree;
   cv::Mat near_free;
@@ -233,6 +235,7 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   r.fused = score_layer(t, fused, map_of, region, p);
 
   LifelongScore& l = r.lifelong;
+  const double tol = p.tolerance_m / t.geometry.resolution_m;  // in truth cells
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
       if (!region.at<std::uint8_t>(y, x)) continue;
@@ -241,12 +244,20 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
       if (state < 5) ++l.state_counts[state];
       const std::uint8_t label = t.labels.at<std::uint8_t>(y, x);
       if (t.surface.at<std::uint8_t>(y, x) && fused.data[static_cast<std::size_t>(m) * 4 + 2] >= p.occupied_threshold) {
-        ++l.static_cells;
-        l.static_fo += state == kStateFo ? 1 : 0;
+        if (t.seen.at<std::uint16_t>(y, x) >= p.min_seen_frames) {
+          ++l.static_cells;
+          l.static_fo += state == kStateFo ? 1 : 0;
+        } else {
+          ++l.static_cells_short;
+        }
       }
       if (label == kTruthDynamic) {
-        ++l.dynamic_cells;
-        l.dynamic_fo += state == kStateFo ? 1 : 0;
+        if (t.dist_static.at<float>(y, x) <= tol) {
+          ++l.dynamic_near_static;
+        } else {
+          ++l.dynamic_cells;
+          l.dynamic_fo += state == kStateFo ? 1 : 0;
+        }
       }
     }
   }
@@ -270,14 +281,17 @@ std::string detection_json(const DetectionScore& s) {
 std::string to_json(const EvalResult& r, const EvalParams& p) {
   const LifelongScore& l = r.lifelong;
   return fmt::format(
-      "{{\n  \"params\": {{\"occupied_threshold\": {}, \"observed_threshold\": {}, \"tolerance_m\": {}}},\n"
+      "{{\n  \"params\": {{\"occupied_threshold\": {}, \"observed_threshold\": {}, \"tolerance_m\": {}, "
+      "\"min_seen_frames\": {}}},\n"
       "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {},\n"
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
       "  \"lifelong\": {{\"sa\": {:.6f}, \"da\": {:.6f}, \"aa\": {:.6f}, \"static_cells\": {}, \"static_fo\": {}, "
-      "\"dynamic_cells\": {}, \"dynamic_fo\": {}, \"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}}\n}}\n",
-      p.occupied_threshold, p.observed_threshold, p.tolerance_m, r.truth_resolution_m, r.map_resolution_m,
-      r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused), l.sa, l.da, l.aa,
-      l.static_cells, l.static_fo, l.dynamic_cells, l.dynamic_fo, l.state_counts[0], l.state_counts[1],
+      "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_near_static\": {}, "
+      "\"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}}\n}}\n",
+      p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, r.truth_resolution_m,
+      r.map_resolution_m, r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
+      l.sa, l.da, l.aa, l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
+      l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
       l.state_counts[2], l.state_counts[3], l.state_counts[4]);
 }
 
@@ -294,8 +308,10 @@ std::string to_table(const EvalResult& r) {
   row("stereo", r.stereo);
   row("fused", r.fused);
   const LifelongScore& l = r.lifelong;
-  t += fmt::format("life-long: SA {:.1f}% ({} of {} static cells FO)  DA {:.1f}% ({} of {} moving-object cells FO)  AA {:.1f}%\n",
+  t += fmt::format("life-long: SA {:.1f}% ({} of {} static cells seen long enough FO)  DA {:.1f}% ({} of {} moving-object cells FO)  AA {:.1f}%\n",
                    100 * l.sa, l.static_fo, l.static_cells, 100 * l.da, l.dynamic_fo, l.dynamic_cells, 100 * l.aa);
+  t += fmt::format("  not scored: {} static cells seen too briefly, {} moving-object cells within tolerance of static\n",
+                   l.static_cells_short, l.dynamic_near_static);
   t += fmt::format("states in region: U {}  CF {}  CU {}  CO {}  FO {}\n", l.state_counts[0], l.state_counts[1],
                    l.state_counts[2], l.state_counts[3], l.state_counts[4]);
   return t;

@@ -13,8 +13,18 @@
 // - precision: predicted-occupied cells in the region within tolerance_m of a static-occupied cell,
 //   over those plus the ones near no occupied truth at all (false positives). Predicted-occupied
 //   cells near only moving-object cells (label 3) are counted apart as trail cells;
-// - SA: static surface cells the fused map holds occupied that end FO; DA: moving-object cells
-//   (label 3) in the region that do not end FO; AA = √(SA·DA).
+// - SA: static surface cells seen long enough that end FO, over those seen long enough. "Seen long
+//   enough": the fused map holds the cell occupied and the truth says at least min_seen_frames
+//   sensor frames observed it (truth_seen_frames.png, LD-MRS scans + stereo frames), i.e. it was in
+//   view long enough for the life-long accumulator to fill: the default 43 is accumulator_s
+//   (1.5 s) at the simulated sensors' 28.5 frames/s (12.5 Hz scans + 16 Hz stereo pairs). A cell
+//   glimpsed for a few frames cannot be expected to be fixed, so it is not scored (it is counted in
+//   static_cells_short);
+// - DA: moving-object cells (label 3) in the region that do not end FO, over those cells; a
+//   moving-object cell within tolerance_m of static structure is not scored (counted in
+//   dynamic_near_static): at that distance the detection scores above already count an occupied
+//   prediction as the static obstacle, and a map cell covering a pole and the pavement beside it
+//   cannot be both; AA = √(SA·DA).
 #pragma once
 
 #include <cstdint>
@@ -27,6 +37,7 @@ struct EvalParams {
   double occupied_threshold = 0.5;   // m(O) at or above: occupied
   double observed_threshold = 0.99;  // m(Ω) below: observed
   double tolerance_m = 0.5;          // distance within which a prediction matches the truth
+  int min_seen_frames = 43;          // SA scores static cells observed in at least this many frames
 };
 
 struct DetectionScore {
@@ -45,10 +56,12 @@ struct DetectionScore {
 };
 
 struct LifelongScore {
-  std::uint64_t static_cells = 0;   // static surface cells the fused map holds occupied
+  std::uint64_t static_cells = 0;        // static surface cells held occupied and seen long enough
   std::uint64_t static_fo = 0;
-  std::uint64_t dynamic_cells = 0;  // moving-object cells in the region
-  std::uint64_t dynamic_fo = 0;     // must be 0: a moving object never ends FO
+  std::uint64_t static_cells_short = 0;  // held occupied but seen in fewer than min_seen_frames
+  std::uint64_t dynamic_cells = 0;       // moving-object cells in the region, away from static
+  std::uint64_t dynamic_fo = 0;          // must be 0: a moving object never ends FO
+  std::uint64_t dynamic_near_static = 0; // moving-object cells within tolerance_m of static, unscored
   double sa = 0.0;
   double da = 0.0;
   double aa = 0.0;
