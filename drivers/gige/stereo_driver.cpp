@@ -27,8 +27,11 @@ namespace {
 constexpr std::string_view kSource = "gige";
 // How long one blocking pop waits; bounds the stop latency and the software-trigger jitter.
 constexpr std::chrono::milliseconds kPopWait{20};
-// Receive buffer of each stream's UDP socket [bytes] (see open_camera).
-constexpr int kSocketBufferBytes = 16 << 20;
+// Receive buffer of each stream's UDP socket [bytes] (see open_camera): three 1280x960 frames.
+// Not more: with 16 MiB (above this machine's net.core.rmem_max of 4 MiB) the stream received no
+// packet at all from a camera in another process (`evigrid record`/`run` against
+// arv-fake-gv-camera-0.8: every frame dropped, all packets missing; test_run_live, test_gige_record_camera).
+constexpr int kSocketBufferBytes = 4 << 20;
 
 /// Owns a GError and says what it was.
 struct GErrorHolder {

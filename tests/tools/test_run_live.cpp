@@ -1,0 +1,200 @@
+// `evigrid run` end to end against real parts on loopback, inside a private network namespace:
+// the LD-MRS emulator (the binary protocol over TCP, its "room" scene: walls 25 m ahead, 10 m left,
+// 8 m right, a pedestrian-sized cylinder crossing at 8 m) and two in-process Aravis fake GigE
+// Vision cameras (127.0.0.1 and 127.0.0.2, a texture and the same texture shifted: a constant
+// disparity). The process is stopped by SIGINT as a user would: frames in flight finish, the
+// outputs are written, exit status 0. The written map must hold the scene.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tests/drivers/gige/gige_test_support.hpp"
+#include "tools/emulator/ldmrs_emulator.hpp"
+#include "tools/output/npy.hpp"
+
+namespace evigrid::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+int run(const std::string& cmd, std::string& out) {
+  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (p == nullptr) return -1;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = ::pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+cv::Mat shifted_left(const cv::Mat& img, int d) {
+  cv::Mat out = img.clone();
+  img.colRange(d, img.cols).copyTo(out.colRange(0, img.cols - d));
+  return out;
+}
+
+// 512x512 Mono8 cameras (the fake's sensor), processed at full resolution.
+constexpr const char* kConfig = R"(general:
+  log_level: info
+camera:
+  layout: two_cameras
+  pixel_format: Mono8
+  frame_rate_hz: 10.0
+  pair_tolerance_us: 20000
+stereo:
+  camera:
+    width: 512
+    height: 512
+    f_px: 400.0
+    cx_px: 256.0
+    cy_px: 256.0
+    baseline_m: 0.24
+    nominal_height_m: 1.5
+  image:
+    bayer_pattern: mono
+    rectification: none
+    scale: 1.0
+output:
+  every_n_frames: 10
+  side_by_side: true
+  video: false
+  metrics: true
+)";
+
+struct Csv {
+  std::size_t laser = 0, stereo = 0;
+};
+
+Csv count_trajectory(const fs::path& file) {
+  Csv c;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string t, stream;
+    std::getline(ls, t, ',');
+    std::getline(ls, stream, ',');
+    c.laser += stream == "laser";
+    c.stereo += stream == "stereo";
+  }
+  return c;
+}
+
+TEST(RunLive, EmulatorAndFakeCamerasAreMappedUntilSigint) {
+  EVIGRID_RUN_IN_NETNS();
+  emulator::EmulatorOptions eo;  // 12.5 Hz, room scene
+  emulator::LdmrsEmulator emu(eo);
+  emu.start();
+  const cv::Mat left = random_texture(512, 512, 7);
+  FakeCamera cam_l("127.0.0.1", "RUNL", left);
+  FakeCamera cam_r("127.0.0.2", "RUNR", shifted_left(left, 12));
+  ASSERT_TRUE(cam_l.running() && cam_r.running());
+
+  const fs::path dir = fs::temp_directory_path() / ("evigrid-run-live-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "live-test.yaml";
+  std::ofstream(cfg) << kConfig;
+  const fs::path out_dir = dir / "out";
+  std::string out;
+  // SIGINT after 8 s; --preserve-status returns evigrid's own exit status.
+  const int rc = run("timeout --preserve-status -s INT 8 " + std::string(EVIGRID_CLI) + " run --config " +
+                         cfg.string() + " --ldmrs 127.0.0.1:" + std::to_string(emu.port()) +
+                         " --camera 127.0.0.1,127.0.0.2 --out " + out_dir.string(),
+                     out);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_GE(emu.connections(), 1U);
+  EXPECT_FALSE(emu.measuring()) << "the driver stops measuring on shutdown";
+
+  // Both sensors were mapped: rows in trajectory.csv for each stream (8 s at 12.5 Hz and 10 Hz,
+  // minus start-up; a loaded machine may drop some live frames, counted, oldest first).
+  const Csv rows = count_trajectory(out_dir / "trajectory.csv");
+  EXPECT_GE(rows.laser, 20U) << out;
+  EXPECT_GE(rows.stereo, 10U) << out;
+  for (const char* f : {"map/fused.npy", "map/laser.npy", "map/stereo.npy", "map/lifelong.png", "map/geometry.json",
+                        "map.evigmap", "metrics.csv", "map_lifelong.png", "map_fused.png"}) {
+    EXPECT_TRUE(fs::exists(out_dir / f)) << f << "\n" << out;
+  }
+  bool frame = false;
+  if (fs::exists(out_dir / "frames")) {
+    for (const auto& e : fs::directory_iterator(out_dir / "frames")) frame = frame || e.path().extension() == ".png";
+  }
+  EXPECT_TRUE(frame) << "no frame image";
+
+  // The scene is in the laser-only map: the vehicle stands at the origin (no odometry), so along
+  // its forward axis the front wall (25 m from the scanner, which sits ~1.5 m ahead of the
+  // vehicle origin in the RobotCar extrinsics) is the most occupied cell, and the road between
+  // 10 m and 20 m is free.
+  std::ifstream gj(out_dir / "map/geometry.json");
+  std::stringstream gs;
+  gs << gj.rdbuf();
+  const std::string g = gs.str();
+  auto number = [&](const std::string& key) {
+    const auto at = g.find("\"" + key + "\"");
+    EXPECT_NE(at, std::string::npos) << key << " in " << g;
+    return std::stod(g.substr(g.find(':', at) + 1));
+  };
+  const double res = number("resolution_m"), on = number("origin_northing_m"), oe = number("origin_easting_m");
+  const output::NpyArray laser = output::read_npy(out_dir / "map/laser.npy");
+  ASSERT_EQ(laser.shape.size(), 3U);
+  const std::size_t h = laser.shape[0], w = laser.shape[1];
+  auto mass = [&](double northing, double easting, int k) {
+    const auto ix = static_cast<long>(std::floor((northing - on) / res));
+    const auto iy = static_cast<long>(std::floor((easting - oe) / res));
+    if (ix < 0 || iy < 0 || ix >= static_cast<long>(w) || iy >= static_cast<long>(h)) return -1.0F;
+    return laser.data[(static_cast<std::size_t>(iy) * w + static_cast<std::size_t>(ix)) * 4 + static_cast<std::size_t>(k)];
+  };
+  double best_x = 0.0;
+  float best_o = -1.0F;
+  for (double x = 1.0; x < 40.0; x += res) {
+    const float o = mass(x, 0.0, 2);
+    if (o > best_o) {
+      best_o = o;
+      best_x = x;
+    }
+  }
+  EXPECT_GT(best_o, 0.5F);
+  EXPECT_NEAR(best_x, 26.5, 2.0) << "most occupied cell ahead";
+  for (double x = 10.0; x < 20.0; x += 1.0) {
+    EXPECT_GT(mass(x, 0.0, 1), 0.5F) << "free road at " << x << " m";
+  }
+
+  // The cameras see a fronto-parallel textured plane at z = f·b/d = 400 · 0.24 / 12 = 8 m: the
+  // stereo-only map holds occupied evidence there (the camera is the vehicle origin).
+  const output::NpyArray stereo = output::read_npy(out_dir / "map/stereo.npy");
+  ASSERT_EQ(stereo.shape, laser.shape);
+  double first = -1.0, last = -1.0;
+  std::string profile;
+  for (double x = 1.0; x < 30.0; x += res) {
+    const auto ix = static_cast<long>(std::floor((x - on) / res));
+    const auto iy = static_cast<long>(std::floor((0.0 - oe) / res));
+    if (ix < 0 || iy < 0 || ix >= static_cast<long>(w) || iy >= static_cast<long>(h)) continue;
+    const float o = stereo.data[(static_cast<std::size_t>(iy) * w + static_cast<std::size_t>(ix)) * 4 + 2];
+    profile += std::to_string(x).substr(0, 5) + ":" + std::to_string(o).substr(0, 4) + " ";
+    if (o > 0.5F) {
+      if (first < 0.0) first = x;
+      last = x;
+    }
+  }
+  // One occupied band (the Gaussian spread of the model, σ_z = z²σd/(f·b) ≈ 0.33 m, and the
+  // 7-cell window) around 8 m, nothing nearer or farther.
+  ASSERT_GT(first, 0.0) << "no stereo evidence ahead: " << profile << "\n" << out;
+  EXPECT_NEAR(0.5 * (first + last), 8.0, 0.7) << profile;
+  EXPECT_GT(first, 5.5) << profile;
+  EXPECT_LT(last, 10.5) << profile;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace evigrid::testing
