@@ -124,8 +124,11 @@ void LifelongLayer::update(const MergeReport& report, Timestamp t, double speed_
       if (state == LifelongState::kFO) {
         acc = 0.0F;  // contrary count restarts
       } else {
-        // Something new arrived where the map said free: the old count belongs to something else.
-        if (cell.changed && cell.arrived >= cell.left) acc = 0.0F;
+        // No reset when the temporal merge re-initialises the cell as "arrived": a wall-edge cell
+        // whose laser hit lands in it one scan and in its neighbour the next flips free/occupied
+        // with a conflict each time, and a reset there kept static edges from ever becoming FO
+        // (they timed out to U). A count left by something that passed earlier has already decayed
+        // during the free frames in between (accumulator_decay).
         state = LifelongState::kCO;
         acc += acc_gain;
         if (acc >= accumulator) {

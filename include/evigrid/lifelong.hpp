@@ -12,7 +12,9 @@
 // - Occupied: U/CF/CU → CO; CO: accumulator += dt·s(v) and, once accumulator ≥ accumulator_s,
 //   → FO (accumulator restarts at 0, now counting contrary evidence); FO: contrary count → 0.
 //   So the accumulator counts speed-scaled seconds of occupation: standing still it does not
-//   advance, and a waiting pedestrian beside a stopped vehicle never becomes FO.
+//   advance, and a waiting pedestrian beside a stopped vehicle never becomes FO. A re-initialised
+//   ("arrived") cell keeps its count: only the decay below lowers it, so a wall edge that flips
+//   between hit and crossed from scan to scan still becomes FO.
 // - Free: U/CU/CF → CF; CO → CF; in both the accumulator decays, −= dt·accumulator_decay (floor
 //   0), so a wall-edge cell that flickers keeps most of its count while a cell a pedestrian
 //   crossed returns to 0. FO: contrary count += dt (real time, not speed-scaled: a parked car that

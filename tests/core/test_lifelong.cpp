@@ -194,6 +194,21 @@ TEST(LifelongLayer, FlickeringWallEdgeStillBecomesFixedThanksToTheDecay) {
   EXPECT_FALSE(reaches_fo(20.0));
 }
 
+TEST(LifelongLayer, WallEdgeFlippingWithConflictKeepsItsCount) {
+  // A wall-edge cell hit three scans, then crossed two (its hit landed in the neighbour): each flip
+  // conflicts beyond the temporal threshold (0.97·0.7 and 0.91·0.7 > 0.5), so the merge
+  // re-initialises the cell, "left" then "arrived". The arrival does not reset the count: per
+  // period it gains 3 slots and decays 2, and the cell becomes FO (a reset on arrival capped the
+  // count at 3 slots, 0.24 s, and the wall edge never became fixed).
+  Scenario s(test_params());
+  bool fixed = false;
+  for (int k = 0; k < 100 && !fixed; ++k) {
+    s.step(k % 5 < 3 ? "O" : "F", 5.0);
+    fixed = s.states(1) == "#";
+  }
+  EXPECT_TRUE(fixed);
+}
+
 TEST(LifelongLayer, LongGapsCountAsOneMaxSlot) {
   LifelongParams p = test_params();
   p.max_slot_s = 0.5;
