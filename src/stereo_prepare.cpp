@@ -127,7 +127,47 @@ void half_box(const cv::Mat& src, cv::Mat& dst) {
     }
   }
 }
+// One grey pixel per 2×2 Bayer cell (the input at half resolution in one pass): Y = 0.299·R +
+// 0.587·G + 0.114·B with G the mean of the cell's two greens, in 8-bit fixed point (77, 75 + 75,
+// 29; sum 256). `r_row`/`r_col` locate the red site in the cell, blue is the opposite corner. The
+// pixel sits at the cell centre, where the 2×2 box of a full demosaic puts it (scale_camera).
+void bayer_cells_to_grey(const cv::Mat& src, cv::Mat& dst, int r_row, int r_col) {
+  const int b_row = 1 - r_row;
+  const int b_col = 1 - r_col;
+  for (int r = 0; r < dst.rows; ++r) {
+    const std::uint8_t* rows[2] = {src.ptr<std::uint8_t>(2 * r), src.ptr<std::uint8_t>(2 * r + 1)};
+    const std::uint8_t* red = rows[r_row] + r_col;
+    const std::uint8_t* blue = rows[b_row] + b_col;
+    const std::uint8_t* g1 = rows[r_row] + b_col;  // the greens share a row with red or blue
+    const std::uint8_t* g2 = rows[b_row] + r_col;
+    auto* o = dst.ptr<std::uint8_t>(r);
+    for (int c = 0; c < dst.cols; ++c) {
+      const int k = 2 * c;
+      const int y = 77 * red[k] + 75 * (g1[k] + g2[k]) + 29 * blue[k];
+      o[c] = static_cast<std::uint8_t>((y + 128) >> 8);
+    }
+  }
+}
+
+/// Row and column of the red site in a 2×2 cell of `format`; false for mono.
+bool red_site(PixelFormat format, int& r_row, int& r_col) {
+  switch (format) {
+    case PixelFormat::kMono8: return false;
+    case PixelFormat::kBayerGB8: r_row = 1; r_col = 0; return true;  // G B / R G
+    case PixelFormat::kBayerGR8: r_row = 0; r_col = 1; return true;  // G R / B G
+    case PixelFormat::kBayerRG8: r_row = 0; r_col = 0; return true;  // R G / G B
+    case PixelFormat::kBayerBG8: r_row = 1; r_col = 1; return true;  // B G / G R
+  }
+  return false;
+}
 }  // namespace
+
+bool ImagePreparer::uses_cell_demosaic() const {
+  // Only without rectification maps (they are at the input resolution, applied after a full
+  // demosaic) and when the processing image is exactly half the input.
+  const bool maps = params_.rectification == Rectification::kMaps && !maps_.empty();
+  return !maps && 2 * scaled_.width == camera_.width && 2 * scaled_.height == camera_.height;
+}
 
 ImagePreparer::ImagePreparer(const StereoCamera& camera, const ImagePrepParams& params, RemapTables maps)
     : camera_(camera), params_(params), maps_(std::move(maps)), scaled_(scale_camera(camera, params.scale)) {
@@ -153,7 +193,18 @@ PrepStatus ImagePreparer::demosaic(const cv::Mat& left_raw, const cv::Mat& right
   if (left_raw.cols != camera_.width || left_raw.rows != camera_.height || right_raw.size() != left_raw.size()) {
     return PrepStatus::kWrongImageSize;
   }
-  const int code = bayer_to_gray_code(resolve_pattern(params_.pattern, format));
+  const PixelFormat pattern = resolve_pattern(params_.pattern, format);
+  int r_row = 0;
+  int r_col = 0;
+  if (uses_cell_demosaic() && red_site(pattern, r_row, r_col)) {
+    // Straight to the processing resolution: no full-size demosaic, no downscale.
+    bayer_cells_to_grey(left_raw, small_left_, r_row, r_col);
+    bayer_cells_to_grey(right_raw, small_right_, r_row, r_col);
+    stage_left_ = &small_left_;
+    stage_right_ = &small_right_;
+    return PrepStatus::kOk;
+  }
+  const int code = bayer_to_gray_code(pattern);
   if (code < 0) {
     // Mono: no copy, the next stage reads the input (valid for the duration of prepare()).
     stage_left_ = &left_raw;
@@ -177,6 +228,7 @@ void ImagePreparer::rectify() {
 }
 
 void ImagePreparer::downscale() {
+  if (stage_left_ == &small_left_) return;  // the cell demosaic wrote the processing image already
   const cv::Size size(scaled_.width, scaled_.height);
   if (stage_left_->size() == size) {
     stage_left_->copyTo(small_left_);

@@ -52,7 +52,12 @@ class ImagePreparer {
  public:
   ImagePreparer(const StereoCamera& camera, const ImagePrepParams& params, RemapTables maps = {});
 
-  /// Demosaic → rectify → downscale, into left()/right() at the processing resolution.
+  /// Demosaic → rectify → downscale, into left()/right() at the processing resolution. A Bayer
+  /// input exactly twice the processing size, without rectification maps, takes the cell path:
+  /// each 2×2 Bayer cell becomes one grey pixel (BT.601 weights, the two greens averaged) straight
+  /// at the processing resolution, ~10× cheaper than a full demosaic and a 2×2 box downscale, and
+  /// the same geometry (the pixel at the cell centre). Any other case (scale 1, other scales,
+  /// rectification maps, mono input) takes the full path: cv::cvtColor demosaic, remap, resize.
   PrepStatus prepare(const cv::Mat& left_raw, const cv::Mat& right_raw, PixelFormat format);
 
   // The stages alone (bench): each reads the previous stage's buffer (with mono input, the
@@ -64,6 +69,8 @@ class ImagePreparer {
   [[nodiscard]] const cv::Mat& left() const { return small_left_; }
   [[nodiscard]] const cv::Mat& right() const { return small_right_; }
   [[nodiscard]] const ScaledCamera& processing_camera() const { return scaled_; }
+  /// True when a Bayer frame takes the cell path (see prepare()).
+  [[nodiscard]] bool uses_cell_demosaic() const;
 
  private:
   StereoCamera camera_;

@@ -155,6 +155,42 @@ TEST(StereoKnobs, BayerPatternDecidesTheDemosaic) {
   EXPECT_GT(cv::countNonZero(mono.prepared_left != base().prepared_left), 1000);
 }
 
+TEST(StereoKnobs, HalfScaleBayerTakesOneGreyPixelPerCell) {
+  // 4×4 GBRG mosaic (row 0 G B, row 1 R G), processed at half scale: each 2×2 cell becomes
+  // (77·R + 75·(G1 + G2) + 29·B + 128) >> 8.
+  const cv::Mat mosaic = (cv::Mat_<std::uint8_t>(4, 4) << 100, 50, 0, 0,    //
+                          200, 120, 255, 0,                                  //
+                          10, 20, 30, 40,                                    //
+                          30, 40, 50, 60);
+  StereoCamera cam;
+  cam.width = 4;
+  cam.height = 4;
+  ImagePrepParams half;
+  half.scale = 0.5;
+  ImagePreparer cells(cam, half);
+  ASSERT_TRUE(cells.uses_cell_demosaic());
+  ASSERT_EQ(cells.prepare(mosaic, mosaic, PixelFormat::kBayerGB8), PrepStatus::kOk);
+  const cv::Mat expected = (cv::Mat_<std::uint8_t>(2, 2) << 130, 77,  // 33478 >> 8, 19763 >> 8
+                            26, 46);                                   // 6768 >> 8, 11888 >> 8
+  EXPECT_EQ(cv::countNonZero(cells.left() != expected), 0) << cells.left();
+  // Full resolution keeps the full demosaic (OpenCV's), and so do rectification maps.
+  ImagePrepParams full;
+  full.scale = 1.0;
+  ImagePreparer whole(cam, full);
+  EXPECT_FALSE(whole.uses_cell_demosaic());
+  ASSERT_EQ(whole.prepare(mosaic, mosaic, PixelFormat::kBayerGB8), PrepStatus::kOk);
+  cv::Mat grey;
+  cv::cvtColor(mosaic, grey, bayer_to_gray_code(PixelFormat::kBayerGB8));
+  EXPECT_EQ(cv::countNonZero(whole.left() != grey), 0);
+  RemapTables maps;
+  maps.left_x = maps.right_x = cv::Mat(4, 4, CV_32FC1, cv::Scalar(1.0F));
+  maps.left_y = maps.right_y = cv::Mat(4, 4, CV_32FC1, cv::Scalar(1.0F));
+  half.rectification = Rectification::kMaps;
+  EXPECT_FALSE(ImagePreparer(cam, half, maps).uses_cell_demosaic());
+  // The whole chain at the default half scale takes the cell path on the rendered Bayer pair.
+  EXPECT_TRUE(ImagePreparer(scene().camera, ImagePrepParams{}).uses_cell_demosaic());
+}
+
 TEST(StereoKnobs, RectificationMapsAreApplied) {
   // A map that shifts the left image 8 px: the prepared image moves, the disparity changes.
   const StereoCamera& cam = scene().camera;
