@@ -34,6 +34,7 @@ struct BenchOptions {
   double duration_s = 20.0;
   bool skip_paced = false;
   bool skip_unpaced = false;
+  int trace_allocations = 0;
 };
 
 double cpu_seconds() {
@@ -70,8 +71,8 @@ std::string today() {
 }
 
 bench::RunReport run_once(const config::Config& cfg, const std::filesystem::path& log, const std::filesystem::path& out,
-                          bool paced) {
-  bench::LatencyProbe probe(200000, 20);
+                          bool paced, int trace_allocations) {
+  bench::LatencyProbe probe(200000, 20, trace_allocations);
   ReplayMapOptions o;
   o.log_dir = log;
   o.out_dir = out;
@@ -83,6 +84,7 @@ bench::RunReport run_once(const config::Config& cfg, const std::filesystem::path
   spdlog::info("bench: {} replay of {}", paced ? "paced" : "unpaced", log.string());
   map_replay(cfg, o, nullptr, false, &stats);
   const double cpu = cpu_seconds() - cpu0;
+  if (trace_allocations > 0) bench::print_allocation_trace(stderr);
 
   bench::RunReport r;
   r.name = paced ? "paced" : "unpaced";
@@ -122,6 +124,9 @@ void register_bench(CLI::App& app, Context& ctx) {
   sub->add_option("--work", opts->work, "folder for the simulated drive and the runs' outputs (default: a temp folder)");
   sub->add_flag("--no-paced", opts->skip_paced, "skip the paced run");
   sub->add_flag("--no-unpaced", opts->skip_unpaced, "skip the unpaced run");
+  sub->add_option("--trace-allocations", opts->trace_allocations,
+                  "print to stderr the call stacks of the first N heap allocations after the warm-up of each run")
+      ->check(CLI::Range(0, 256));
   sub->callback([&ctx, opts] {
     if (opts->compare.empty() && opts->json.empty()) throw CLI::RequiredError("--json (or --compare A B)");
     ctx.run = [opts](const config::Config& cfg) {
@@ -159,8 +164,8 @@ void register_bench(CLI::App& app, Context& ctx) {
                                             : st.disparity.sgbm_block_size)},
           {"config", cfg.source},
       };
-      if (!opts->skip_paced) report.runs.push_back(run_once(cfg, log, work / "out-paced", true));
-      if (!opts->skip_unpaced) report.runs.push_back(run_once(cfg, log, work / "out-unpaced", false));
+      if (!opts->skip_paced) report.runs.push_back(run_once(cfg, log, work / "out-paced", true, opts->trace_allocations));
+      if (!opts->skip_unpaced) report.runs.push_back(run_once(cfg, log, work / "out-unpaced", false, opts->trace_allocations));
       report.peak_rss_mb = peak_rss_mb();
       const std::string json = bench::to_json(report);
       output::write_file_atomic(opts->json, std::span<const char>(json.data(), json.size()));

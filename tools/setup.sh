@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config ccache
-  libopencv-dev libeigen3-dev libtbb-dev libboost-dev libaravis-dev aravis-tools libusb-1.0-0-dev
+  libopencv-dev libpng-dev libeigen3-dev libtbb-dev libboost-dev libaravis-dev aravis-tools libusb-1.0-0-dev
   libspdlog-dev libyaml-cpp-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy can-utils iproute2 clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )

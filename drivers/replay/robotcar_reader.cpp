@@ -15,7 +15,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <opencv2/imgcodecs.hpp>
+#include <png.h>
 #include <spdlog/spdlog.h>
 
 #include "evigrid/ldmrs_geometry.hpp"
@@ -355,6 +355,9 @@ RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
   }
   RobotcarLog log;
   log.folder_ = folder;
+  log.folder_string_ = folder.string();
+  log.path_.reserve(log.folder_string_.size() + 64);  // data_path() never reallocates it
+  log.buffer_.reserve(std::size_t{4} << 20);  // a 1280x960 8-bit PNG is at most ~1.3 MB
   log.options_ = options;
   log.calibration_ = load_calibration(options.calibration_dir.empty() ? folder : options.calibration_dir,
                                      options.image_size);
@@ -398,18 +401,30 @@ fs::path RobotcarLog::stereo_file(std::size_t index, bool right) const {
          (std::to_string(to_micros(stereo_stamps_.at(index))) + ".png");
 }
 
-bool RobotcarLog::read_file(const fs::path& file, std::string& why, bool& missing) {
+void RobotcarLog::data_path(std::string_view dir, Timestamp t, std::string_view ext) {
+  // Into a buffer reserved at open(): building a fs::path per frame would allocate.
+  path_.assign(folder_string_);
+  path_ += '/';
+  path_ += dir;
+  path_ += '/';
+  char digits[24];
+  const auto r = std::to_chars(digits, digits + sizeof(digits), to_micros(t));
+  path_.append(digits, r.ptr);
+  path_ += ext;
+}
+
+bool RobotcarLog::read_file(const std::string& file, std::string& why, bool& missing) {
   missing = false;
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     missing = errno == ENOENT;
-    why = file.string() + (missing ? ": listed but absent (chunk not downloaded?)" : ": cannot open: " +
+    why = file + (missing ? ": listed but absent (chunk not downloaded?)" : ": cannot open: " +
                                                                                      std::string(std::strerror(errno)));
     return false;
   }
   struct stat st {};
   if (::fstat(fd, &st) != 0) {
-    why = file.string() + ": cannot stat: " + std::strerror(errno);
+    why = file + ": cannot stat: " + std::strerror(errno);
     ::close(fd);
     return false;
   }
@@ -419,7 +434,7 @@ bool RobotcarLog::read_file(const fs::path& file, std::string& why, bool& missin
     const ssize_t n = ::read(fd, buffer_.data() + done, buffer_.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      why = file.string() + ": byte offset " + std::to_string(done) + ": read failed";
+      why = file + ": byte offset " + std::to_string(done) + ": read failed";
       ::close(fd);
       return false;
     }
@@ -430,7 +445,8 @@ bool RobotcarLog::read_file(const fs::path& file, std::string& why, bool& missin
 }
 
 ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::string* why_out) {
-  const fs::path file = ldmrs_file(index);
+  data_path(robotcar::kLdmrsDir, ldmrs_stamps_.at(index), ".bin");
+  const std::string& file = path_;
   std::string why;
   bool missing = false;
   ReadStatus status = ReadStatus::kOk;
@@ -438,7 +454,7 @@ ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::strin
     status = missing ? ReadStatus::kMissing : ReadStatus::kBad;
   } else if (buffer_.size() % robotcar::kLdmrsPointBytes != 0) {
     const std::size_t whole = buffer_.size() / robotcar::kLdmrsPointBytes * robotcar::kLdmrsPointBytes;
-    why = file.string() + ": byte offset " + std::to_string(whole) + ": size " + std::to_string(buffer_.size()) +
+    why = file + ": byte offset " + std::to_string(whole) + ": size " + std::to_string(buffer_.size()) +
           " is not a multiple of 24 (" + std::to_string(buffer_.size() - whole) + " trailing bytes): scan skipped";
     status = ReadStatus::kBad;
   }
@@ -472,25 +488,115 @@ ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::strin
   return ReadStatus::kOk;
 }
 
-bool RobotcarLog::decode_png(const fs::path& file, cv::Mat& into, std::string& why) {
-  bool missing = false;
-  if (!read_file(file, why, missing)) return false;
-  decoded_.release();
-  try {
-    cv::imdecode(buffer_, cv::IMREAD_UNCHANGED, &decoded_);
-  } catch (const cv::Exception&) {  // libpng errors surface as exceptions in some builds
-    decoded_.release();
+namespace {
+
+// PNG decoding with libpng straight into the slot's image: no cv::imdecode temporary, and libpng's
+// own memory (its structs, zlib's inflate state and window, row buffers) comes from an arena owned
+// by the reader and reset for every image, so a frame allocates nothing once the arena exists.
+struct PngArena {
+  unsigned char* base = nullptr;
+  std::size_t size = 0;
+  std::size_t used = 0;
+  std::uint64_t overflows = 0;  // requests the arena could not hold (served by malloc)
+};
+
+png_voidp arena_malloc(png_structp png, png_alloc_size_t n) {
+  auto* a = static_cast<PngArena*>(png_get_mem_ptr(png));
+  const std::size_t need = (static_cast<std::size_t>(n) + 63) & ~std::size_t{63};
+  if (need <= a->size - a->used) {
+    void* p = a->base + a->used;
+    a->used += need;
+    return p;
   }
-  if (decoded_.empty()) {
-    why = file.string() + ": truncated or undecodable PNG (" + std::to_string(buffer_.size()) + " bytes)";
+  ++a->overflows;
+  return std::malloc(static_cast<std::size_t>(n));
+}
+
+void arena_free(png_structp png, png_voidp p) {
+  auto* a = static_cast<PngArena*>(png_get_mem_ptr(png));
+  const auto* c = static_cast<const unsigned char*>(p);
+  if (c >= a->base && c < a->base + a->size) return;  // released with the arena
+  std::free(p);
+}
+
+struct PngSource {
+  const unsigned char* data;
+  std::size_t size;
+  std::size_t pos;
+};
+
+void png_read_bytes(png_structp png, png_bytep out, png_size_t n) {
+  auto* s = static_cast<PngSource*>(png_get_io_ptr(png));
+  if (s->size - s->pos < n) png_error(png, "truncated");
+  std::memcpy(out, s->data + s->pos, n);
+  s->pos += n;
+}
+
+[[noreturn]] void png_on_error(png_structp png, png_const_charp /*message*/) { png_longjmp(png, 1); }
+void png_on_warning(png_structp /*png*/, png_const_charp /*message*/) {}
+
+enum class PngResult : std::uint8_t { kOk, kUndecodable, kNotGrey8 };
+
+/// Decodes an 8-bit (or 1/2/4-bit, expanded) grey PNG into `into` (CV_8UC1, reused when the size
+/// matches). `color_type`/`bit_depth` say what the file held when the result is kNotGrey8.
+/// No C++ object with a destructor lives in this frame: libpng reports errors by longjmp.
+PngResult decode_grey_png(const unsigned char* data, std::size_t size, PngArena& arena, cv::Mat& into,
+                          int& color_type, int& bit_depth) {
+  arena.used = 0;
+  if (size < 8 || png_sig_cmp(data, 0, 8) != 0) return PngResult::kUndecodable;
+  PngSource src{data, size, 0};
+  png_structp png = png_create_read_struct_2(PNG_LIBPNG_VER_STRING, nullptr, png_on_error, png_on_warning, &arena,
+                                             arena_malloc, arena_free);
+  if (png == nullptr) return PngResult::kUndecodable;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return PngResult::kUndecodable;
+  }
+  if (setjmp(png_jmpbuf(png)) != 0) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return PngResult::kUndecodable;
+  }
+  png_set_read_fn(png, &src, png_read_bytes);
+  png_read_info(png, info);
+  png_uint_32 w = 0;
+  png_uint_32 h = 0;
+  int interlace = 0;
+  png_get_IHDR(png, info, &w, &h, &bit_depth, &color_type, &interlace, nullptr, nullptr);
+  if (color_type != PNG_COLOR_TYPE_GRAY || bit_depth > 8) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return PngResult::kNotGrey8;
+  }
+  if (bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  const int passes = png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  into.create(static_cast<int>(h), static_cast<int>(w), CV_8UC1);
+  for (int pass = 0; pass < passes; ++pass) {
+    for (int r = 0; r < into.rows; ++r) png_read_row(png, into.ptr<png_byte>(r), nullptr);
+  }
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return PngResult::kOk;
+}
+
+}  // namespace
+
+bool RobotcarLog::decode_png(const std::string& file, cv::Mat& into, std::string& why) {
+  if (png_arena_.empty()) png_arena_.resize(kPngArenaBytes);  // once (the first frame)
+  PngArena arena{png_arena_.data(), png_arena_.size(), 0, 0};
+  int color_type = 0;
+  int bit_depth = 0;
+  const PngResult r = decode_grey_png(buffer_.data(), buffer_.size(), arena, into, color_type, bit_depth);
+  png_arena_overflows_ += arena.overflows;
+  if (r == PngResult::kUndecodable) {
+    why = file + ": truncated or undecodable PNG (" + std::to_string(buffer_.size()) + " bytes)";
     return false;
   }
-  if (decoded_.type() != CV_8UC1) {
-    why = file.string() + ": expected an 8-bit single-channel image, got " + std::to_string(decoded_.channels()) +
-          " channel(s) of depth " + std::to_string(decoded_.depth());
+  if (r == PngResult::kNotGrey8) {
+    why = file + ": expected an 8-bit single-channel image, got PNG colour type " + std::to_string(color_type) +
+          " with bit depth " + std::to_string(bit_depth);
     return false;
   }
-  decoded_.copyTo(into);  // reuses `into`'s buffer when the size matches (the slot's pixels)
   return true;
 }
 
@@ -498,20 +604,19 @@ ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::str
   std::string why;
   ReadStatus status = ReadStatus::kOk;
   for (const bool right : {false, true}) {
-    const fs::path file = stereo_file(index, right);
-    std::error_code ec;
-    if (!fs::exists(file, ec)) {
-      why = file.string() + ": listed but absent (chunk not downloaded?)";
-      status = ReadStatus::kMissing;
+    data_path(right ? robotcar::kStereoRightDir : robotcar::kStereoLeftDir, stereo_stamps_.at(index), ".png");
+    bool missing = false;
+    if (!read_file(path_, why, missing)) {
+      status = missing ? ReadStatus::kMissing : ReadStatus::kBad;
       break;
     }
-    if (!decode_png(file, right ? out.right : out.left, why)) {
+    if (!decode_png(path_, right ? out.right : out.left, why)) {
       status = ReadStatus::kBad;
       break;
     }
   }
   if (status == ReadStatus::kOk && out.left.size() != out.right.size()) {
-    why = stereo_file(index, true).string() + ": right image size differs from the left one";
+    why = path_ + ": right image size differs from the left one";
     status = ReadStatus::kBad;
   }
   if (status != ReadStatus::kOk) {

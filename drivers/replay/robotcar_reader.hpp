@@ -23,6 +23,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -145,8 +146,11 @@ class RobotcarLog {
   void index_timestamps(const std::filesystem::path& file, std::vector<Timestamp>& out, StreamStats& stats);
   void load_ins(const std::filesystem::path& file);
   void load_vo(const std::filesystem::path& file);
-  bool read_file(const std::filesystem::path& file, std::string& why, bool& missing);
-  bool decode_png(const std::filesystem::path& file, cv::Mat& into, std::string& why);
+  /// path_ = <folder>/<dir>/<stamp in µs><ext>, without allocating.
+  void data_path(std::string_view dir, Timestamp t, std::string_view ext);
+  bool read_file(const std::string& file, std::string& why, bool& missing);
+  /// Decodes the PNG in buffer_ (read from `file`) into `into` with libpng.
+  bool decode_png(const std::string& file, cv::Mat& into, std::string& why);
 
   std::filesystem::path folder_;
   Options options_;
@@ -160,7 +164,11 @@ class RobotcarLog {
   std::vector<std::string> diagnostics_;
   std::size_t diagnostics_logged_ = 0;
   std::vector<unsigned char> buffer_;  // file bytes, reused between reads
-  cv::Mat decoded_;                    // PNG decode target, reused
+  std::string folder_string_;          // folder_ as text, for data_path()
+  std::string path_;                   // the data file being read (capacity reserved at open)
+  static constexpr std::size_t kPngArenaBytes = 512 * 1024;  // libpng + zlib state of one image (~50 KB)
+  std::vector<unsigned char> png_arena_;
+  std::uint64_t png_arena_overflows_ = 0;  // libpng requests beyond the arena (served by malloc)
 };
 
 }  // namespace evigrid::drivers::replay

@@ -15,6 +15,8 @@ namespace evigrid::bench {
 /// Without the evigrid executable's counting operator new (tools/bench/alloc_count.cpp, a strong
 /// definition that replaces this one at link time) nothing counts: -1.
 __attribute__((weak)) long long process_allocations() { return -1; }
+__attribute__((weak)) void start_allocation_trace(int /*max_traces*/) {}
+__attribute__((weak)) void print_allocation_trace(std::FILE* /*out*/) {}
 
 namespace {
 float ms_between(MonoTime a, MonoTime b) {
@@ -22,7 +24,8 @@ float ms_between(MonoTime a, MonoTime b) {
 }
 }  // namespace
 
-LatencyProbe::LatencyProbe(std::size_t capacity, std::size_t warmup) : warmup_(warmup) {
+LatencyProbe::LatencyProbe(std::size_t capacity, std::size_t warmup, int trace_allocations)
+    : warmup_(warmup), trace_allocations_(trace_allocations) {
   for (auto& v : stage_ms_) v.reserve(capacity);
   e2e_ms_.reserve(capacity);
 }
@@ -46,6 +49,7 @@ void LatencyProbe::on_frame(const pipeline::FrameUnit& unit) {
   if (units_ == warmup_) {
     allocs_at_warmup_ = a;
     units_at_warmup_ = units_;
+    if (trace_allocations_ > 0) start_allocation_trace(trace_allocations_);
   }
   allocs_last_ = a;
 }

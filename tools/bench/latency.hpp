@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
@@ -16,12 +17,16 @@ namespace evigrid::bench {
 
 /// Heap allocations of the whole process so far (a counting operator new in the evigrid binary).
 long long process_allocations();
+/// From now on, record the call stacks of the next `max_traces` counted allocations (no-op without
+/// the counting operator new); print_allocation_trace() stops and prints them.
+void start_allocation_trace(int max_traces);
+void print_allocation_trace(std::FILE* out);
 
 class LatencyProbe final : public pipeline::FrameSink {
  public:
   /// `capacity`: frame units to expect (storage is reserved once: the probe allocates nothing per
   /// frame); `warmup`: units before the allocation count starts.
-  LatencyProbe(std::size_t capacity, std::size_t warmup);
+  LatencyProbe(std::size_t capacity, std::size_t warmup, int trace_allocations = 0);
   void on_frame(const pipeline::FrameUnit& unit) override;
 
   [[nodiscard]] const std::vector<float>& stage_ms(pipeline::Stage s) const {
@@ -38,6 +43,7 @@ class LatencyProbe final : public pipeline::FrameSink {
   std::array<std::vector<float>, pipeline::kStageCount> stage_ms_;
   std::vector<float> e2e_ms_;
   std::size_t warmup_;
+  int trace_allocations_ = 0;
   std::uint64_t units_ = 0;
   std::uint64_t overflow_ = 0;
   long long allocs_at_warmup_ = -1;
