@@ -4,21 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/config/config_test_util.hpp"
 #include "tools/config/config.hpp"
 
 namespace evigrid::config {
 namespace {
 
-std::string error_of(const std::string& yaml) {
-  try {
-    ConfigNode root = parse_yaml(yaml, "test.yaml");
-    Config cfg = default_config();
-    read_config(root, cfg);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 TEST(Config, UnknownKeyIsAnErrorNamingFileLineAndKey) {
   const std::string e = error_of("general:\n  log_level: info\n  treads: 2\n");

@@ -4,26 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/config/config_test_util.hpp"
 #include "tools/config/config.hpp"
 
 namespace evigrid::config {
 namespace {
 
-Config read(const std::string& yaml) {
-  ConfigNode root = parse_yaml(yaml, "test.yaml");
-  Config cfg = default_config();
-  read_config(root, cfg);
-  return cfg;
-}
-
-std::string error_of(const std::string& yaml) {
-  try {
-    (void)read(yaml);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
+Config read(const std::string& yaml) { return test::read_yaml(yaml); }
 
 TEST(OutputConfig, EveryKeyIsRead) {
   const Config c = read(R"(
