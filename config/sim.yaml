@@ -73,6 +73,10 @@ replay:
   stereo_format: bayer_gbrg
   # Consecutive gps/ins.csv rows further apart than this are reported as an INS gap [s].
   ins_gap_warn_s: 0.1
+  # Replay vo/vo.csv (when the log has it) as odometry: speed and yaw rate per VO row, stamped at its
+  # source time, fed to the poses (dead reckoning across INS gaps) and the life-long layer's speed
+  # like CAN odometry on the vehicle (drivers/replay/vo_odometry.hpp).
+  odometry_from_vo: true
 
 poses:
   # Two INS fixes further apart than this bound a gap: a frame inside it has no pose and is skipped

@@ -2,6 +2,7 @@
 #include "pipeline/core_stages.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace evigrid::pipeline {
 
@@ -14,6 +15,10 @@ void PoseTrackSource::add(const InsPose& ins) {
   }
   // Keep the track short: frames wait here at most a few hundred ms behind the newest fix.
   if (++added_ % 256 == 0) track_.forget_before(ins.stamp - Micros{5'000'000});
+}
+
+void PoseTrackSource::add(const Odometry& odo) {
+  if (track_.add(odo) != PoseTrack::AddResult::kAdded) ++odometry_refused_;
 }
 
 PoseSource::Result PoseTrackSource::query(Timestamp t) const {
@@ -111,8 +116,12 @@ void CoreMapStage::merge(const FrameUnit& u) {
 }
 
 void CoreMapStage::lifelong(const FrameUnit& u) {
-  // Speed from consecutive unit poses (their stamps strictly ordered by the sequencer).
-  if (previous_pose_ && u.reference_stamp > previous_stamp_) {
+  // Speed: the odometry's at the unit's time when odometry is present (the pump put it in the unit),
+  // else from consecutive unit poses (their stamps strictly ordered by the sequencer). Reversing
+  // counts as moving: the life-long layer scales by |speed|.
+  if (u.odometry_speed_mps) {
+    speed_mps_ = std::abs(*u.odometry_speed_mps);
+  } else if (previous_pose_ && u.reference_stamp > previous_stamp_) {
     const double dt = to_seconds(u.reference_stamp - previous_stamp_);
     speed_mps_ = (u.reference_pose.translation() - previous_pose_->translation()).head<2>().norm() / dt;
   }

@@ -29,16 +29,22 @@ class PoseTrackSource final : public PoseSource {
  public:
   explicit PoseTrackSource(PoseTrack& track) : track_(track) {}
   void add(const InsPose& ins) override;
+  /// Odometry bridges INS gaps (PoseTrack's rule) and gives the speed.
+  void add(const Odometry& odo) override;
   [[nodiscard]] Result query(Timestamp t) const override;
+  [[nodiscard]] std::optional<double> speed_mps(Timestamp t) const override { return track_.odometry_speed(t); }
   void finish() override { finished_ = true; }
   [[nodiscard]] std::optional<LocalOrigin> origin() const override { return track_.origin(); }
   /// Fixes refused by the track (not increasing, not finite, bad solution).
   [[nodiscard]] std::uint64_t refused() const { return refused_; }
+  /// Odometry samples refused by the track (not increasing, not finite).
+  [[nodiscard]] std::uint64_t odometry_refused() const { return odometry_refused_; }
 
  private:
   PoseTrack& track_;
   bool finished_ = false;
   std::uint64_t refused_ = 0;
+  std::uint64_t odometry_refused_ = 0;
   std::int64_t added_ = 0;
 };
 
@@ -106,7 +112,7 @@ class CoreMapStage final : public MapStage {
   [[nodiscard]] const MapStageParams& params() const { return params_; }
   /// The fused merge of the last unit (the life-long layer's input; metrics read it too).
   [[nodiscard]] const MergeReport& last_fused_report() const { return fused_report_; }
-  /// Vehicle speed used for the last life-long update [m/s].
+  /// Vehicle speed used for the last life-long update [m/s] (odometry's when the unit has it).
   [[nodiscard]] double last_speed_mps() const { return speed_mps_; }
 
  private:

@@ -33,6 +33,13 @@ void DeadReckoningPoses::add(const Odometry& odo) {
   states_.push_back(s);
 }
 
+std::optional<double> DeadReckoningPoses::speed_mps(Timestamp t) const {
+  if (stationary_ || states_.empty() || t < states_.front().t) return std::nullopt;
+  std::size_t k = states_.size() - 1;
+  while (states_[k].t > t) --k;
+  return states_[k].speed_mps;
+}
+
 PoseSource::Result DeadReckoningPoses::query(Timestamp t) const {
   if (stationary_) return Result{Status::kReady, Pose3::Identity()};
   if (states_.empty() || t > states_.back().t) return Result{finished_ ? Status::kNone : Status::kPending, {}};

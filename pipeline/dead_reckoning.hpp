@@ -22,6 +22,8 @@ class DeadReckoningPoses final : public PoseSource {
   void add(const InsPose& ins) override { (void)ins; }
   void add(const Odometry& odo) override;
   [[nodiscard]] Result query(Timestamp t) const override;
+  /// The speed of the latest message at or before t (none before the first one, or stationary).
+  [[nodiscard]] std::optional<double> speed_mps(Timestamp t) const override;
   void finish() override { finished_ = true; }
   [[nodiscard]] std::optional<LocalOrigin> origin() const override { return LocalOrigin{}; }
 

@@ -98,6 +98,9 @@ struct FrameUnit {
   Pose3 scanner_in_reference = Pose3::Identity();
   /// The local world origin the poses are relative to (known once the first fix arrived).
   std::optional<LocalOrigin> origin;
+  /// Vehicle speed at reference_stamp from odometry (PoseSource::speed_mps), none without odometry:
+  /// the life-long layer's speed then comes from consecutive unit poses [m/s].
+  std::optional<double> odometry_speed_mps;
 
   // Local grids in the reference vehicle frame (allocated once with the unit).
   EvidenceGrid laser_grid;   // LG (vacuous when !has_laser)

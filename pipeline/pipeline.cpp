@@ -157,6 +157,7 @@ void Pipeline::Impl::submit(const Association& a, FrameUnit* u) {
   u->origin = stages.poses->origin();
   u->reference_stamp = a.reference_stamp();
   u->reference_pose = a.reference_pose();
+  u->odometry_speed_mps = stages.poses->speed_mps(u->reference_stamp);
   // The scanner in the reference frame (t_S for a pair): T_S⁻¹·T_L·T_vehicle←scanner.
   u->scanner_in_reference = u->has_stereo && u->has_laser
                                 ? Pose3(u->reference_pose.inverse() * u->laser_pose * params.scanner_in_vehicle)

@@ -30,6 +30,13 @@ class PoseSource {
   virtual void add(const InsPose& ins) = 0;
   virtual void add(const Odometry& odo) { (void)odo; }
   [[nodiscard]] virtual Result query(Timestamp t) const = 0;
+  /// The vehicle speed at t from odometry (CAN or vo.csv) when odometry covers t [m/s, forward
+  /// positive]; none without odometry. Asked by the pump when a frame unit is made, so in replay
+  /// the answer depends on the message order only (the life-long layer's speed, FrameUnit).
+  [[nodiscard]] virtual std::optional<double> speed_mps(Timestamp t) const {
+    (void)t;
+    return std::nullopt;
+  }
   /// No more input will come: a Pending answer becomes None from now on.
   virtual void finish() = 0;
   /// The local origin once known (from the first fix or a loaded map).

@@ -63,11 +63,23 @@ PoseTrack::AddResult PoseTrack::add(const Odometry& o) {
   return AddResult::kAdded;
 }
 
+std::optional<double> PoseTrack::odometry_speed(Timestamp stamp) const {
+  const std::int64_t t = to_micros(stamp);
+  auto it = std::upper_bound(odometry_.begin(), odometry_.end(), t,
+                             [](std::int64_t v, const OdoSample& s) { return v < s.t_us; });
+  if (it == odometry_.begin()) return std::nullopt;
+  --it;  // latest sample at or before t
+  if (t - it->t_us > params_.max_gap.count()) return std::nullopt;
+  return it->speed_mps;
+}
+
 bool PoseTrack::dead_reckon(const Sample& from, std::int64_t t, PoseLookup& out) const {
   // Unicycle model in the ground plane, piecewise constant in the latest odometry sample, midpoint
   // heading per segment; roll and pitch kept from the fix. Every instant of [from, t] must have an
-  // odometry sample at most max_gap old.
+  // odometry sample at most max_gap old, and a sample at or after t must exist (no extrapolation
+  // past the odometry's end).
   const std::int64_t max_gap = params_.max_gap.count();
+  if (odometry_.empty() || odometry_.back().t_us < t) return false;
   auto it = std::upper_bound(odometry_.begin(), odometry_.end(), from.t_us,
                              [](std::int64_t v, const OdoSample& s) { return v < s.t_us; });
   if (it == odometry_.begin()) return false;
@@ -107,6 +119,12 @@ PoseLookup PoseTrack::ins_pose(Timestamp stamp) const {
     return out;
   }
   if (t > samples_.back().t_us) {
+    // An INS outage the odometry has outlived by more than max_gap: bridged (the rule in the header).
+    if (params_.dead_reckoning && !odometry_.empty() &&
+        Micros{odometry_.back().t_us - samples_.back().t_us} > params_.max_gap &&
+        dead_reckon(samples_.back(), t, out)) {
+      return out;
+    }
     out.status = PoseStatus::kAfterRecord;
     return out;
   }

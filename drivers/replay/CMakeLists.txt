@@ -4,6 +4,7 @@ target_sources(evigrid_drivers PRIVATE
 )
 target_sources(evigrid_drivers PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/replay_driver.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/vo_odometry.cpp
 )
 target_sources(evigrid_drivers PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/replay_config.cpp

@@ -15,6 +15,7 @@ ReplayOptions replay_options(const ReplayConfig& c, const RobotcarLog& log) {
   ReplayOptions o;
   o.paced = c.realtime;
   o.speed = c.speed;
+  o.odometry_from_vo = c.odometry_from_vo;
   if (const std::optional<Timestamp> first = log.first_stamp()) {
     if (c.start_s > 0.0) o.start = *first + seconds_to_micros(c.start_s);
     if (c.end_s > 0.0) o.end = *first + seconds_to_micros(c.end_s);

@@ -20,6 +20,7 @@ struct ReplayConfig {
   double end_s = 0.0;           // window end, seconds after the log's first stamp; 0: the end
   PixelFormat stereo_format = PixelFormat::kBayerGB8;  // what the stereo PNGs hold
   double ins_gap_warn_s = 0.1;  // INS rows further apart are reported as a gap
+  bool odometry_from_vo = true; // vo/vo.csv (when present) replayed as odometry (vo_odometry.hpp)
 };
 
 /// The reader options the section gives.

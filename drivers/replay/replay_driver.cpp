@@ -13,12 +13,14 @@ const char* to_string(ReplayStream s) {
     case ReplayStream::kIns: return "ins";
     case ReplayStream::kLdmrs: return "ldmrs";
     case ReplayStream::kStereo: return "stereo";
+    case ReplayStream::kOdometry: return "odometry";
   }
   return "?";
 }
 
 std::vector<ReplayItem> merge_streams(const RobotcarLog& log, const ReplayOptions& options,
-                                      std::array<bool, kReplayStreamCount> which) {
+                                      std::array<bool, kReplayStreamCount> which,
+                                      std::span<const Odometry> odometry) {
   std::vector<ReplayItem> items;
   const auto in_window = [&](Timestamp t) {
     return (!options.start || t >= *options.start) && (!options.end || t <= *options.end);
@@ -37,10 +39,13 @@ std::vector<ReplayItem> merge_streams(const RobotcarLog& log, const ReplayOption
       add(ReplayStream::kStereo, i, log.stereo_stamps()[i]);
     }
   }
+  if (which[3]) {
+    for (std::size_t i = 0; i < odometry.size(); ++i) add(ReplayStream::kOdometry, i, odometry[i].stamp);
+  }
   // Each stream is already strictly increasing (the reader guarantees it); the key is total.
   std::sort(items.begin(), items.end(), [](const ReplayItem& a, const ReplayItem& b) {
     if (a.stamp != b.stamp) return a.stamp < b.stamp;
-    if (a.stream != b.stream) return a.stream < b.stream;
+    if (a.stream != b.stream) return replay_rank(a.stream) < replay_rank(b.stream);
     return a.index < b.index;
   });
   return items;
@@ -52,7 +57,15 @@ ReplayDriver::ReplayDriver(RobotcarLog& log, SensorPublishers publishers, Replay
   if (options_.start && options_.end && *options_.end < *options_.start) {
     throw std::invalid_argument("replay: the end of the window is before its start");
   }
-  schedule_ = merge_streams(log_, options_, {pubs_.ins != nullptr, pubs_.laser != nullptr, pubs_.stereo != nullptr});
+  const bool odo = pubs_.odometry != nullptr && options_.odometry_from_vo;
+  if (odo) odometry_ = odometry_from_vo(log_.vo(), options_.yaw_rate_left_positive);
+  if (odometry_.skipped > 0) {
+    spdlog::warn("vo/vo.csv: {} rows with a non-increasing time span or a non-finite value not used as odometry",
+                 odometry_.skipped);
+  }
+  schedule_ = merge_streams(log_, options_,
+                            {pubs_.ins != nullptr, pubs_.laser != nullptr, pubs_.stereo != nullptr, odo},
+                            odometry_.odometry);
   for (const ReplayItem& it : schedule_) ++scheduled_[static_cast<std::size_t>(it.stream)];
   if (!schedule_.empty()) current_us_.store(to_micros(schedule_.front().stamp), std::memory_order_relaxed);
 }
@@ -133,6 +146,14 @@ bool ReplayDriver::step_with(std::stop_token& stop) {
       break;
     case ReplayStream::kStereo:
       out = publish_one(pubs_.stereo, item, [&](StereoPair& m) { return log_.read_stereo(item.index, m); }, stop);
+      break;
+    case ReplayStream::kOdometry:
+      out = publish_one(pubs_.odometry, item,
+                        [&](Odometry& m) {
+                          m = odometry_.odometry[item.index];
+                          return ReadStatus::kOk;
+                        },
+                        stop);
       break;
   }
   if (out == Outcome::kShutdown) {

@@ -1,9 +1,11 @@
 // The replay driver: every stream of a RobotCar log merged into one strictly time-ordered stream and
 // published through the same SensorPublishers the live drivers use, on a driver thread.
 //
-// Order: by timestamp; equal timestamps by the fixed stream order INS, LD-MRS, stereo (a fix at a
-// sensor's time is known before the frame that needs it), then by index within the stream. The
-// order depends on the log alone, so two replays publish identical sequences.
+// Order: by timestamp; equal timestamps by the fixed stream order odometry, INS, LD-MRS, stereo (the
+// motion at a sensor's time is known before the frame that needs it), then by index within the
+// stream. The order depends on the log alone, so two replays publish identical sequences.
+// Odometry: the rows of vo/vo.csv turned into speed and yaw rate (vo_odometry.hpp), published
+// through the odometry publisher like CAN odometry on the vehicle (ReplayOptions::odometry_from_vo).
 // Unpaced: as fast as the consumer takes it — acquire() blocks in replay mode, nothing is dropped.
 // Paced: a message is released at its recorded time offset from the first released one, divided by
 // the speed factor (the slot is filled first, then published at its release time).
@@ -16,19 +18,31 @@
 #include <cstdint>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <stop_token>
 #include <thread>
 #include <vector>
 
 #include "drivers/replay/robotcar_reader.hpp"
+#include "drivers/replay/vo_odometry.hpp"
 #include "evigrid/publisher.hpp"
 #include "evigrid/time.hpp"
 
 namespace evigrid::drivers::replay {
 
-/// The streams of a log, in tie-breaking order.
-enum class ReplayStream : std::uint8_t { kIns = 0, kLdmrs = 1, kStereo = 2 };
-inline constexpr std::size_t kReplayStreamCount = 3;
+/// The streams of a log (values index the counts; ties are broken by replay_rank()).
+enum class ReplayStream : std::uint8_t { kIns = 0, kLdmrs = 1, kStereo = 2, kOdometry = 3 };
+inline constexpr std::size_t kReplayStreamCount = 4;
+/// Tie-breaking order at equal stamps: odometry, INS, LD-MRS, stereo.
+constexpr int replay_rank(ReplayStream s) {
+  switch (s) {
+    case ReplayStream::kOdometry: return 0;
+    case ReplayStream::kIns: return 1;
+    case ReplayStream::kLdmrs: return 2;
+    case ReplayStream::kStereo: return 3;
+  }
+  return 4;
+}
 const char* to_string(ReplayStream s);
 
 struct ReplayOptions {
@@ -36,6 +50,10 @@ struct ReplayOptions {
   double speed = 1.0;   // paced: recorded time / speed = wall time (> 0)
   std::optional<Timestamp> start;  // first stamp replayed (inclusive); none: the log's start
   std::optional<Timestamp> end;    // last stamp replayed (inclusive); none: the log's end
+  /// Publish vo/vo.csv (when the log has it) as odometry through SensorPublishers::odometry.
+  bool odometry_from_vo = true;
+  /// The yaw-rate sign the odometry consumer expects (config poses.yaw_rate_left_positive).
+  bool yaw_rate_left_positive = true;
 };
 
 /// Per-stream counts.
@@ -61,9 +79,11 @@ struct ReplayItem {
   std::uint32_t index = 0;  // into the stream's list in the RobotcarLog
 };
 
-/// The merged, strictly ordered schedule of `log` within the window, for the streams in `which`.
+/// The merged, strictly ordered schedule of `log` within the window, for the streams in `which`;
+/// the odometry stream's items are `odometry` (index into it).
 std::vector<ReplayItem> merge_streams(const RobotcarLog& log, const ReplayOptions& options,
-                                      std::array<bool, kReplayStreamCount> which = {true, true, true});
+                                      std::array<bool, kReplayStreamCount> which = {true, true, true, true},
+                                      std::span<const Odometry> odometry = {});
 
 class ReplayDriver {
  public:
@@ -96,6 +116,10 @@ class ReplayDriver {
   /// Stamp of the last handled item (for progress displays); the schedule's first before that.
   [[nodiscard]] Timestamp current_stamp() const { return from_micros(current_us_.load(std::memory_order_relaxed)); }
   [[nodiscard]] const std::vector<ReplayItem>& schedule() const { return schedule_; }
+  /// The odometry replayed (from vo/vo.csv; empty without it or with odometry_from_vo off) and the
+  /// vo.csv rows refused by the conversion.
+  [[nodiscard]] const std::vector<Odometry>& odometry() const { return odometry_.odometry; }
+  [[nodiscard]] std::uint64_t vo_rows_skipped() const { return odometry_.skipped; }
 
  private:
   struct AtomicCounts {
@@ -112,6 +136,7 @@ class ReplayDriver {
   RobotcarLog& log_;
   SensorPublishers pubs_;
   ReplayOptions options_;
+  VoOdometry odometry_;
   std::vector<ReplayItem> schedule_;
   std::array<std::uint64_t, kReplayStreamCount> scheduled_{};
   std::size_t next_ = 0;

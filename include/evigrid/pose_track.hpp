@@ -3,8 +3,21 @@
 // sensor time (linear in position, shortest-path slerp in rotation, as the RobotCar SDK's MATLAB
 // code does — not the Python SDK's floor). A time outside the record, or inside a gap between fixes
 // longer than PoseTrackParams::max_gap, has no pose: the caller skips the frame and counts the reason
-// — unless odometry (speed, yaw rate) covers the gap: then the pose is dead-reckoned from the fix
-// before the gap (PoseLookup::dead_reckoned). No I/O, no threads.
+// — unless odometry (speed, yaw rate, from CAN or vo.csv) covers the gap: then the pose is
+// dead-reckoned from the fix before the gap (PoseLookup::dead_reckoned).
+//
+// The bridging rule (dead_reckoning on). An INS gap is a stretch longer than max_gap without a fix:
+// between two fixes a < t < b with b − a > max_gap, or after the last fix a once odometry has
+// arrived stamped more than max_gap after a (the INS is then known to be out: in time-ordered input
+// no fix can still come within max_gap of a; this is what lets a frame in a gap get its pose before
+// the INS comes back). A time t in a gap gets a pose when the odometry covers [a, t]: a sample at
+// or before a no older than max_gap, a sample at or after t, and no two consecutive samples in
+// between further apart than max_gap. The pose is then the fix a moved by the unicycle model (each
+// sample's speed and yaw rate held until the next sample, midpoint heading; roll and pitch of a).
+// Both cases give the same pose for the same t (only the fix a and the samples up to t enter it),
+// so the answer does not depend on when it is asked. Never extrapolated: a time past the newest
+// odometry sample has no dead-reckoned pose, and before the first fix there is none either.
+// Odometry also gives the vehicle speed at t (odometry_speed()). No I/O, no threads.
 #pragma once
 
 #include <cstdint>
@@ -41,7 +54,7 @@ struct PoseTrackParams {
   /// When true, rows whose ins_status is not INS_SOLUTION_GOOD are refused by add().
   bool require_good_solution = false;
   /// Inside an INS gap, dead-reckon from the fix before it with the odometry given to add(Odometry)
-  /// when the odometry covers the time (no two odometry samples further apart than max_gap).
+  /// when the odometry covers the time (the bridging rule above).
   bool dead_reckoning = true;
   /// Odometry yaw rate positive when turning left (vehicle convention, ISO 8855 / DIN 70000 as the
   /// LD-MRS ego-motion frames use); the NED yaw then decreases. False: positive turns right.
@@ -80,8 +93,12 @@ class PoseTrack {
   /// Appends a fix; stamps must increase strictly. Allocation-free in steady state when old fixes
   /// are dropped with forget_before().
   AddResult add(const InsPose& fix);
-  /// Appends an odometry sample (stamps increasing; used only inside INS gaps).
+  /// Appends an odometry sample (stamps increasing; used inside INS gaps and for the speed).
   AddResult add(const Odometry& odo);
+  /// The odometry speed at `t` [m/s, forward positive]: that of the latest sample at or before t
+  /// (held as dead reckoning holds it) when it is at most max_gap old; none otherwise (no odometry,
+  /// before the first sample, a stale stream).
+  [[nodiscard]] std::optional<double> odometry_speed(Timestamp t) const;
 
   /// T_world_ins at `t` (the INS frame -> local world).
   [[nodiscard]] PoseLookup ins_pose(Timestamp t) const;

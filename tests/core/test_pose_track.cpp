@@ -223,7 +223,11 @@ TEST(PoseTrack, DeadReckoningTurnsWithTheYawRateLeftPositive) {
 TEST(PoseTrack, NoDeadReckoningWithoutOdometryCoverageOrWhenDisabled) {
   PoseTrack sparse = gap_track({});
   for (int k = 0; k <= 5; ++k) sparse.add(odo(kT0 + 20'000LL * k, 10.0, 0.0));  // stops at 100 ms
-  EXPECT_TRUE(sparse.ins_pose(from_micros(kT0 + 150'000)).ok()) << "50 ms after the last sample";
+  EXPECT_TRUE(sparse.ins_pose(from_micros(kT0 + 100'000)).ok()) << "at the last sample";
+  EXPECT_NEAR(sparse.ins_pose(from_micros(kT0 + 100'000)).pose.translation().x(), 0.2 + 10.0 * 0.08, 1e-9);
+  EXPECT_EQ(sparse.ins_pose(from_micros(kT0 + 100'001)).status, PoseStatus::kInGap)
+      << "never extrapolated past the last odometry sample";
+  EXPECT_EQ(sparse.ins_pose(from_micros(kT0 + 150'000)).status, PoseStatus::kInGap);
   EXPECT_EQ(sparse.ins_pose(from_micros(kT0 + 300'000)).status, PoseStatus::kInGap);
 
   PoseTrackParams off;
@@ -231,6 +235,67 @@ TEST(PoseTrack, NoDeadReckoningWithoutOdometryCoverageOrWhenDisabled) {
   PoseTrack disabled = gap_track(off);
   for (int k = 0; k <= 26; ++k) disabled.add(odo(kT0 + 20'000LL * k, 10.0, 0.0));
   EXPECT_EQ(disabled.ins_pose(from_micros(kT0 + 170'000)).status, PoseStatus::kInGap);
+}
+
+TEST(PoseTrack, DeadReckoningAtVoRateHoldsEachSampleUntilTheNext) {
+  // VO-like odometry at 16 Hz (62.5 ms, closer than max_gap = 100 ms): 8 m/s from the sample at
+  // 0 ms, 4 m/s from 62.5 ms on, 6 m/s from 125 ms on. Stamps after the fix at 20 ms.
+  PoseTrack track = gap_track({});
+  track.add(odo(kT0, 8.0, 0.0));
+  track.add(odo(kT0 + 62'500, 4.0, 0.0));
+  track.add(odo(kT0 + 125'000, 6.0, 0.0));
+  track.add(odo(kT0 + 187'500, 6.0, 0.0));
+  // t = 150 ms: 0.2 m (fix) + 8·0.0425 + 4·0.0625 + 6·0.025 = 0.2 + 0.34 + 0.25 + 0.15.
+  const PoseLookup p = track.ins_pose(from_micros(kT0 + 150'000));
+  ASSERT_TRUE(p.ok()) << to_string(p.status);
+  EXPECT_TRUE(p.dead_reckoned);
+  EXPECT_NEAR(p.pose.translation().x(), 0.94, 1e-9);
+  // Covered up to the last sample (187.5 ms) and no further.
+  ASSERT_TRUE(track.ins_pose(from_micros(kT0 + 187'500)).ok());
+  EXPECT_NEAR(track.ins_pose(from_micros(kT0 + 187'500)).pose.translation().x(), 0.94 + 6.0 * 0.0375, 1e-9);
+  EXPECT_EQ(track.ins_pose(from_micros(kT0 + 200'000)).status, PoseStatus::kInGap);
+}
+
+TEST(PoseTrack, AnInsOutageIsBridgedOnceTheOdometryOutlivesTheGapLimit) {
+  // Fixes at 0 and 20 ms only (10 m/s north), then the INS is silent; odometry goes on at 50 Hz.
+  PoseTrack track;
+  track.add(fix(kT0, 5735000.0, 620000.0, 0, 0, 0, 0));
+  track.add(fix(kT0 + 20'000, 5735000.2, 620000.0, 0, 0, 0, 0));
+  for (int k = 0; k <= 5; ++k) track.add(odo(kT0 + 20'000LL * k, 10.0, 0.0));  // up to 100 ms
+  // Odometry only 80 ms past the last fix: a fix may still come within max_gap, so not yet known.
+  EXPECT_EQ(track.ins_pose(from_micros(kT0 + 60'000)).status, PoseStatus::kAfterRecord);
+  track.add(odo(kT0 + 120'000, 10.0, 0.0));
+  track.add(odo(kT0 + 140'000, 5.0, 0.0));  // 120 ms past the last fix: the INS is out
+  const PoseLookup p = track.ins_pose(from_micros(kT0 + 60'000));
+  ASSERT_TRUE(p.ok()) << to_string(p.status);
+  EXPECT_TRUE(p.dead_reckoned);
+  EXPECT_NEAR(p.pose.translation().x(), 0.2 + 10.0 * 0.04, 1e-9);
+  EXPECT_NEAR(track.ins_pose(from_micros(kT0 + 140'000)).pose.translation().x(), 0.2 + 10.0 * 0.12, 1e-9);
+  EXPECT_EQ(track.ins_pose(from_micros(kT0 + 140'001)).status, PoseStatus::kAfterRecord)
+      << "not past the newest odometry sample";
+  // The same pose once the INS is back (the gap then lies between two fixes).
+  track.add(fix(kT0 + 400'000, 5735004.0, 620000.0, 0, 0, 0, 0));
+  EXPECT_EQ(track.ins_pose(from_micros(kT0 + 60'000)).pose.translation(), p.pose.translation());
+
+  PoseTrackParams off;
+  off.dead_reckoning = false;
+  PoseTrack disabled(off);
+  disabled.add(fix(kT0, 5735000.0, 620000.0, 0, 0, 0, 0));
+  for (int k = 0; k <= 10; ++k) disabled.add(odo(kT0 + 20'000LL * k, 10.0, 0.0));
+  EXPECT_EQ(disabled.ins_pose(from_micros(kT0 + 60'000)).status, PoseStatus::kAfterRecord);
+}
+
+TEST(PoseTrack, OdometrySpeedIsTheLatestSampleAtOrBeforeTheTime) {
+  PoseTrack track = gap_track({});
+  EXPECT_FALSE(track.odometry_speed(from_micros(kT0 + 10'000))) << "no odometry";
+  track.add(odo(kT0 + 10'000, 3.5, 0.0));
+  track.add(odo(kT0 + 72'500, -1.25, 0.1));
+  EXPECT_FALSE(track.odometry_speed(from_micros(kT0 + 9'999))) << "before the first sample";
+  EXPECT_DOUBLE_EQ(*track.odometry_speed(from_micros(kT0 + 10'000)), 3.5);
+  EXPECT_DOUBLE_EQ(*track.odometry_speed(from_micros(kT0 + 72'499)), 3.5);
+  EXPECT_DOUBLE_EQ(*track.odometry_speed(from_micros(kT0 + 72'500)), -1.25);
+  EXPECT_DOUBLE_EQ(*track.odometry_speed(from_micros(kT0 + 172'500)), -1.25) << "max_gap old";
+  EXPECT_FALSE(track.odometry_speed(from_micros(kT0 + 172'501))) << "stale: older than max_gap";
 }
 
 }  // namespace

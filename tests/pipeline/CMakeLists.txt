@@ -6,3 +6,4 @@ evigrid_add_test(test_replay_mapping SOURCES test_replay_mapping.cpp LIBS evigri
 evigrid_add_test(test_soak SOURCES test_soak.cpp LIBS evigrid_run LABELS soak TIMEOUT 7200)
 evigrid_add_test(test_replay_cli SOURCES test_replay_cli.cpp LIBS evigrid_drivers evigrid_config LABELS pipeline TIMEOUT 600 NEEDS_CLI)
 evigrid_add_test(test_pipeline_config SOURCES test_pipeline_config.cpp LIBS evigrid_config LABELS pipeline)
+evigrid_add_test(test_odometry_poses SOURCES test_odometry_poses.cpp LIBS evigrid_run LABELS pipeline TIMEOUT 600)

@@ -20,8 +20,17 @@ constexpr std::int64_t kT0 = 1'500'000'000'000'000;  // [us]
 constexpr double kN0 = 5'700'123.0, kE0 = 620'456.0;
 constexpr double kSpeed = 4.0;  // [m/s] north
 
+/// Variations of the small log (the defaults give the plain one).
+struct LogVariant {
+  /// INS rows with gap_from_us < t < gap_to_us (offsets from kT0) are left out: an INS gap.
+  std::int64_t gap_from_us = 0;
+  std::int64_t gap_to_us = 0;
+  /// Write vo/vo.csv: one row per stereo pair after the first (the motion since the previous pair).
+  bool vo = false;
+};
+
 /// 2 s: INS 50 Hz, LD-MRS 12.5 Hz seeing a wall 30 m north of the start, stereo 16 Hz.
-inline fs::path write_log(const fs::path& dir) {
+inline fs::path write_log(const fs::path& dir, const LogVariant& variant = {}) {
   fs::remove_all(dir);
   drivers::record::RobotcarWriter w(dir);
   drivers::record::write_robotcar_calibration(dir);
@@ -32,7 +41,9 @@ inline fs::path write_log(const fs::path& dir) {
   while (std::min({ti, tl, ts}) <= end) {
     const std::int64_t t = std::min({ti, tl, ts});
     const double sec = static_cast<double>(t) * 1e-6;
-    if (t == ti) {
+    if (t == ti && t > variant.gap_from_us && t < variant.gap_to_us) {
+      ti += 20'000;  // left out: the INS gap
+    } else if (t == ti) {
       InsPose p;
       p.stamp = from_micros(kT0 + t);
       p.northing_m = kN0 + kSpeed * sec;
@@ -55,6 +66,10 @@ inline fs::path write_log(const fs::path& dir) {
       right.setTo(0);
       left.colRange(8, 160).copyTo(right.colRange(0, 152));
       w.write_stereo(from_micros(kT0 + t), left, right);
+      if (variant.vo && t > 11'000) {
+        // Straight north at kSpeed: the stereo (vehicle) frame moves 0.25 m forward per pair.
+        w.write_vo(from_micros(kT0 + t), from_micros(kT0 + t - 62'500), {kSpeed * 0.0625, 0.0, 0.0, 0.0, 0.0, 0.0});
+      }
       ts += 62'500;
     }
   }

@@ -68,6 +68,8 @@ bool publish_loop(rp::RobotcarLog& log, const std::vector<rp::ReplayItem>& sched
         pubs.stereo->publish(m);
         break;
       }
+      case rp::ReplayStream::kOdometry:
+        break;  // the schedule is made without odometry
     }
   }
   return true;

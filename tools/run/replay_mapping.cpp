@@ -44,6 +44,7 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
   rp::ReplayOptions ro = rp::replay_options(cfg.replay, log);
   if (o.realtime) ro.paced = *o.realtime;
   if (o.speed) ro.speed = *o.speed;
+  ro.yaw_rate_left_positive = cfg.poses.yaw_rate_left_positive;  // VO odometry in the track's convention
 
   MappingSession session(cfg, pipeline::Mode::kReplay, sensors_from_calibration(log.calibration(), cfg.stereo),
                          o.out_dir);
@@ -58,8 +59,8 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
   session_for_signal.store(&session);
   if (signals.signalled()) session.request_stop();
 
+  // Odometry: vo/vo.csv when the log has it (replay.odometry_from_vo), as CAN feeds it on the vehicle.
   SensorPublishers pubs = session.pipeline().publishers();
-  pubs.odometry = nullptr;
   rp::ReplayDriver driver(log, pubs, ro);
   spdlog::info("mapping {} ({} scans, {} stereo pairs, {} INS fixes){}", o.log_dir.string(), log.ldmrs_stamps().size(),
                log.stereo_stamps().size(), log.ins().size(),

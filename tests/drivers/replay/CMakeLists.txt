@@ -1,3 +1,4 @@
 evigrid_add_test(test_robotcar_reader SOURCES test_robotcar_reader.cpp LIBS evigrid_drivers)
 evigrid_add_test(test_replay_driver SOURCES test_replay_driver.cpp LIBS evigrid_drivers LABELS tsan)
 evigrid_add_test(test_sim_replay SOURCES test_sim_replay.cpp LIBS evigrid_sim evigrid_cli_support TIMEOUT 600)
+evigrid_add_test(test_vo_odometry SOURCES test_vo_odometry.cpp LIBS evigrid_drivers)
