@@ -67,7 +67,7 @@ class RobotcarWriter {
     int chunk = 1;              // the chunk number written in .timestamps lines
     int utm_zone = 30;          // ins.csv utm_zone column: zone number …
     char utm_band = 'U';        // … and latitude band (Oxford: 30U)
-    int png_compression = 1;    // 0 (none, fastest) … 9 (smallest)
+    int png_compression = 1;    // 0 (none, fastest) … 9 (smallest); 1 codes Huffman-only (fast)
     bool fsync = false;         // fsync every file (power-loss safety)
   };
 

@@ -27,6 +27,7 @@ constexpr int kBandRows = 16;
 struct Face {
   int object_id = 0;
   Material material = Material::kPlaster;
+  const Texture* texture = nullptr;  // texture_for(material), looked up once per face
   Vector3f rgb;       // base colour × diffuse lighting
   Vector3d n;         // unit normal, camera frame
   double c = 0.0;     // n · p for points p of the face (camera frame)
@@ -94,6 +95,7 @@ void add_face(const std::array<Vector3d, 16>& corners_scene, int n, const Vector
   if (!clip_and_project(cam, n, k, f)) return;
   f.object_id = object_id;
   f.material = prim.material;
+  f.texture = &texture_for(prim.material);
   f.rgb = prim.rgb * diffuse(normal_scene);
   f.n = nc;
   f.c = nc.dot(cam[0]);
@@ -259,7 +261,7 @@ void render_rows(const Scene& s, double t_s, const Pose3& scene_camera, const Em
             const Vector3d q = p - f.tex_o;
             const double cos_t = std::max(0.05, std::abs(f.n.dot(d)) / d.norm());
             const double foot = lambda * d.norm() / (k.fx * std::sqrt(cos_t));
-            const float tex = texture_for(f.material).sample(q.dot(f.tex_a), q.dot(f.tex_b), foot);
+            const float tex = f.texture->sample(q.dot(f.tex_a), q.dot(f.tex_b), foot);
             emit(u, v, Vector3f(f.rgb * tex), static_cast<float>(lambda), f.object_id);
             continue;
           }

@@ -147,17 +147,26 @@ Texture build(Material m) {
     }
     t.levels.push_back(std::move(next));
   }
+  t.prepare();
   return t;
 }
 
 }  // namespace
 
+void Texture::prepare() {
+  for (int k = 0; k <= kSizeLog2; ++k) {
+    scale_[static_cast<std::size_t>(k)] = 1.0 / (texel_m * static_cast<double>(1 << k));
+    level_from_[static_cast<std::size_t>(k)] = std::exp2(static_cast<double>(k) - 0.5);
+  }
+}
+
 float Texture::sample(double s_m, double t_m, double footprint_m) const {
+  // Level round(log2(ratio)), clamped to [0, kSizeLog2]: the first k with ratio < 2^(k + 0.5).
   const double ratio = footprint_m / texel_m;
   int level = 0;
-  if (ratio > 1.0) level = std::min(kSizeLog2, static_cast<int>(std::log2(ratio) + 0.5));
+  while (level < kSizeLog2 && ratio >= level_from_[static_cast<std::size_t>(level) + 1]) ++level;
   const int n = kSize >> level;
-  const double scale = 1.0 / (texel_m * static_cast<double>(1 << level));
+  const double scale = scale_[static_cast<std::size_t>(level)];
   const double fs = s_m * scale - 0.5;
   const double ft = t_m * scale - 0.5;
   const double fl_s = std::floor(fs);

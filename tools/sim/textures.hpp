@@ -23,6 +23,12 @@ class Texture {
 
   /// Bilinear, wrapping, at surface coordinates (s, t) [m], with level from the pixel footprint [m].
   [[nodiscard]] float sample(double s_m, double t_m, double footprint_m) const;
+  /// Fills the per-level tables sample() uses (after texel_m and levels are set).
+  void prepare();
+
+ private:
+  std::array<double, kSizeLog2 + 1> scale_{};       // 1 / texel size of level k [1/m]
+  std::array<double, kSizeLog2 + 1> level_from_{};  // ratio at which level k starts: 2^(k − 0.5)
 };
 
 /// The texture of a material (built once, deterministic, shared by all threads).
