@@ -134,11 +134,20 @@ stereo:
   image:
     # Bayer pattern: auto (as the frame says), mono, gbrg (RobotCar), grbg, rggb or bggr.
     bayer_pattern: auto
-    # none: images already rectified (the simulator's); maps: remap with lut_left/lut_right.
+    # none: images already rectified (the simulator's); maps: remap with the maps of
+    # `calibration` (live cameras) or of lut_left/lut_right (or, in replay, the log's own LUTs).
     rectification: none
     # RobotCar distortion LUTs (models/<name>_distortion_lut.bin) used when rectification: maps.
     lut_left: ""
     lut_right: ""
+    # Live cameras: an OpenCV FileStorage stereo calibration (.yaml/.yml, .xml or .json; a
+    # relative path is relative to this file's folder) with image_width, image_height (must
+    # equal camera.width/height), K1, D1, K2, D2 (camera matrices, distortion; M1/M2 accepted),
+    # R, T (right camera from left: X_right = R X_left + T, T in m). With rectification: maps
+    # the maps are built from it once at start-up (cv::stereoRectify, zero-disparity principal
+    # points) and the rectified f, principal point and baseline replace camera.f_px, cx_px,
+    # cy_px and baseline_m. Empty: none. Not together with lut_left/lut_right.
+    calibration: ""
     # Processing scale: 0.5 turns 1280x960 into 640x480, the seed's half resolution. The pixel
     # values below are in processing pixels: scale them with this.
     scale: 0.5

@@ -5,9 +5,11 @@
 #include <cstdint>
 #include <fstream>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace evigrid {
@@ -79,6 +81,118 @@ RemapTables maps_from_calibration(const StereoCalibration& calib, StereoCamera& 
   rectified.cy_px = p1.at<double>(1, 2);
   rectified.baseline_m = cv::norm(calib.t);
   return maps;
+}
+
+namespace {
+
+/// Reads matrix `key` (or its alias) as CV_64F; the error names the file and the key.
+cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& file, const std::string& key,
+                    const char* alias = nullptr) {
+  cv::FileNode node = fs[key];
+  std::string used = key;
+  if (node.empty() && alias != nullptr && !fs[alias].empty()) {
+    node = fs[alias];
+    used = alias;
+  }
+  const auto fail = [&](const std::string& what) -> cv::Mat {
+    throw std::runtime_error(file + ": " + used + ": " + what);
+  };
+  if (node.empty()) return fail(alias != nullptr ? std::string("missing (nor ") + alias + ")" : "missing");
+  cv::Mat m;
+  try {
+    node >> m;
+  } catch (const cv::Exception&) {
+    return fail("not a matrix (expected an opencv-matrix with rows, cols, dt, data)");
+  }
+  if (m.empty()) return fail("not a matrix (expected an opencv-matrix with rows, cols, dt, data)");
+  if (m.channels() != 1) return fail("expected a single-channel matrix");
+  cv::Mat d;
+  m.convertTo(d, CV_64F);
+  if (!cv::checkRange(d)) return fail("non-finite value");
+  return d;
+}
+
+int read_size(const cv::FileStorage& fs, const std::string& file, const std::string& key) {
+  const cv::FileNode node = fs[key];
+  if (node.empty()) throw std::runtime_error(file + ": " + key + ": missing");
+  if (!node.isInt()) throw std::runtime_error(file + ": " + key + ": expected an integer [px]");
+  const int v = static_cast<int>(node);
+  if (v < 16 || v > 8192) {
+    throw std::runtime_error(file + ": " + key + ": " + std::to_string(v) + " out of range [16, 8192]");
+  }
+  return v;
+}
+
+void check_camera_matrix(const cv::Mat& k, const std::string& file, const std::string& key, int w, int h) {
+  const auto fail = [&](const std::string& what) { throw std::runtime_error(file + ": " + key + ": " + what); };
+  if (k.rows != 3 || k.cols != 3) fail("expected a 3x3 camera matrix, got " + std::to_string(k.rows) + "x" + std::to_string(k.cols));
+  const double fx = k.at<double>(0, 0), fy = k.at<double>(1, 1);
+  const double cx = k.at<double>(0, 2), cy = k.at<double>(1, 2);
+  if (!(fx > 0.0 && fy > 0.0)) fail("focal lengths (fx, fy) must be positive");
+  if (k.at<double>(1, 0) != 0.0 || k.at<double>(2, 0) != 0.0 || k.at<double>(2, 1) != 0.0 ||
+      k.at<double>(2, 2) != 1.0) {
+    fail("not a camera matrix [fx s cx; 0 fy cy; 0 0 1]");
+  }
+  if (cx < 0.0 || cx > w || cy < 0.0 || cy > h) fail("principal point lies outside the image_width x image_height image");
+}
+
+void check_distortion(const cv::Mat& d, const std::string& file, const std::string& key) {
+  const int n = static_cast<int>(d.total());
+  if ((d.rows != 1 && d.cols != 1) || (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)) {
+    throw std::runtime_error(file + ": " + key + ": expected 4, 5, 8, 12 or 14 distortion coefficients in one row, got " +
+                             std::to_string(d.rows) + "x" + std::to_string(d.cols));
+  }
+}
+
+}  // namespace
+
+StereoCalibration load_stereo_calibration(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw std::runtime_error(file + ": cannot open the stereo calibration (no such file)");
+  }
+  cv::FileStorage fs;
+  try {
+    fs.open(file, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(file + ": not an OpenCV FileStorage file (YAML, XML or JSON): " + e.err);
+  }
+  if (!fs.isOpened()) throw std::runtime_error(file + ": cannot read the stereo calibration");
+  StereoCalibration c;
+  c.width = read_size(fs, file, "image_width");
+  c.height = read_size(fs, file, "image_height");
+  c.k_left = read_matrix(fs, file, "K1", "M1");
+  c.d_left = read_matrix(fs, file, "D1");
+  c.k_right = read_matrix(fs, file, "K2", "M2");
+  c.d_right = read_matrix(fs, file, "D2");
+  c.r = read_matrix(fs, file, "R");
+  c.t = read_matrix(fs, file, "T");
+  check_camera_matrix(c.k_left, file, fs["K1"].empty() ? "M1" : "K1", c.width, c.height);
+  check_camera_matrix(c.k_right, file, fs["K2"].empty() ? "M2" : "K2", c.width, c.height);
+  check_distortion(c.d_left, file, "D1");
+  check_distortion(c.d_right, file, "D2");
+  c.d_left = c.d_left.reshape(1, 1);
+  c.d_right = c.d_right.reshape(1, 1);
+  if (c.r.total() == 3 && (c.r.rows == 1 || c.r.cols == 1)) {
+    cv::Mat rot;
+    cv::Rodrigues(c.r.reshape(1, 3), rot);
+    c.r = rot;
+  } else if (c.r.rows != 3 || c.r.cols != 3) {
+    throw std::runtime_error(file + ": R: expected a 3x3 rotation matrix or a 3-vector (Rodrigues), got " +
+                             std::to_string(c.r.rows) + "x" + std::to_string(c.r.cols));
+  }
+  // A rotation: orthonormal with determinant +1 (a calibration tool writes it to ~1e-9).
+  if (cv::norm(c.r * c.r.t(), cv::Mat::eye(3, 3, CV_64F), cv::NORM_INF) > 1e-4 || cv::determinant(c.r) < 0.0) {
+    throw std::runtime_error(file + ": R: not a rotation matrix (R*R^T != I or det(R) != 1)");
+  }
+  if (c.t.total() != 3 || (c.t.rows != 1 && c.t.cols != 1)) {
+    throw std::runtime_error(file + ": T: expected 3 values (right camera from left camera) [m], got " +
+                             std::to_string(c.t.rows) + "x" + std::to_string(c.t.cols));
+  }
+  c.t = c.t.reshape(1, 3);
+  if (cv::norm(c.t) < 1e-6) throw std::runtime_error(file + ": T: zero baseline");
+  return c;
 }
 
 int bayer_to_gray_code(PixelFormat format) {

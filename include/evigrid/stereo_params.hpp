@@ -72,6 +72,10 @@ struct ImagePrepParams {
   /// get their maps from maps_from_calibration() instead.
   std::string lut_left_path;
   std::string lut_right_path;
+  /// kMaps for live cameras: an OpenCV FileStorage stereo calibration (load_stereo_calibration()),
+  /// from which the composition root builds the maps once at start-up (maps_from_calibration())
+  /// and takes the rectified camera (f, principal point, baseline). Empty: none.
+  std::string calibration_path;
 };
 
 enum class MatcherKind : std::uint8_t { kBlockMatching, kSemiGlobal };

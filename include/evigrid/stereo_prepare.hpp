@@ -36,7 +36,20 @@ struct StereoCalibration {
   cv::Mat k_left, d_left, k_right, d_right;  // 3×3, 1×N (CV_64F)
   cv::Mat r, t;                              // 3×3, 3×1: right camera from left camera
 };
+/// cv::stereoRectify + cv::initUndistortRectifyMap, once (start-up). `rectified` gets the shared
+/// focal length, principal point and baseline of the rectified pair at the calibration size.
 RemapTables maps_from_calibration(const StereoCalibration& calib, StereoCamera& rectified);
+/// Explicit load function: an OpenCV FileStorage file (.yaml/.yml, .xml or .json) holding
+///   image_width, image_height       the calibrated image size [px]
+///   K1, D1, K2, D2                  left/right camera matrix (3×3) and distortion (4, 5, 8, 12
+///                                   or 14 coefficients); M1/M2 (OpenCV's stereo_calib sample)
+///                                   are accepted for K1/K2
+///   R, T                            right camera from left camera: X_right = R·X_left + T; R as
+///                                   a 3×3 rotation matrix or a 3-vector (Rodrigues), T [m]
+/// Throws std::runtime_error "<file>: <key>: <what is wrong>" when the file cannot be read or
+/// parsed, a key is missing, a matrix has the wrong shape or a non-finite value, K is not a
+/// camera matrix, R is not a rotation or T is zero.
+StereoCalibration load_stereo_calibration(const std::filesystem::path& file);
 
 /// OpenCV colour-conversion code turning `format` into grey (-1 for mono, which needs none).
 /// OpenCV names a Bayer pattern by the 2nd and 3rd pixel of its 2nd row: GBRG → BayerGR.

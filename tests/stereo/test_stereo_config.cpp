@@ -1,7 +1,11 @@
 // Config section `stereo`: values reach the struct, bad values name file, line and key.
+#include <unistd.h>
+
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include "tools/config/config.hpp"
 
@@ -94,6 +98,51 @@ TEST(StereoConfig, BadValuesNameTheKey) {
     const std::string e = error_of(c.yaml);
     EXPECT_NE(e.find("s.yaml:"), std::string::npos) << c.yaml << " -> " << e;
     EXPECT_NE(e.find(c.key), std::string::npos) << c.yaml << " -> " << e;
+    EXPECT_NE(e.find(c.words), std::string::npos) << c.yaml << " -> " << e;
+  }
+}
+
+/// A stereo calibration file (OpenCV FileStorage) for a 640 x 480 pair; `width` lets a test lie.
+std::filesystem::path write_calibration(const std::string& name, int width = 640, bool with_t = true) {
+  const auto dir = std::filesystem::temp_directory_path() / ("evigrid_stereo_config_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto file = dir / name;
+  cv::FileStorage fs(file.string(), cv::FileStorage::WRITE);
+  const cv::Mat k = (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 500, 240, 0, 0, 1);
+  const cv::Mat d = (cv::Mat_<double>(1, 5) << -0.1, 0.01, 0, 0, 0);
+  fs << "image_width" << width << "image_height" << 480 << "K1" << k << "D1" << d << "K2" << k << "D2" << d
+     << "R" << cv::Mat::eye(3, 3, CV_64F);
+  if (with_t) fs << "T" << (cv::Mat_<double>(3, 1) << -0.12, 0, 0);
+  fs.release();
+  return file;
+}
+
+std::string calib_yaml(const std::string& rectification, const std::string& file) {
+  return "stereo:\n  camera:\n    width: 640\n    height: 480\n  image:\n    rectification: " + rectification +
+         "\n    calibration: " + file + "\n";
+}
+
+TEST(StereoConfig, CalibrationFileIsReadAndChecked) {
+  const std::string good = write_calibration("good.yaml").string();
+  EXPECT_EQ(read(calib_yaml("maps", good)).stereo.image.calibration_path, good);
+  EXPECT_TRUE(read("general:\n  threads: 1\n").stereo.image.calibration_path.empty());  // default: none
+
+  struct Case {
+    std::string yaml;
+    std::string words;
+  };
+  const std::string no_t = write_calibration("no_t.yaml", 640, false).string();
+  const Case cases[] = {
+      {calib_yaml("none", good), "needs rectification: maps"},
+      {calib_yaml("maps", "/nonexistent/calib.yaml"), "/nonexistent/calib.yaml: cannot open"},
+      {calib_yaml("maps", no_t), no_t + ": T: missing"},
+      {calib_yaml("maps", write_calibration("wide.yaml", 1280).string()), "differs from stereo.camera width x height"},
+      {calib_yaml("maps", good) + "    lut_left: a.bin\n", "not both"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_of(c.yaml);
+    EXPECT_NE(e.find("s.yaml:"), std::string::npos) << c.yaml << " -> " << e;
+    EXPECT_NE(e.find("stereo.image.calibration"), std::string::npos) << c.yaml << " -> " << e;
     EXPECT_NE(e.find(c.words), std::string::npos) << c.yaml << " -> " << e;
   }
 }

@@ -3,9 +3,12 @@
 // so that a bad one names file, line and key.
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "evigrid/stereo_prepare.hpp"
 #include "tools/config/sections.hpp"
 
 namespace evigrid::config {
@@ -32,7 +35,7 @@ void read_stereo_camera(ConfigNode node, StereoCamera& c) {
   node.finish();
 }
 
-void read_stereo_image(ConfigNode node, ImagePrepParams& p) {
+void read_stereo_image(ConfigNode node, ImagePrepParams& p, const StereoCamera& camera) {
   static const std::vector<std::string> patterns = {"auto", "mono", "gbrg", "grbg", "rggb", "bggr"};
   std::string pattern = patterns[static_cast<std::size_t>(p.pattern)];
   node.get_choice("bayer_pattern", pattern, patterns);
@@ -45,6 +48,31 @@ void read_stereo_image(ConfigNode node, ImagePrepParams& p) {
   node.get("scale", p.scale, 0.125, 1.0);
   node.get("lut_left", p.lut_left_path);
   node.get("lut_right", p.lut_right_path);
+  node.get("calibration", p.calibration_path);
+  if (!p.calibration_path.empty()) {
+    if (p.rectification != Rectification::kMaps) node.fail("calibration", "needs rectification: maps");
+    if (!p.lut_left_path.empty() || !p.lut_right_path.empty()) {
+      node.fail("calibration", "give either calibration or lut_left/lut_right, not both");
+    }
+    // A relative path is relative to the config file's folder (a calibration kept beside it).
+    const std::filesystem::path path(p.calibration_path);
+    if (path.is_relative()) {
+      p.calibration_path = (std::filesystem::path(node.file()).parent_path() / path).lexically_normal().string();
+    }
+    // Loaded here once so that a bad file stops the run at start-up, naming the config key and
+    // the calibration file's own key; the composition root builds the maps from it.
+    StereoCalibration calib;
+    try {
+      calib = load_stereo_calibration(p.calibration_path);
+    } catch (const std::runtime_error& e) {
+      node.fail("calibration", e.what());
+    }
+    if (calib.width != camera.width || calib.height != camera.height) {
+      node.fail("calibration", p.calibration_path + ": image_width x image_height = " + std::to_string(calib.width) +
+                                   " x " + std::to_string(calib.height) + " differs from stereo.camera width x height = " +
+                                   std::to_string(camera.width) + " x " + std::to_string(camera.height));
+    }
+  }
   node.finish();
 }
 
@@ -114,7 +142,7 @@ void read_stereo_model(ConfigNode node, StereoModelParams& p, int num_disparitie
 
 void read_stereo(ConfigNode node, StereoParams& out) {
   read_stereo_camera(node.child("camera"), out.camera);
-  read_stereo_image(node.child("image"), out.image);
+  read_stereo_image(node.child("image"), out.image, out.camera);
   read_stereo_disparity(node.child("disparity"), out.disparity);
   read_stereo_model(node.child("model"), out.model, out.disparity.num_disparities);
   node.finish();

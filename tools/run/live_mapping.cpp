@@ -13,6 +13,7 @@
 #include "drivers/gige/stereo_driver.hpp"
 #include "drivers/ldmrs/client.hpp"
 #include "tools/run/mapping_session.hpp"
+#include "tools/run/stereo_rectification.hpp"
 
 namespace evigrid::cli {
 
@@ -45,6 +46,10 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   // frame, placed with the RobotCar SDK's LD-MRS extrinsics.
   sensors.T_vehicle_ldmrs = cfg.ldmrs.mounting.enabled ? Pose3::Identity() : drivers::robotcar::kLdmrsExtrinsics.pose();
   sensors.stereo = cfg.stereo;
+  if (!apply_configured_rectification(sensors) && cfg.stereo.image.rectification == Rectification::kMaps) {
+    spdlog::warn("stereo.image.rectification is maps but neither calibration nor lut_left/lut_right is set: "
+                 "images are used as delivered");
+  }
   sensors.poses = o.can ? SensorSetup::PoseInput::kOdometry : SensorSetup::PoseInput::kStationary;
   if (!o.can) spdlog::warn("no --can: no odometry, the vehicle is taken as standing still at the origin");
 

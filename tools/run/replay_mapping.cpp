@@ -9,6 +9,7 @@
 #include "drivers/replay/replay_config.hpp"
 #include "tools/output/stereo_debug.hpp"
 #include "tools/replay_pass.hpp"
+#include "tools/run/stereo_rectification.hpp"
 
 namespace evigrid::cli {
 
@@ -28,6 +29,8 @@ SensorSetup sensors_from_calibration(const drivers::replay::Calibration& calib, 
     s.maps = RemapTables{calib.left_map_x, calib.left_map_y, calib.right_map_x, calib.right_map_y};
     s.stereo.image.rectification = Rectification::kMaps;
   }
+  // A calibration file or LUTs named in the config replace the log's own LUTs.
+  if (stereo.image.rectification == Rectification::kMaps) apply_configured_rectification(s);
   return s;
 }
 

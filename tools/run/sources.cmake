@@ -4,6 +4,7 @@ add_library(evigrid_run STATIC
   ${CMAKE_CURRENT_LIST_DIR}/mapping_session.cpp
   ${CMAKE_CURRENT_LIST_DIR}/replay_mapping.cpp
   ${CMAKE_CURRENT_LIST_DIR}/live_mapping.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stereo_rectification.cpp
 )
 target_include_directories(evigrid_run PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evigrid_run
