@@ -293,6 +293,41 @@ TEST(Metrics, PlotsAreWrittenWithTheSeriesColours) {
   }
 }
 
+TEST(Metrics, PlotRowsStayBoundedOnALongDrive) {
+  // A drive of days must not grow the process: the rows kept for the plots thin out (every other
+  // one dropped at kMaxPlotRows, the step doubled) while metrics.csv keeps every frame.
+  const fs::path out = fresh_dir("metrics-long");
+  pipeline::CoreMapStage map{pipeline::MapStageParams{}};
+  MetricsSink sink(map, out);
+  pipeline::FrameUnit unit(local_grid_geometry(LocalGridParams{}));
+  std::fill_n(unit.conflict.get(), unit.fused_grid.cells(), 0.0F);
+  unit.origin = LocalOrigin{5'735'000.0, 620'000.0};
+  unit.has_laser = true;
+  unit.reference_pose = Pose3::Identity();
+  fill_laser_grid(unit.laser_grid, 0.0);
+  unit.fused_grid = unit.laser_grid;
+  map.merge(unit);
+  constexpr std::size_t kMax = MetricsSink::kMaxPlotRows;
+  const std::size_t n = 2 * kMax + 8;  // two compactions: at frame kMax and at frame 2 kMax
+  for (std::size_t k = 0; k < n; ++k) {
+    unit.seq = k;
+    unit.reference_stamp = Timestamp{Micros{1'600'000'000'000'000LL + 100'000LL * static_cast<long long>(k)}};
+    sink.on_frame(unit);
+    ASSERT_LE(sink.rows().size(), kMax) << "frame " << k;
+    if (k + 1 == kMax) {
+      EXPECT_EQ(sink.rows_step(), 1U);
+    }
+  }
+  EXPECT_EQ(sink.rows_step(), 4U);
+  // Frames 0, 4, …, n − 4 (n is a multiple of 4).
+  EXPECT_EQ(sink.rows().size(), n / 4);
+  sink.on_finish();
+  EXPECT_EQ(read_csv(out / "metrics.csv").size(), n + 1);
+  const cv::Mat img = cv::imread((out / "plots" / "specificity.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty());
+  EXPECT_GT(count_colour(img, cv::Vec3b(0, 0, 220)), 100U);  // the fused series spans the plot
+}
+
 TEST(Plot, NiceTicksCoverTheRangeInRoundSteps) {
   const auto t = nice_ticks(0.48, 0.93, 5);
   ASSERT_GE(t.size(), 3U);

@@ -2,6 +2,7 @@
 #include "tools/output/frame_images.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -39,7 +40,13 @@ FrameImageSink::FrameImageSink(const pipeline::CoreMapStage& map, const OutputCo
 }
 
 void FrameImageSink::on_frame(const pipeline::FrameUnit& unit) {
-  trajectory_.push_back(to_pose2(unit.reference_pose));
+  const Pose2 now = to_pose2(unit.reference_pose);
+  if (trajectory_.size() < 2 || std::hypot(now.x_m - trajectory_[trajectory_.size() - 2].x_m,
+                                           now.y_m - trajectory_[trajectory_.size() - 2].y_m) >= kTrajectoryStepM) {
+    trajectory_.push_back(now);
+  } else {
+    trajectory_.back() = now;
+  }
   const std::uint64_t n = units_++;
   if (config_.every_n_frames <= 0 || n % static_cast<std::uint64_t>(config_.every_n_frames) != 0) return;
   render(unit);

@@ -40,6 +40,10 @@ class FrameImageSink final : public pipeline::FrameSink {
   const pipeline::CoreMapStage& map_;
   OutputConfig config_;
   std::filesystem::path out_dir_;
+  // The poses drawn as the trajectory: a new point once the vehicle moved kTrajectoryStepM from the
+  // previous one (the last point always follows the vehicle), so standing still or looping over
+  // the same drive adds nothing per frame; memory grows with the distance driven only.
+  static constexpr double kTrajectoryStepM = 0.25;
   std::vector<Pose2> trajectory_;
   std::uint64_t units_ = 0;
   std::uint64_t images_written_ = 0;

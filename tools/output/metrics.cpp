@@ -48,7 +48,7 @@ MetricsSink::MetricsSink(const pipeline::CoreMapStage& map, const std::filesyste
     std::fprintf(f_, ",%s_entropy,%s_specificity,%s_obs_entropy,%s_obs_specificity,%s_observed_cells", g, g, g, g, g);
   }
   std::fputs(",cells,fusion_conflict_mean,arrived_sum,left_sum,changed_cells,U,CF,CU,CO,FO\n", f_);
-  rows_.reserve(1 << 14);
+  rows_.reserve(kMaxPlotRows);
 }
 
 MetricsSink::~MetricsSink() {
@@ -124,16 +124,25 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
                report.changed_cells, static_cast<unsigned long long>(states[0]),
                static_cast<unsigned long long>(states[1]), static_cast<unsigned long long>(states[2]),
                static_cast<unsigned long long>(states[3]), static_cast<unsigned long long>(states[4]));
-  rows_.push_back(row);
+  if (frames_ % rows_step_ == 0) {
+    if (rows_.size() == kMaxPlotRows) {
+      // Keep rows 0, 2, 4, … (frames 0, 2·step, …): the next kept frame is then a multiple of 2·step.
+      for (std::size_t i = 0; i < kMaxPlotRows / 2; ++i) rows_[i] = rows_[2 * i];
+      rows_.resize(kMaxPlotRows / 2);
+      rows_step_ *= 2;
+    }
+    if (frames_ % rows_step_ == 0) rows_.push_back(row);
+  }
   ++frames_;
 }
 
 void MetricsSink::on_finish() {
   if (f_ != nullptr) std::fflush(f_);
-  write_metric_plots(out_dir_ / "plots", rows_);
+  write_metric_plots(out_dir_ / "plots", rows_, rows_step_);
 }
 
-void write_metric_plots(const std::filesystem::path& dir, const std::vector<MetricsSink::Row>& rows) {
+void write_metric_plots(const std::filesystem::path& dir, const std::vector<MetricsSink::Row>& rows,
+                        std::uint64_t rows_step) {
   std::filesystem::create_directories(dir);
   const std::array<const char*, 3> names{"laser", "stereo", "fused"};
   const std::array<cv::Scalar, 3> colours{cv::Scalar(200, 90, 0), cv::Scalar(0, 150, 0), cv::Scalar(0, 0, 220)};
@@ -143,7 +152,7 @@ void write_metric_plots(const std::filesystem::path& dir, const std::vector<Metr
     for (std::size_t panel = 0; panel < 2; ++panel) {
       std::vector<PlotSeries> series;
       for (std::size_t l = 0; l < 3; ++l) {
-        PlotSeries s{names[l], colours[l], {}};
+        PlotSeries s{names[l], colours[l], {}, static_cast<double>(rows_step)};
         s.y.reserve(rows.size());
         for (const MetricsSink::Row& r : rows) s.y.push_back(r.q[l][k + 2 * panel]);
         series.push_back(std::move(s));

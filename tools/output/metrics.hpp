@@ -61,7 +61,12 @@ class MetricsSink final : public pipeline::FrameSink {
   struct Row {
     std::array<std::array<double, 4>, 3> q{};
   };
+  /// The rows kept for the plots: every rows_step()-th frame from frame 0. Bounded (a plot is 720 px
+  /// wide; a drive of days must not grow the process): at kMaxPlotRows every other row is dropped
+  /// and the step doubles. metrics.csv keeps every frame.
   [[nodiscard]] const std::vector<Row>& rows() const { return rows_; }
+  [[nodiscard]] std::uint64_t rows_step() const { return rows_step_; }
+  static constexpr std::size_t kMaxPlotRows = 4096;
 
  private:
   const pipeline::CoreMapStage& map_;
@@ -69,10 +74,13 @@ class MetricsSink final : public pipeline::FrameSink {
   std::FILE* f_ = nullptr;
   std::map<TileCoord, std::array<GridQuality, 3>> cache_;
   std::vector<Row> rows_;
+  std::uint64_t rows_step_ = 1;
   std::uint64_t frames_ = 0;
 };
 
 /// Writes the two plot images of `rows` (entropy.png, specificity.png) into `dir`.
-void write_metric_plots(const std::filesystem::path& dir, const std::vector<MetricsSink::Row>& rows);
+/// rows[i] is frame i * rows_step.
+void write_metric_plots(const std::filesystem::path& dir, const std::vector<MetricsSink::Row>& rows,
+                        std::uint64_t rows_step = 1);
 
 }  // namespace evigrid::output

@@ -45,20 +45,20 @@ void draw_line_plot(cv::Mat& image, const cv::Rect& area, const std::string& tit
   const cv::Rect plot(left, top, area.width - left - right, area.height - top - bottom);
 
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  std::size_t n = 0;
+  double x_last = 0.0;
   for (const PlotSeries& s : series) {
     for (const double v : s.y) {
       if (!std::isfinite(v)) continue;
       lo = std::min(lo, v);
       hi = std::max(hi, v);
     }
-    n = std::max(n, s.y.size());
+    if (!s.y.empty()) x_last = std::max(x_last, static_cast<double>(s.y.size() - 1) * s.x_step);
   }
   if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
   const double pad = std::max(1e-6, 0.05 * (hi - lo));
   std::vector<double> yt = nice_ticks(lo - pad, hi + pad, 5);
   const double y0 = yt.front(), y1 = std::max(yt.back(), y0 + 1e-9);
-  const double x1 = std::max<double>(1.0, static_cast<double>(n > 0 ? n - 1 : 0));
+  const double x1 = std::max(1.0, x_last);
   std::vector<double> xt = nice_ticks(0.0, x1, 6);
   auto px = [&](double x, double y) {
     return cv::Point(plot.x + static_cast<int>(std::lround(x / x1 * plot.width)),
@@ -86,7 +86,7 @@ void draw_line_plot(cv::Mat& image, const cv::Rect& area, const std::string& tit
   for (const PlotSeries& s : series) {
     pts.clear();
     for (std::size_t i = 0; i < s.y.size(); ++i) {
-      if (std::isfinite(s.y[i])) pts.push_back(px(static_cast<double>(i), s.y[i]));
+      if (std::isfinite(s.y[i])) pts.push_back(px(static_cast<double>(i) * s.x_step, s.y[i]));
     }
     if (pts.size() == 1) cv::circle(canvas, pts[0], 2, s.colour, -1);
     if (pts.size() > 1) cv::polylines(canvas, pts, false, s.colour, 2, cv::LINE_AA);

@@ -15,9 +15,10 @@ struct PlotSeries {
   std::string name;
   cv::Scalar colour;  // BGR
   std::vector<double> y;
+  double x_step = 1.0;  // frames between consecutive values (y[i] is at x = i * x_step)
 };
 
-/// Draws one plot into the rectangle `area` of `image` (CV_8UC3): x = index of the value (frame).
+/// Draws one plot into the rectangle `area` of `image` (CV_8UC3): x = index of the value × x_step (frame).
 void draw_line_plot(cv::Mat& image, const cv::Rect& area, const std::string& title, const std::string& x_label,
                     std::span<const PlotSeries> series);
 
