@@ -10,6 +10,10 @@
 #include <cstring>
 #include <fstream>
 #include <string_view>
+#include <thread>
+#include <mutex>
+#include <condition_variable>
+#include <utility>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -413,7 +417,9 @@ void RobotcarLog::data_path(std::string_view dir, Timestamp t, std::string_view 
   path_ += ext;
 }
 
-bool RobotcarLog::read_file(const std::string& file, std::string& why, bool& missing) {
+namespace {
+/// The whole file into `bytes` (capacity reused).
+bool read_whole_file(const std::string& file, std::vector<unsigned char>& bytes, std::string& why, bool& missing) {
   missing = false;
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
@@ -428,10 +434,10 @@ bool RobotcarLog::read_file(const std::string& file, std::string& why, bool& mis
     ::close(fd);
     return false;
   }
-  buffer_.resize(static_cast<std::size_t>(st.st_size));
+  bytes.resize(static_cast<std::size_t>(st.st_size));
   std::size_t done = 0;
-  while (done < buffer_.size()) {
-    const ssize_t n = ::read(fd, buffer_.data() + done, buffer_.size() - done);
+  while (done < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       why = file + ": byte offset " + std::to_string(done) + ": read failed";
@@ -442,6 +448,11 @@ bool RobotcarLog::read_file(const std::string& file, std::string& why, bool& mis
   }
   ::close(fd);
   return true;
+}
+}  // namespace
+
+bool RobotcarLog::read_file(const std::string& file, std::string& why, bool& missing) {
+  return read_whole_file(file, buffer_, why, missing);
 }
 
 ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::string* why_out) {
@@ -581,15 +592,17 @@ PngResult decode_grey_png(const unsigned char* data, std::size_t size, PngArena&
 
 }  // namespace
 
-bool RobotcarLog::decode_png(const std::string& file, cv::Mat& into, std::string& why) {
-  if (png_arena_.empty()) png_arena_.resize(kPngArenaBytes);  // once (the first frame)
-  PngArena arena{png_arena_.data(), png_arena_.size(), 0, 0};
+namespace {
+bool decode_png_bytes(const std::string& file, const std::vector<unsigned char>& bytes,
+                      std::vector<unsigned char>& arena_bytes, cv::Mat& into, std::string& why,
+                      std::uint64_t& overflows) {
+  PngArena arena{arena_bytes.data(), arena_bytes.size(), 0, 0};
   int color_type = 0;
   int bit_depth = 0;
-  const PngResult r = decode_grey_png(buffer_.data(), buffer_.size(), arena, into, color_type, bit_depth);
-  png_arena_overflows_ += arena.overflows;
+  const PngResult r = decode_grey_png(bytes.data(), bytes.size(), arena, into, color_type, bit_depth);
+  overflows += arena.overflows;
   if (r == PngResult::kUndecodable) {
-    why = file + ": truncated or undecodable PNG (" + std::to_string(buffer_.size()) + " bytes)";
+    why = file + ": truncated or undecodable PNG (" + std::to_string(bytes.size()) + " bytes)";
     return false;
   }
   if (r == PngResult::kNotGrey8) {
@@ -599,24 +612,99 @@ bool RobotcarLog::decode_png(const std::string& file, cv::Mat& into, std::string
   }
   return true;
 }
+}  // namespace
+
+bool RobotcarLog::decode_png(const std::string& file, cv::Mat& into, std::string& why) {
+  if (png_arena_.empty()) png_arena_.resize(kPngArenaBytes);  // once (the first frame)
+  return decode_png_bytes(file, buffer_, png_arena_, into, why, png_arena_overflows_);
+}
+
+// The right image of a pair is read and decoded on a second thread while the caller does the left
+// one (PNG decoding is most of the replay's CPU). Its buffers are its own and reserved once; the
+// hand-off is a mutex and a condition variable: nothing is allocated per frame.
+struct RobotcarLog::SideDecoder {
+  std::mutex m;
+  std::condition_variable cv;
+  bool job = false;
+  bool done = false;
+  bool stop = false;
+  std::string path;
+  cv::Mat* into = nullptr;
+  bool ok = false;
+  bool missing = false;
+  std::string why;
+  std::vector<unsigned char> bytes;
+  std::vector<unsigned char> arena;
+  std::uint64_t overflows = 0;
+  std::thread thread;
+
+  SideDecoder() {
+    path.reserve(4096);
+    bytes.reserve(std::size_t{4} << 20);
+    arena.resize(kPngArenaBytes);
+    thread = std::thread([this] { run(); });
+  }
+  ~SideDecoder() {
+    {
+      const std::lock_guard<std::mutex> lock(m);
+      stop = true;
+    }
+    cv.notify_all();
+    thread.join();
+  }
+  void run() {
+    std::unique_lock<std::mutex> lock(m);
+    for (;;) {
+      cv.wait(lock, [this] { return job || stop; });
+      if (stop) return;
+      job = false;
+      lock.unlock();
+      missing = false;
+      ok = read_whole_file(path, bytes, why, missing) && decode_png_bytes(path, bytes, arena, *into, why, overflows);
+      lock.lock();
+      done = true;
+      cv.notify_all();
+    }
+  }
+  void start(const std::string& file, cv::Mat& dst) {
+    {
+      const std::lock_guard<std::mutex> lock(m);
+      path.assign(file);
+      into = &dst;
+      done = false;
+      job = true;
+    }
+    cv.notify_all();
+  }
+  void wait() {
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait(lock, [this] { return done; });
+  }
+};
+
+void RobotcarLog::destroy_side(SideDecoder* d) { delete d; }
 
 ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::string* why_out) {
   std::string why;
   ReadStatus status = ReadStatus::kOk;
-  for (const bool right : {false, true}) {
-    data_path(right ? robotcar::kStereoRightDir : robotcar::kStereoLeftDir, stereo_stamps_.at(index), ".png");
-    bool missing = false;
-    if (!read_file(path_, why, missing)) {
-      status = missing ? ReadStatus::kMissing : ReadStatus::kBad;
-      break;
-    }
-    if (!decode_png(path_, right ? out.right : out.left, why)) {
-      status = ReadStatus::kBad;
-      break;
-    }
+  if (!side_) side_ = std::unique_ptr<SideDecoder, void (*)(SideDecoder*)>(new SideDecoder, &destroy_side);
+  data_path(robotcar::kStereoRightDir, stereo_stamps_.at(index), ".png");
+  side_->start(path_, out.right);
+  data_path(robotcar::kStereoLeftDir, stereo_stamps_.at(index), ".png");
+  bool missing = false;
+  if (!read_file(path_, why, missing)) {
+    status = missing ? ReadStatus::kMissing : ReadStatus::kBad;
+  } else if (!decode_png(path_, out.left, why)) {
+    status = ReadStatus::kBad;
+  }
+  side_->wait();  // the left one's failure is reported first, as before
+  png_arena_overflows_ += std::exchange(side_->overflows, 0);
+  if (status == ReadStatus::kOk && !side_->ok) {
+    status = side_->missing ? ReadStatus::kMissing : ReadStatus::kBad;
+    why = side_->why;
   }
   if (status == ReadStatus::kOk && out.left.size() != out.right.size()) {
-    why = path_ + ": right image size differs from the left one";
+    why = side_->path + ": right image size differs from the left one";
     status = ReadStatus::kBad;
   }
   if (status != ReadStatus::kOk) {

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -169,6 +170,9 @@ class RobotcarLog {
   static constexpr std::size_t kPngArenaBytes = 512 * 1024;  // libpng + zlib state of one image (~50 KB)
   std::vector<unsigned char> png_arena_;
   std::uint64_t png_arena_overflows_ = 0;  // libpng requests beyond the arena (served by malloc)
+  struct SideDecoder;  // decodes the right image of a pair on its own thread
+  static void destroy_side(SideDecoder* d);
+  std::unique_ptr<SideDecoder, void (*)(SideDecoder*)> side_{nullptr, &destroy_side};
 };
 
 }  // namespace evigrid::drivers::replay
