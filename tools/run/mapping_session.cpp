@@ -1,8 +1,11 @@
 // The composition of a mapping run (see mapping_session.hpp).
 #include "tools/run/mapping_session.hpp"
 
+#include <malloc.h>
+
 #include <csignal>
 #include <ctime>
+#include <mutex>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -26,6 +29,17 @@ Models models_from(const config::Config& cfg) {
   return Models{cfg.laser, cfg.fusion, cfg.grid, cfg.temporal, cfg.lifelong};
 }
 
+// A fixed mmap threshold for the process (glibc). By default glibc raises the threshold to the size
+// of each large block freed (up to 32 MiB), so the second periodic map save's serialisation buffer
+// (tens of MB) came from the heap and stayed resident after it was freed: the soak replay
+// (tests/pipeline/test_soak.cpp) showed a one-off +25 MiB step at the second save. With the
+// threshold fixed, blocks of 4 MiB and more are mapped and unmapped, and resident memory stays
+// flat. Per-frame buffers are far smaller and allocated once, so this costs nothing per frame.
+void fix_mmap_threshold() {
+  static std::once_flag once;
+  std::call_once(once, [] { (void)mallopt(M_MMAP_THRESHOLD, 4 << 20); });
+}
+
 }  // namespace
 
 MappingSession::MappingSession(const config::Config& cfg, pipeline::Mode mode, const SensorSetup& sensors,
@@ -40,6 +54,7 @@ MappingSession::MappingSession(const config::Config& cfg, pipeline::Mode mode, c
       map_(pipeline::MapStageParams{models_from(cfg).grid.global, models_from(cfg).temporal, models_from(cfg).lifelong}),
       trajectory_(out_dir / "trajectory.csv"),
       lifelong_params_(models_from(cfg).lifelong) {
+  fix_mmap_threshold();
   params_.config = cfg.pipeline;
   params_.mode = mode;
   params_.local_grid = local_grid_geometry(models_from(cfg).grid.local);
