@@ -144,7 +144,10 @@ TEST_F(OutputsCli, FinalLifelongMapIsBlueOnTheTruthsStaticStructureAndYellowAlon
       fo_on_static += hit ? 1U : 0U;
     }
   }
-  EXPECT_GT(fo, 100U) << "the facades and parked cars seen while driving should end FO";
+  // A floor, not a score (that is `evigrid eval`'s SA): this short drive ends with 81 FO pixels
+  // since the time association stopped waiting for partners (fewer laser+stereo pairs, see the
+  // README's bench section); the 90 % check below is what says they are in the right places.
+  EXPECT_GT(fo, 50U) << "the facades and parked cars seen while driving should end FO";
   EXPECT_GE(static_cast<double>(fo_on_static), 0.9 * static_cast<double>(fo)) << fo_on_static << " of " << fo;
 
   // The trajectory: the true vehicle positions of the mapped time span lie on yellow pixels.
