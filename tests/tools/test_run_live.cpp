@@ -7,7 +7,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -21,21 +20,12 @@
 #include "tests/drivers/gige/gige_test_support.hpp"
 #include "tools/emulator/ldmrs_emulator.hpp"
 #include "tools/output/npy.hpp"
+#include "tools/output/raster_geometry.hpp"
 
 namespace evigrid::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-int run(const std::string& cmd, std::string& out) {
-  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 cv::Mat shifted_left(const cv::Mat& img, int d) {
   cv::Mat out = img.clone();
@@ -109,10 +99,10 @@ TEST(RunLive, EmulatorAndFakeCamerasAreMappedUntilSigint) {
   const fs::path out_dir = dir / "out";
   std::string out;
   // SIGINT after 8 s; --preserve-status returns evigrid's own exit status.
-  const int rc = run("timeout --preserve-status -s INT 8 " + std::string(EVIGRID_CLI) + " run --config " +
+  const int rc = run_command("timeout --preserve-status -s INT 8 " + std::string(EVIGRID_CLI) + " run --config " +
                          cfg.string() + " --ldmrs 127.0.0.1:" + std::to_string(emu.port()) +
                          " --camera 127.0.0.1,127.0.0.2 --out " + out_dir.string(),
-                     out);
+                     &out);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_GE(emu.connections(), 1U);
   EXPECT_FALSE(emu.measuring()) << "the driver stops measuring on shutdown";
@@ -136,29 +126,22 @@ TEST(RunLive, EmulatorAndFakeCamerasAreMappedUntilSigint) {
   // its forward axis the front wall (25 m from the scanner, which sits ~1.5 m ahead of the
   // vehicle origin in the RobotCar extrinsics) is the most occupied cell, and the road between
   // 10 m and 20 m is free.
-  std::ifstream gj(out_dir / "map/geometry.json");
-  std::stringstream gs;
-  gs << gj.rdbuf();
-  const std::string g = gs.str();
-  auto number = [&](const std::string& key) {
-    const auto at = g.find("\"" + key + "\"");
-    EXPECT_NE(at, std::string::npos) << key << " in " << g;
-    return std::stod(g.substr(g.find(':', at) + 1));
-  };
-  const double res = number("resolution_m"), on = number("origin_northing_m"), oe = number("origin_easting_m");
+  const output::RasterGeometry g = output::read_geometry_json(out_dir / "map" / "geometry.json");
+  const double res = g.resolution_m;
   const output::NpyArray laser = output::read_npy(out_dir / "map/laser.npy");
   ASSERT_EQ(laser.shape.size(), 3U);
-  const std::size_t h = laser.shape[0], w = laser.shape[1];
-  auto mass = [&](double northing, double easting, int k) {
-    const auto ix = static_cast<long>(std::floor((northing - on) / res));
-    const auto iy = static_cast<long>(std::floor((easting - oe) / res));
-    if (ix < 0 || iy < 0 || ix >= static_cast<long>(w) || iy >= static_cast<long>(h)) return -1.0F;
-    return laser.data[(static_cast<std::size_t>(iy) * w + static_cast<std::size_t>(ix)) * 4 + static_cast<std::size_t>(k)];
+  ASSERT_EQ(laser.shape[1], static_cast<std::size_t>(g.width));
+  // Mass k of the cell at (northing, easting) of a (H, W, 4) map array; -1 outside the map.
+  auto mass = [&](const output::NpyArray& a, double northing, double easting, int k) {
+    const auto c = g.cell_of(northing, easting);
+    if (!c) return -1.0F;
+    const auto at = static_cast<std::size_t>(c->iy) * static_cast<std::size_t>(g.width) + static_cast<std::size_t>(c->ix);
+    return a.data[at * 4 + static_cast<std::size_t>(k)];
   };
   double best_x = 0.0;
   float best_o = -1.0F;
   for (double x = 1.0; x < 40.0; x += res) {
-    const float o = mass(x, 0.0, 2);
+    const float o = mass(laser, x, 0.0, 2);
     if (o > best_o) {
       best_o = o;
       best_x = x;
@@ -167,7 +150,7 @@ TEST(RunLive, EmulatorAndFakeCamerasAreMappedUntilSigint) {
   EXPECT_GT(best_o, 0.5F);
   EXPECT_NEAR(best_x, 26.5, 2.0) << "most occupied cell ahead";
   for (double x = 10.0; x < 20.0; x += 1.0) {
-    EXPECT_GT(mass(x, 0.0, 1), 0.5F) << "free road at " << x << " m";
+    EXPECT_GT(mass(laser, x, 0.0, 1), 0.5F) << "free road at " << x << " m";
   }
 
   // The cameras see a fronto-parallel textured plane at z = f·b/d = 400 · 0.24 / 12 = 8 m: the
@@ -177,10 +160,8 @@ TEST(RunLive, EmulatorAndFakeCamerasAreMappedUntilSigint) {
   double first = -1.0, last = -1.0;
   std::string profile;
   for (double x = 1.0; x < 30.0; x += res) {
-    const auto ix = static_cast<long>(std::floor((x - on) / res));
-    const auto iy = static_cast<long>(std::floor((0.0 - oe) / res));
-    if (ix < 0 || iy < 0 || ix >= static_cast<long>(w) || iy >= static_cast<long>(h)) continue;
-    const float o = stereo.data[(static_cast<std::size_t>(iy) * w + static_cast<std::size_t>(ix)) * 4 + 2];
+    const float o = mass(stereo, x, 0.0, 2);
+    if (o < 0.0F) continue;
     profile += std::to_string(x).substr(0, 5) + ":" + std::to_string(o).substr(0, 4) + " ";
     if (o > 0.5F) {
       if (first < 0.0) first = x;

@@ -126,12 +126,13 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
                static_cast<unsigned long long>(states[3]), static_cast<unsigned long long>(states[4]));
   if (frames_ % rows_step_ == 0) {
     if (rows_.size() == kMaxPlotRows) {
-      // Keep rows 0, 2, 4, … (frames 0, 2·step, …): the next kept frame is then a multiple of 2·step.
+      // Full at frame kMaxPlotRows·step: keep rows 0, 2, 4, … (frames 0, 2·step, …); this frame is
+      // a multiple of the doubled step too.
       for (std::size_t i = 0; i < kMaxPlotRows / 2; ++i) rows_[i] = rows_[2 * i];
       rows_.resize(kMaxPlotRows / 2);
       rows_step_ *= 2;
     }
-    if (frames_ % rows_step_ == 0) rows_.push_back(row);
+    rows_.push_back(row);
   }
   ++frames_;
 }

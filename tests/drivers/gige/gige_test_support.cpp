@@ -29,19 +29,6 @@ namespace {
 
 constexpr const char* kChildEnv = "EVIGRID_NETNS_CHILD";
 
-/// Runs a shell command; its exit status and combined output.
-int run_command(const std::string& cmd, std::string* output = nullptr) {
-  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return -1;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) {
-    if (output != nullptr) output->append(buf.data(), n);
-  }
-  const int status = ::pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 /// Deletes the namespace (and stops what we left running in it) when it goes out of scope.
 class NetnsGuard {
  public:
@@ -71,6 +58,18 @@ class NetnsGuard {
 };
 
 }  // namespace
+
+int run_command(const std::string& cmd, std::string* output) {
+  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (p == nullptr) return -1;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) {
+    if (output != nullptr) output->append(buf.data(), n);
+  }
+  const int status = ::pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
 
 bool in_netns_child() { return std::getenv(kChildEnv) != nullptr; }
 

@@ -23,6 +23,10 @@
 
 namespace evigrid::testing {
 
+/// Runs a shell command (stderr folded into stdout); its exit status, and its output appended to
+/// `output` when given.
+int run_command(const std::string& cmd, std::string* output = nullptr);
+
 /// True in the re-executed child running inside the namespace.
 bool in_netns_child();
 /// Empty when namespaces can be used; otherwise why not (not root, no `ip netns`).

@@ -19,16 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int run(const std::string& cmd, std::string& out) {
-  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 TEST(RecordCamera, TwoFakeCamerasGivePairedRobotcarStereoLog) {
   EVIGRID_RUN_IN_NETNS();
   auto left = start_fake_camera_process("127.0.0.1");
@@ -37,9 +27,9 @@ TEST(RecordCamera, TwoFakeCamerasGivePairedRobotcarStereoLog) {
   const fs::path dir = fs::temp_directory_path() / ("evigrid-record-camera-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   std::string out;
-  const int rc = run(std::string(EVIGRID_CLI) + " record --camera 127.0.0.1,127.0.0.2 --duration 3 --out " +
+  const int rc = run_command(std::string(EVIGRID_CLI) + " record --camera 127.0.0.1,127.0.0.2 --duration 3 --out " +
                          dir.string(),
-                     out);
+                     &out);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("stereo pairs"), std::string::npos) << out;
 
