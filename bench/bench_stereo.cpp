@@ -1,6 +1,8 @@
 // Stereo chain stage by stage at two processing resolutions, 640×480 (the default: the seed's half
 // resolution, 32 disparities) and 1280×960 (full, 64 disparities), on ONE core (OpenCV's own
-// thread pool is set to one thread), so the latency budget of issue 8 reads stage by stage.
+// thread pool is set to one thread, evigrid's block matcher runs in a one-thread TBB arena), so
+// the latency budget of issue 8 reads stage by stage. BM_BlockMatchers puts evigrid's matcher
+// next to cv::StereoBM at 640×480 (32 disparities, block 15) on 1 and 2 threads.
 // Input: a rendered 1280×960 Bayer GBRG pair (textured road, a box, a gate arm) with known
 // geometry. Counters: heap allocations per iteration (a counting operator new), which must be 0
 // for process() after warm-up.
@@ -11,7 +13,11 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
+#include <opencv2/calib3d.hpp>
+#include <tbb/task_arena.h>
+
 #include "bench/alloc_counter.hpp"
+#include "evigrid/stereo_block_matcher.hpp"
 #include "evigrid/stereo_processor.hpp"
 #include "tests/stereo/stereo_test_scene.hpp"
 
@@ -57,7 +63,13 @@ GridGeometry local_geometry() {
   return g;
 }
 
-/// range(0): processing width (640 or 1280); range(1): 0 BM, 1 SGBM.
+/// One-thread TBB arena for the stages (the block matcher runs its stripes with tbb::parallel_for).
+tbb::task_arena& one_thread() {
+  static tbb::task_arena a(1);
+  return a;
+}
+
+/// range(0): processing width (640 or 1280); range(1): 0 BM (evigrid's), 1 SGBM, 2 cv::StereoBM.
 StereoParams params_for(const benchmark::State& state) {
   StereoParams p;
   p.camera = test::test_camera(1280, 1.8, 0.0);
@@ -75,7 +87,9 @@ StereoParams params_for(const benchmark::State& state) {
     p.model.vdisp_min_count = 16;
     p.model.ransac_tolerance_px = 2.0;
   }
-  p.disparity.matcher = state.range(1) == 1 ? MatcherKind::kSemiGlobal : MatcherKind::kBlockMatching;
+  p.disparity.matcher = state.range(1) == 1   ? MatcherKind::kSemiGlobal
+                        : state.range(1) == 2 ? MatcherKind::kOpenCvBlockMatching
+                                              : MatcherKind::kBlockMatching;
   return p;
 }
 
@@ -139,11 +153,58 @@ void BM_Disparity(benchmark::State& state) {
   StereoProcessor proc(params_for(state));
   const StereoPair& in = input_pair();
   proc.prepare(in.left, in.right, in.format);
-  proc.compute_disparity();
-  const long long a0 = evigrid::bench::allocations();
-  for (auto _ : state) benchmark::DoNotOptimize(proc.compute_disparity());
-  report_allocs(state, a0);
-  state.SetLabel(state.range(1) == 1 ? "SGBM 3-way (+V-disparity)" : "BM (+V-disparity)");
+  one_thread().execute([&] {
+    proc.compute_disparity();
+    const long long a0 = evigrid::bench::allocations();
+    for (auto _ : state) benchmark::DoNotOptimize(proc.compute_disparity());
+    report_allocs(state, a0);
+  });
+  state.SetLabel(state.range(1) == 1   ? "SGBM 3-way (+V-disparity)"
+                 : state.range(1) == 2 ? "cv::StereoBM (+V-disparity)"
+                                       : "evigrid BM (+V-disparity)");
+}
+
+/// The two block matchers alone at 640×480 (32 disparities, block 15, the shipped knobs) on the
+/// prepared test pair. range(0): threads (OpenCV's pool / the TBB arena); range(1): 0 evigrid's
+/// BlockMatcher, 1 cv::StereoBM.
+void BM_BlockMatchers(benchmark::State& state) {
+  StereoParams p = params_for(state);  // range(0) is not 1280: the 640×480 settings
+  p.disparity.matcher = MatcherKind::kBlockMatching;
+  ImagePreparer prep(p.camera, p.image);
+  const StereoPair& in = input_pair();
+  prep.prepare(in.left, in.right, in.format);
+  const cv::Mat left = prep.left().clone(), right = prep.right().clone();
+  const int threads = static_cast<int>(state.range(0));
+  cv::Mat disp(left.size(), CV_16SC1);
+  if (state.range(1) == 1) {
+    const DisparityParams& d = p.disparity;
+    auto bm = cv::StereoBM::create(d.num_disparities, d.block_size);
+    bm->setPreFilterType(cv::StereoBM::PREFILTER_XSOBEL);
+    bm->setPreFilterCap(d.prefilter_cap);
+    bm->setTextureThreshold(d.texture_threshold);
+    bm->setUniquenessRatio(d.uniqueness_ratio);
+    bm->setSpeckleWindowSize(d.speckle_window);
+    bm->setSpeckleRange(d.speckle_range);
+    bm->setDisp12MaxDiff(-1);
+    cv::setNumThreads(threads);
+    bm->compute(left, right, disp);
+    const long long a0 = evigrid::bench::allocations();
+    for (auto _ : state) bm->compute(left, right, disp);
+    report_allocs(state, a0);
+    cv::setNumThreads(1);
+    state.SetLabel("cv::StereoBM");
+  } else {
+    BlockMatcher bm(p.disparity);
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      bm.compute(left, right, disp);
+      const long long a0 = evigrid::bench::allocations();
+      for (auto _ : state) bm.compute(left, right, disp);
+      report_allocs(state, a0);
+    });
+    state.SetLabel("evigrid BlockMatcher");
+  }
+  benchmark::DoNotOptimize(disp.data);
 }
 
 void BM_VDisparity(benchmark::State& state) {
@@ -200,22 +261,26 @@ void BM_WholeChain(benchmark::State& state) {
   StereoProcessor proc(params_for(state));
   EvidenceGrid sg(local_geometry());
   const StereoPair& in = input_pair();
-  proc.process(in, sg);  // warm-up
-  const long long a0 = evigrid::bench::allocations();
-  for (auto _ : state) benchmark::DoNotOptimize(proc.process(in, sg).status);
-  report_allocs(state, a0);
-  state.SetLabel(state.range(1) == 1 ? "SGBM" : "BM");
+  one_thread().execute([&] {
+    proc.process(in, sg);  // warm-up
+    const long long a0 = evigrid::bench::allocations();
+    for (auto _ : state) benchmark::DoNotOptimize(proc.process(in, sg).status);
+    report_allocs(state, a0);
+  });
+  state.SetLabel(state.range(1) == 1 ? "SGBM" : state.range(1) == 2 ? "cv::StereoBM" : "evigrid BM");
 }
 
 void sizes(benchmark::internal::Benchmark* b) { b->Args({640, 0})->Args({1280, 0})->Unit(benchmark::kMillisecond); }
 void sizes_and_matchers(benchmark::internal::Benchmark* b) {
-  b->Args({640, 0})->Args({640, 1})->Args({1280, 0})->Args({1280, 1})->Unit(benchmark::kMillisecond);
+  b->Args({640, 0})->Args({640, 2})->Args({640, 1})->Args({1280, 0})->Args({1280, 2})->Args({1280, 1});
+  b->Unit(benchmark::kMillisecond);
 }
 
 BENCHMARK(BM_Demosaic)->Apply(sizes);  // both images, Bayer GBRG → grey, at the input size
 BENCHMARK(BM_Rectify)->Apply(sizes);   // both images, bilinear remap at the input size
 BENCHMARK(BM_Downscale)->Args({640, 0})->Unit(benchmark::kMillisecond);  // 1280×960 → 640×480
 BENCHMARK(BM_Disparity)->Apply(sizes_and_matchers);
+BENCHMARK(BM_BlockMatchers)->Args({1, 0})->Args({1, 1})->Args({2, 0})->Args({2, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VDisparity)->Apply(sizes);
 BENCHMARK(BM_GroundFit)->Apply(sizes);
 BENCHMARK(BM_ObstaclesUDisparity)->Apply(sizes);

@@ -152,7 +152,9 @@ stereo:
     # values below are in processing pixels: scale them with this.
     scale: 0.5
   disparity:
-    # bm (OpenCV StereoBM, the seed's block matching) or sgbm (StereoSGBM, denser, ~2.5x slower).
+    # bm (the seed's block matching: evigrid's own matcher, the disparities of OpenCV StereoBM
+    # without its per-frame allocations), opencv_bm (cv::StereoBM itself) or sgbm (StereoSGBM,
+    # denser, ~2.5x slower).
     matcher: bm
     num_disparities: 32    # multiple of 16; 32 at 640x480 sees from 3.7 m [px]
     block_size: 15         # BM block, odd >= 5 (the seed's 15) [px]

@@ -4,7 +4,11 @@
 namespace evigrid {
 
 DisparityMatcher::DisparityMatcher(const DisparityParams& params) : params_(params) {
-  if (params.matcher == MatcherKind::kBlockMatching) {
+  if (params.matcher == MatcherKind::kBlockMatching && BlockMatcher::supports(params)) {
+    own_ = std::make_unique<BlockMatcher>(params);
+  } else if (params.matcher != MatcherKind::kSemiGlobal) {
+    // cv::StereoBM: asked for, or knobs beyond the own matcher's 16-bit sums (block > 21 px or
+    // cap > 31).
     auto bm = cv::StereoBM::create(params.num_disparities, params.block_size);
     bm->setMinDisparity(0);
     bm->setPreFilterType(cv::StereoBM::PREFILTER_XSOBEL);
@@ -26,7 +30,11 @@ DisparityMatcher::DisparityMatcher(const DisparityParams& params) : params_(para
 }
 
 void DisparityMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity) {
-  matcher_->compute(left, right, disparity);
+  if (own_) {
+    own_->compute(left, right, disparity);
+  } else {
+    matcher_->compute(left, right, disparity);
+  }
 }
 
 }  // namespace evigrid

@@ -1,12 +1,16 @@
-// Disparity with OpenCV: StereoBM (the seed's block matching) or StereoSGBM, selected by config.
+// Disparity: block matching (the seed's: evigrid's own BlockMatcher, or cv::StereoBM itself, the
+// same disparities) or OpenCV's StereoSGBM, selected by config.
 // Output is OpenCV's fixed point (CV_16S, disparity × 16); a pixel is valid only when its value
 // is > 0: OpenCV marks failed matches with (minDisparity − 1)·16 < 0, and d = 0 (a point at
 // infinity) carries no range, so neither may ever reach the model as a distance.
 #pragma once
 
+#include <memory>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/mat.hpp>
 
+#include "evigrid/stereo_block_matcher.hpp"
 #include "evigrid/stereo_params.hpp"
 
 namespace evigrid {
@@ -25,7 +29,8 @@ class DisparityMatcher {
 
  private:
   DisparityParams params_;
-  cv::Ptr<cv::StereoMatcher> matcher_;
+  std::unique_ptr<BlockMatcher> own_;   // kBlockMatching when BlockMatcher::supports() the knobs
+  cv::Ptr<cv::StereoMatcher> matcher_;  // otherwise
 };
 
 }  // namespace evigrid

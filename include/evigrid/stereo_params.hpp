@@ -78,10 +78,14 @@ struct ImagePrepParams {
   std::string calibration_path;
 };
 
-enum class MatcherKind : std::uint8_t { kBlockMatching, kSemiGlobal };
+/// kBlockMatching: evigrid's own block matcher (stereo_block_matcher.hpp), the algorithm of
+/// cv::StereoBM (x-Sobel prefilter, SAD, texture and uniqueness checks, speckle filter) with
+/// buffers allocated once; kOpenCvBlockMatching: cv::StereoBM itself (allocates per call).
+enum class MatcherKind : std::uint8_t { kBlockMatching, kSemiGlobal, kOpenCvBlockMatching };
 
 struct DisparityParams {
   /// Block matching as the seed (15-px blocks, disparity 0–32); SGBM is the denser alternative.
+  /// Both block matchers take the same knobs and give the same disparities.
   MatcherKind matcher = MatcherKind::kBlockMatching;
   int num_disparities = 32;  // multiple of 16 [px]
   int block_size = 15;       // BM block (odd, ≥ 5) [px]

@@ -5,3 +5,4 @@ evigrid_add_test(test_stereo_rectify SOURCES test_stereo_rectify.cpp LIBS evigri
 evigrid_add_test(test_stereo_config SOURCES test_stereo_config.cpp LIBS evigrid_config)
 evigrid_add_test(test_stereo_debug SOURCES test_stereo_debug.cpp LIBS evigrid_output)
 evigrid_add_test(test_stereo_sim SOURCES test_stereo_sim.cpp LIBS evigrid_sim TIMEOUT 600)
+evigrid_add_test(test_stereo_block_matcher SOURCES test_stereo_block_matcher.cpp LIBS evigrid_sim TIMEOUT 600)

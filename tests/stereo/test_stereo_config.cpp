@@ -75,6 +75,15 @@ TEST(StereoConfig, AbsentSectionKeepsTheSeedDefaults) {
   EXPECT_DOUBLE_EQ(s.camera.baseline_m, 0.239983);
 }
 
+TEST(StereoConfig, MatcherChoosesTheBlockMatcher) {
+  const auto matcher = [](const char* name) {
+    return read(std::string("stereo:\n  disparity:\n    matcher: ") + name + "\n").stereo.disparity.matcher;
+  };
+  EXPECT_EQ(matcher("bm"), MatcherKind::kBlockMatching);  // evigrid's own
+  EXPECT_EQ(matcher("opencv_bm"), MatcherKind::kOpenCvBlockMatching);
+  EXPECT_EQ(matcher("sgbm"), MatcherKind::kSemiGlobal);
+}
+
 TEST(StereoConfig, BadValuesNameTheKey) {
   struct Case {
     const char* yaml;

@@ -77,9 +77,13 @@ void read_stereo_image(ConfigNode node, ImagePrepParams& p, const StereoCamera& 
 }
 
 void read_stereo_disparity(ConfigNode node, DisparityParams& p) {
-  std::string m = p.matcher == MatcherKind::kBlockMatching ? "bm" : "sgbm";
-  node.get_choice("matcher", m, {"bm", "sgbm"});
-  p.matcher = m == "bm" ? MatcherKind::kBlockMatching : MatcherKind::kSemiGlobal;
+  std::string m = p.matcher == MatcherKind::kBlockMatching ? "bm"
+                  : p.matcher == MatcherKind::kOpenCvBlockMatching ? "opencv_bm"
+                                                                    : "sgbm";
+  node.get_choice("matcher", m, {"bm", "opencv_bm", "sgbm"});
+  p.matcher = m == "bm"          ? MatcherKind::kBlockMatching
+              : m == "opencv_bm" ? MatcherKind::kOpenCvBlockMatching
+                                 : MatcherKind::kSemiGlobal;
   node.get("num_disparities", p.num_disparities, 16, 256);
   if (p.num_disparities % 16 != 0) node.fail("num_disparities", "must be a multiple of 16");
   node.get("block_size", p.block_size, 5, 255);
