@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "pipeline/alloc_scope.hpp"
 #include "pipeline/pipeline_impl.hpp"
 
 #if defined(__SANITIZE_THREAD__)
@@ -224,7 +225,10 @@ void Pipeline::Impl::finish_unit(FrameUnit* u) {
   if (stages.map != nullptr) stages.map->lifelong(*u);
   u->stamps.end(Stage::kLifelong);
   u->stamps.begin(Stage::kSinks);
-  for (FrameSink* s : stages.sinks) s->on_frame(*u);
+  {
+    const OutputSinkScope scope;  // evigrid bench counts the sinks' allocations apart
+    for (FrameSink* s : stages.sinks) s->on_frame(*u);
+  }
   u->stamps.end(Stage::kSinks);
   // This node is the only pusher of the channels' back rings and of free_units.
   if (u->has_laser) laser.recycle(u->laser_slot);

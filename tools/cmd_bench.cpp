@@ -99,6 +99,7 @@ bench::RunReport run_once(const config::Config& cfg, const std::filesystem::path
   r.throughput_units_per_s = stats.wall_s > 0 ? static_cast<double>(r.units) / stats.wall_s : 0.0;
   r.cpu_ms_per_unit = r.units > 0 ? 1000.0 * cpu / static_cast<double>(r.units) : 0.0;
   r.allocations_per_unit = probe.allocations_per_unit();
+  r.sink_allocations_per_unit = probe.sink_allocations_per_unit();
   for (std::size_t i = 0; i < pipeline::kStageCount; ++i) {
     const auto stage = static_cast<pipeline::Stage>(i);
     if (stage == pipeline::Stage::kSinks) continue;  // still open when the probe runs
@@ -157,11 +158,13 @@ void register_bench(CLI::App& app, Context& ctx) {
       report.settings = {
           {"threads", cfg.general.threads == 0 ? "all cores" : std::to_string(cfg.general.threads)},
           {"stereo_scale", fmt::format("{}", st.image.scale)},
-          {"disparity", st.disparity.matcher == MatcherKind::kBlockMatching ? "StereoBM" : "StereoSGBM"},
+          {"disparity", st.disparity.matcher == MatcherKind::kBlockMatching          ? "evigrid BM"
+                        : st.disparity.matcher == MatcherKind::kOpenCvBlockMatching ? "StereoBM"
+                                                                                    : "StereoSGBM"},
           {"num_disparities", std::to_string(st.disparity.num_disparities)},
-          {"block_size", std::to_string(st.disparity.matcher == MatcherKind::kBlockMatching
-                                            ? st.disparity.block_size
-                                            : st.disparity.sgbm_block_size)},
+          {"block_size", std::to_string(st.disparity.matcher == MatcherKind::kSemiGlobal
+                                            ? st.disparity.sgbm_block_size
+                                            : st.disparity.block_size)},
           {"config", cfg.source},
       };
       if (!opts->skip_paced) report.runs.push_back(run_once(cfg, log, work / "out-paced", true, opts->trace_allocations));

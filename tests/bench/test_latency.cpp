@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "bench/alloc_counter.hpp"
 #include "tools/bench/latency.hpp"
 
 namespace evigrid::bench {
@@ -29,6 +30,30 @@ TEST(Percentiles, NearestRank) {
   EXPECT_DOUBLE_EQ(one.p50_ms, 7.0);
   EXPECT_DOUBLE_EQ(one.p99_ms, 7.0);
   EXPECT_EQ(percentiles({}).count, 0U);
+}
+
+TEST(AllocationCounter, OutputSinkAllocationsAreCountedApart) {
+  auto allocate = [] {
+    void* p = ::operator new(64);
+    asm volatile("" : : "r"(p) : "memory");  // keep the call
+    ::operator delete(p);
+  };
+  const long long a0 = allocations(), s0 = sink_allocations();
+  allocate();
+  {
+    const pipeline::OutputSinkScope scope;
+    allocate();
+    allocate();
+    {
+      const pipeline::OutputSinkScope nested;
+      allocate();
+    }
+    allocate();  // still inside the outer scope
+  }
+  allocate();
+  EXPECT_EQ(allocations() - a0, 6);
+  EXPECT_EQ(sink_allocations() - s0, 4);
+  EXPECT_FALSE(pipeline::t_in_output_sinks);
 }
 
 BenchReport sample(double scale) {
@@ -74,7 +99,7 @@ TEST(EvigridBench, ShortSimulatedDriveReportsEveryField) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  for (const char* field : {"\"unpaced\"", "\"realtime_factor\"", "\"cpu_ms_per_unit\"", "\"allocations_per_unit\"",
+  for (const char* field : {"\"unpaced\"", "\"realtime_factor\"", "\"cpu_ms_per_unit\"", "\"allocations_per_unit\"", "\"sink_allocations_per_unit\"",
                             "\"peak_rss_mb\"", "\"end_to_end\"", "\"laser_grid\"", "\"stereo_prep\"", "\"merge\"",
                             "\"dropped\": {\"ins\": 0, \"laser\": 0, \"stereo\": 0}"}) {
     EXPECT_NE(text.find(field), std::string::npos) << field << "\n" << text;

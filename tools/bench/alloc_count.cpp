@@ -17,6 +17,7 @@ constexpr int kMaxTraces = 256;
 constexpr int kDepth = 28;
 struct Trace {
   std::size_t bytes = 0;
+  bool in_sinks = false;  // made inside the output sinks (counted apart)
   int depth = 0;
   void* frames[kDepth];
 };
@@ -31,6 +32,7 @@ void record(std::size_t n) {
   const int i = g_next.fetch_add(1, std::memory_order_relaxed);
   if (i < g_limit.load(std::memory_order_relaxed)) {
     g_traces[i].bytes = n;
+    g_traces[i].in_sinks = pipeline::t_in_output_sinks;
     g_traces[i].depth = ::backtrace(g_traces[i].frames, kDepth);
   }
   t_recording = false;
@@ -38,6 +40,7 @@ void record(std::size_t n) {
 }  // namespace
 
 long long process_allocations() { return allocations(); }
+long long process_sink_allocations() { return sink_allocations(); }
 
 void start_allocation_trace(int max_traces) {
   if (max_traces <= 0) return;
@@ -55,7 +58,8 @@ void print_allocation_trace(std::FILE* out) {
   std::fprintf(out, "allocation trace: %d counted allocation(s) after the warm-up, %d stack(s) below\n", total, n);
   std::fflush(out);
   for (int i = 0; i < n; ++i) {
-    std::fprintf(out, "--- allocation %d: %zu bytes\n", i, g_traces[i].bytes);
+    std::fprintf(out, "--- allocation %d: %zu bytes%s\n", i, g_traces[i].bytes,
+                 g_traces[i].in_sinks ? " (output sinks)" : " (mapping path)");
     std::fflush(out);
     ::backtrace_symbols_fd(g_traces[i].frames, g_traces[i].depth, ::fileno(out));
   }

@@ -17,6 +17,8 @@ namespace evigrid::bench {
 
 /// Heap allocations of the whole process so far (a counting operator new in the evigrid binary).
 long long process_allocations();
+/// Of those, the ones made inside the pipeline's output sinks (pipeline/alloc_scope.hpp).
+long long process_sink_allocations();
 /// From now on, record the call stacks of the next `max_traces` counted allocations (no-op without
 /// the counting operator new); print_allocation_trace() stops and prints them.
 void start_allocation_trace(int max_traces);
@@ -35,8 +37,10 @@ class LatencyProbe final : public pipeline::FrameSink {
   [[nodiscard]] const std::vector<float>& end_to_end_ms() const { return e2e_ms_; }
   [[nodiscard]] std::uint64_t units() const { return units_; }
   [[nodiscard]] std::uint64_t overflow() const { return overflow_; }
-  /// Allocations per unit between the end of the warm-up and the last unit (-1: too few units).
+  /// Allocations per unit between the end of the warm-up and the last unit (-1: too few units),
+  /// of the mapping path (everything but the output sinks) and of the output sinks.
   [[nodiscard]] double allocations_per_unit() const;
+  [[nodiscard]] double sink_allocations_per_unit() const;
 
  private:
   void push(std::vector<float>& v, float x);
@@ -48,6 +52,8 @@ class LatencyProbe final : public pipeline::FrameSink {
   std::uint64_t overflow_ = 0;
   long long allocs_at_warmup_ = -1;
   long long allocs_last_ = 0;
+  long long sink_allocs_at_warmup_ = 0;
+  long long sink_allocs_last_ = 0;
   std::uint64_t units_at_warmup_ = 0;
 };
 
@@ -68,7 +74,8 @@ struct RunReport {
   std::map<std::string, std::uint64_t> dropped;  // per stream: dropped (oldest or no slot) + skipped
   double throughput_units_per_s = 0.0;
   double cpu_ms_per_unit = 0.0;
-  double allocations_per_unit = -1.0;
+  double allocations_per_unit = -1.0;       // mapping path: all but the output sinks
+  double sink_allocations_per_unit = -1.0;  // output sinks (frame images, metrics, plots)
   std::map<std::string, Percentiles> stages;  // stage name -> percentiles; plus "end_to_end"
 };
 

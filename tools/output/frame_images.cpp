@@ -1,6 +1,7 @@
 // Frame images, the video and the final map images (see frame_images.hpp).
 #include "tools/output/frame_images.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -18,16 +19,23 @@ namespace evigrid::output {
 namespace {
 
 constexpr int kLabelPx = 18;  // caption strip above the panels
+// Captions as std::string once: cv::putText takes a const std::string&, and one built from a
+// literal per image allocates when it is longer than the small-string buffer.
+const std::string kCameraLabel = "camera";
+const std::string kLaserLabel = "laser LG";
+const std::string kStereoLabel = "stereo SG";
+const std::string kFusedLabel = "fused FG";
+const std::string kLifelongLabel = "life-long (north up)";
 
 // Copies `src` into `dst` at column `x0` below the caption strip and writes `label` above it.
-void place_panel(const cv::Mat& src, cv::Mat& dst, int x0, const char* label) {
+void place_panel(const cv::Mat& src, cv::Mat& dst, int x0, const std::string& label) {
   src.copyTo(dst(cv::Rect(x0, kLabelPx, src.cols, src.rows)));
   cv::putText(dst, label, cv::Point(x0 + 4, kLabelPx - 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
               cv::LINE_AA);
 }
 
-void write_png(const std::filesystem::path& file, const cv::Mat& image) {
-  if (!cv::imwrite(file.string(), image)) spdlog::warn("could not write {}", file.string());
+void write_png(const std::string& file, const cv::Mat& image) {
+  if (!cv::imwrite(file, image)) spdlog::warn("could not write {}", file);
 }
 
 }  // namespace
@@ -37,6 +45,10 @@ FrameImageSink::FrameImageSink(const pipeline::CoreMapStage& map, const OutputCo
     : map_(map), config_(config), out_dir_(out_dir) {
   trajectory_.reserve(1 << 16);
   if (config_.every_n_frames > 0) std::filesystem::create_directories(out_dir_ / "frames");
+  // "OUT/frames/" once; each image appends its name within the reserved capacity (no allocation).
+  frame_path_ = (out_dir_ / "frames" / "").string();
+  frame_dir_chars_ = frame_path_.size();
+  frame_path_.reserve(frame_dir_chars_ + 64);
 }
 
 void FrameImageSink::on_frame(const pipeline::FrameUnit& unit) {
@@ -73,16 +85,16 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
     } else {
       cam.setTo(cv::Scalar(0, 0, 0));
     }
-    cv::putText(composite_, "camera", cv::Point(4, kLabelPx - 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+    cv::putText(composite_, kCameraLabel, cv::Point(4, kLabelPx - 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     x0 = camera_w;
   }
-  const std::array<std::pair<const EvidenceGrid*, const char*>, 3> grids{{
-      {&unit.laser_grid, "laser LG"}, {&unit.stereo_grid, "stereo SG"}, {&unit.fused_grid, "fused FG"}}};
+  const std::array<std::pair<const EvidenceGrid*, const std::string*>, 3> grids{{
+      {&unit.laser_grid, &kLaserLabel}, {&unit.stereo_grid, &kStereoLabel}, {&unit.fused_grid, &kFusedLabel}}};
   for (const auto& [grid, label] : grids) {
     render_local_grid(*grid, grid_);
     cv::resize(grid_, panel_, cv::Size(grid_w, h), 0, 0, cv::INTER_NEAREST);
-    place_panel(panel_, composite_, x0, label);
+    place_panel(panel_, composite_, x0, *label);
     x0 += grid_w;
   }
   const GlobalMapParams& tiling = map_.map().params();
@@ -91,11 +103,13 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
   render_lifelong(map_.lifelong_layer(), map_.params().lifelong, w, window_);
   cv::resize(window_, window_panel_, cv::Size(h, h), 0, 0, cv::INTER_NEAREST);
   draw_trajectory(window_panel_, tiling, w, trajectory_, 2);
-  place_panel(window_panel_, composite_, x0, "life-long (north up)");
+  place_panel(window_panel_, composite_, x0, kLifelongLabel);
 
-  char name[32];
-  std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(unit.seq));
-  write_png(out_dir_ / "frames" / name, composite_);
+  char name[40];
+  const int len = std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(unit.seq));
+  frame_path_.resize(frame_dir_chars_);
+  frame_path_.append(name, static_cast<std::size_t>(std::max(0, len)));
+  write_png(frame_path_, composite_);
   ++images_written_;
 
   if (config_.video && !video_failed_) {
@@ -119,10 +133,10 @@ void FrameImageSink::on_finish() {
   const WorldWindow w = window_of_map(map);
   render_lifelong(map_.lifelong_layer(), map_.params().lifelong, w, final_);
   draw_trajectory(final_, map.params(), w, trajectory_, 1);
-  write_png(out_dir_ / "map_lifelong.png", final_);
+  write_png((out_dir_ / "map_lifelong.png").string(), final_);
   render_global_masses(map, MapLayer::kFused, w, final_);
   draw_trajectory(final_, map.params(), w, trajectory_, 1);
-  write_png(out_dir_ / "map_fused.png", final_);
+  write_png((out_dir_ / "map_fused.png").string(), final_);
 }
 
 }  // namespace evigrid::output

@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -40,6 +41,8 @@ class FrameImageSink final : public pipeline::FrameSink {
   const pipeline::CoreMapStage& map_;
   OutputConfig config_;
   std::filesystem::path out_dir_;
+  std::string frame_path_;          // OUT/frames/ + the current image's name (reserved once)
+  std::size_t frame_dir_chars_ = 0;
   // The poses drawn as the trajectory: a new point once the vehicle moved kTrajectoryStepM from the
   // previous one (the last point always follows the vehicle), so standing still or looping over
   // the same drive adds nothing per frame; memory grows with the distance driven only.
