@@ -249,20 +249,26 @@ temporal:
   min_evidence: 0.001
 
 lifelong:
-  # Speed-scaled seconds a cell must stay currently occupied (CO) before it is fixed (FO);
-  # the count advances by dt * min(1, speed / reference_speed_mps), so it stands still at 0 m/s.
+  # Speed-scaled seconds a cell must be seen occupied (CO) before it is fixed (FO); each occupied
+  # observation adds its observed time (max_cell_gap_s) * min(1, speed / reference_speed_mps), so the
+  # count stands still at 0 m/s.
   accumulator_s: 1.5
   reference_speed_mps: 3.0
-  # Accumulator decrease per second of free evidence (a flickering wall edge keeps its count) [1/s].
+  # Accumulator decrease per observed second of free evidence (a flickering wall edge keeps its
+  # count) [1/s].
   accumulator_decay: 1.0
-  # Seconds of free evidence that release an FO cell back to CF (real time, speed-independent) [s].
+  # Observed seconds of free evidence that release an FO cell back to CF (speed-independent) [s].
   release_s: 0.5
   # Without new information for timeout_s, CF becomes CU and CO becomes U; the timeout clock runs
   # at max(speed factor, timeout_min_rate) [s].
   timeout_s: 3.0
   timeout_min_rate: 0.25
-  # Longest slot one update counts (a gap in the data) [s].
+  # Longest slot one update counts on the timeout clock (a gap in the data) [s].
   max_slot_s: 0.5
+  # The accumulator, its decay and the FO release count per cell the time since that cell's previous
+  # observation, capped here: a cell the fused map holds only in some frame units (one sensor sees
+  # it) counts the time it was in view; one back in view after longer counts max_cell_gap_s [s].
+  max_cell_gap_s: 0.25
   # Mass the winning hypothesis of a merged cell needs to count as an observation.
   min_mass: 0.5
 

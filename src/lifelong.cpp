@@ -101,9 +101,7 @@ void LifelongLayer::update(const MergeReport& report, Timestamp t, double speed_
   const double timeout_rate = std::max(speed_factor, params.timeout_min_rate);
   clock_.timeout_clock_us += seconds_to_micros(dt_s * timeout_rate).count();
   const std::int64_t limit_us = timeout_us(params);
-  const auto acc_gain = static_cast<float>(dt_s * speed_factor);
-  const auto decay = static_cast<float>(dt_s * params.accumulator_decay);
-  const auto real_dt = static_cast<float>(dt_s);
+  const std::int64_t max_cell_gap_us = seconds_to_micros(params.max_cell_gap_s).count();
   const auto accumulator = static_cast<float>(params.accumulator_s);
   const auto release = static_cast<float>(params.release_s);
 
@@ -120,6 +118,11 @@ void LifelongLayer::update(const MergeReport& report, Timestamp t, double speed_
     auto state = timed_out(static_cast<LifelongState>(tile->state[i]), clock_.timeout_clock_us - tile->last_clock_us[i],
                            limit_us);
     float acc = state == LifelongState::kU ? 0.0F : tile->accumulator_s[i];
+    // Observed time since this cell's previous observation (0 at its first), capped at max_cell_gap_s.
+    const std::int64_t previous_us = tile->last_update_us[i];
+    const std::int64_t gap_us =
+        previous_us == 0 ? 0 : std::clamp<std::int64_t>(now_us - previous_us, 0, max_cell_gap_us);
+    const double gap_s = static_cast<double>(gap_us) * 1e-6;
     if (obs == Observation::kOccupied) {
       if (state == LifelongState::kFO) {
         acc = 0.0F;  // contrary count restarts
@@ -130,7 +133,7 @@ void LifelongLayer::update(const MergeReport& report, Timestamp t, double speed_
         // (they timed out to U). A count left by something that passed earlier has already decayed
         // during the free frames in between (accumulator_decay).
         state = LifelongState::kCO;
-        acc += acc_gain;
+        acc += static_cast<float>(gap_s * speed_factor);
         if (acc >= accumulator) {
           state = LifelongState::kFO;
           acc = 0.0F;
@@ -138,14 +141,14 @@ void LifelongLayer::update(const MergeReport& report, Timestamp t, double speed_
       }
     } else {  // free
       if (state == LifelongState::kFO) {
-        acc += real_dt;
+        acc += static_cast<float>(gap_s);
         if (acc >= release) {
           state = LifelongState::kCF;
           acc = 0.0F;
         }
       } else {
         state = LifelongState::kCF;
-        acc = std::max(0.0F, acc - decay);
+        acc = std::max(0.0F, acc - static_cast<float>(gap_s * params.accumulator_decay));
       }
     }
     tile->state[i] = static_cast<std::uint8_t>(state);

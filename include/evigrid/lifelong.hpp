@@ -3,22 +3,30 @@
 // Same tiling as GlobalMap (TileCoord, index in tile), tiles created on first observation.
 //
 // Rules (decided here, pinned by tests/core/test_lifelong.cpp). An update receives the fused
-// MergeReport of one frame, the frame time t and the vehicle speed v. The slot length is
-// dt = t − t_previous_update, clamped to [0, max_slot_s] (0 at the first update). Speed factor
-// s(v) = min(1, |v| / reference_speed_mps): 0 standing still, 1 at or above the reference speed.
+// MergeReport of one frame, the frame time t and the vehicle speed v. The layer's slot length is
+// dt = t − t_previous_update, clamped to [0, max_slot_s] (0 at the first update); it drives the
+// timeout clock. Speed factor s(v) = min(1, |v| / reference_speed_mps): 0 standing still, 1 at or
+// above the reference speed.
 // - Observation of a touched cell, from its combined (post-merge) BBA: "occupied" when
 //   m(O) > m(F) and m(O) ≥ min_mass; "free" when m(F) > m(O) and m(F) ≥ min_mass; otherwise
 //   no information (the cell is left as it is).
-// - Occupied: U/CF/CU → CO; CO: accumulator += dt·s(v) and, once accumulator ≥ accumulator_s,
+// - Observed time: an observation of a cell counts the time since that cell's previous
+//   observation (occupied or free, last_update_us): g = min(t − t_cell_previous, max_cell_gap_s),
+//   0 at its first. So a cell counts the time it was in view, not the number of frame units that
+//   touched it: the fused map holds a cell only in the units whose sensor saw it (on the default
+//   drive the right facade only in about 2 units of 3), and counting the unit slot gave a facade
+//   seen occupied for 1.6 s only 1.25 s. A cell unseen for longer than max_cell_gap_s (out of
+//   view) is credited max_cell_gap_s, not the time it was away.
+// - Occupied: U/CF/CU → CO; CO: accumulator += g·s(v) and, once accumulator ≥ accumulator_s,
 //   → FO (accumulator restarts at 0, now counting contrary evidence); FO: contrary count → 0.
-//   So the accumulator counts speed-scaled seconds of occupation: standing still it does not
-//   advance, and a waiting pedestrian beside a stopped vehicle never becomes FO. A re-initialised
-//   ("arrived") cell keeps its count: only the decay below lowers it, so a wall edge that flips
-//   between hit and crossed from scan to scan still becomes FO.
-// - Free: U/CU/CF → CF; CO → CF; in both the accumulator decays, −= dt·accumulator_decay (floor
+//   So the accumulator counts speed-scaled seconds of observed occupation: standing still it does
+//   not advance, and a waiting pedestrian beside a stopped vehicle never becomes FO. A
+//   re-initialised ("arrived") cell keeps its count: only the decay below lowers it, so a wall edge
+//   that flips between hit and crossed from scan to scan still becomes FO.
+// - Free: U/CU/CF → CF; CO → CF; in both the accumulator decays, −= g·accumulator_decay (floor
 //   0), so a wall-edge cell that flickers keeps most of its count while a cell a pedestrian
-//   crossed returns to 0. FO: contrary count += dt (real time, not speed-scaled: a parked car that
-//   drives off while the vehicle waits must still be released); once ≥ release_s → CF with
+//   crossed returns to 0. FO: contrary count += g (observed time, not speed-scaled: a parked car
+//   that drives off while the vehicle waits must still be released); once ≥ release_s → CF with
 //   accumulator 0 (the paper's dashed corrective arrows).
 // - Timeout (lazy): the layer keeps a timeout clock advancing by dt·max(s(v), timeout_min_rate).
 //   A CF cell whose last observation is older than timeout_s on that clock reads CU; a CO cell
@@ -50,6 +58,7 @@ struct LifelongParams {
   double timeout_min_rate = 0.25;      // timeout clock rate standing still, in [0, 1]
   double reference_speed_mps = 3.0;    // [m/s] speed at which the speed factor reaches 1
   double max_slot_s = 0.5;             // [s] longest slot one update counts (gaps in the data)
+  double max_cell_gap_s = 0.25;        // [s] longest time one observation of a cell counts (g above)
   float min_mass = 0.5F;               // mass the winning hypothesis needs to count as observed
   friend bool operator==(const LifelongParams&, const LifelongParams&) = default;
 };

@@ -22,7 +22,7 @@ laser: {lambda: 0.6, layers: [1, 3], min_range_m: 1.0, max_range_m: 40, clear_to
 fusion: {full_confidence_range_m: 15, min_alpha: 0.1, max_alpha: 0.9}
 temporal: {mass_cap: 0.95, conflict_threshold: 0.6, min_evidence: 0.01}
 lifelong: {accumulator_s: 2.5, accumulator_decay: 0.5, release_s: 0.6, timeout_s: 4, timeout_min_rate: 0.5,
-           reference_speed_mps: 2.0, max_slot_s: 0.3, min_mass: 0.6}
+           reference_speed_mps: 2.0, max_slot_s: 0.3, max_cell_gap_s: 0.4, min_mass: 0.6}
 )");
   EXPECT_EQ(c.grid.local, (LocalGridParams{0.25, -5.0, 45.0, -20.0, 30.0}));
   EXPECT_EQ(c.grid.global, (GlobalMapParams{0.25, 64}));
@@ -43,7 +43,7 @@ lifelong: {accumulator_s: 2.5, accumulator_decay: 0.5, release_s: 0.6, timeout_s
   EXPECT_FALSE(l.ground_echoes_clear);
   EXPECT_EQ(c.fusion, (FusionParams{15.0, 0.1, 0.9}));
   EXPECT_EQ(c.temporal, (TemporalParams{0.95F, 0.6F, 0.01F}));
-  EXPECT_EQ(c.lifelong, (LifelongParams{2.5, 0.5, 0.6, 4.0, 0.5, 2.0, 0.3, 0.6F}));
+  EXPECT_EQ(c.lifelong, (LifelongParams{2.5, 0.5, 0.6, 4.0, 0.5, 2.0, 0.3, 0.4, 0.6F}));
 }
 
 TEST(MappingConfig, AbsentSectionsKeepTheCodeDefaults) {
@@ -81,6 +81,7 @@ TEST(MappingConfig, BadValuesAreRefusedNamingTheKey) {
            Case{"lifelong: {timeout_min_rate: 2}\n", "lifelong.timeout_min_rate"},
            Case{"lifelong: {min_mass: 0}\n", "lifelong.min_mass"},
            Case{"lifelong: {max_slot_s: 0}\n", "lifelong.max_slot_s"},
+           Case{"lifelong: {max_cell_gap_s: 0}\n", "lifelong.max_cell_gap_s"},
        }) {
     const std::string e = error_of(c.yaml);
     EXPECT_NE(e.find(c.key), std::string::npos) << c.yaml << " -> " << e;

@@ -209,18 +209,61 @@ TEST(LifelongLayer, WallEdgeFlippingWithConflictKeepsItsCount) {
   EXPECT_TRUE(fixed);
 }
 
-TEST(LifelongLayer, LongGapsCountAsOneMaxSlot) {
+TEST(LifelongLayer, LongGapsCountAsOneMaxCellGap) {
+  // A gap in the data and a cell out of view both count max_cell_gap_s (0.25 s), not 10 s.
   LifelongParams p = test_params();
-  p.max_slot_s = 0.5;
   Scenario s(p);
   s.step("O", 5.0);
-  s.step("O", 5.0, 0.0, 10'000'000);  // 10 s later: counts 0.5 s
+  s.step("O", 5.0, 0.0, 10'000'000);  // 10 s later: counts 0.25 s
   EXPECT_EQ(s.states(1), "o");
+  p.max_cell_gap_s = 2.0;
   p.max_slot_s = 2.0;
   Scenario s2(p);
   s2.step("O", 5.0);
-  s2.step("O", 5.0, 0.0, 10'000'000);
+  s2.step("O", 5.0, 0.0, 10'000'000);  // counts 2 s >= accumulator 1 s
   EXPECT_EQ(s2.states(1), "#");
+}
+
+TEST(LifelongLayer, CellSeenInOneUnitOfThreeCountsTheTimeItWasInView) {
+  // Cell 1 is held by the fused map only in every third frame unit (one sensor of two sees it,
+  // as the right facade on the default drive); cell 0 is seen in every unit. Both are in view the
+  // same time, so both become FO after 1.0 s of observation: cell 1 counts 0.24 s per observation
+  // (the time since its previous one), not the unit slot of 0.08 s.
+  Scenario s(test_params());
+  std::string fo_at_frame;
+  for (int k = 0; k < 18; ++k) {
+    s.step(k % 3 == 0 ? "OO" : "O", 5.0);
+    fo_at_frame += s.states(2)[1];
+  }
+  // Observations of cell 1 at frames 0, 3, 6, 9, 12, 15: 0, 0.24, 0.48, 0.72, 0.96, 1.20 s.
+  EXPECT_EQ(fo_at_frame, "oooooooooooooo" "o###");
+  EXPECT_EQ(s.states(2), "##");
+  // Unit slots (the rule before): 5 observations of 0.08 s = 0.4 s, nowhere near 1.0 s.
+  // Beyond max_cell_gap_s a gap counts only the cap: seen in one unit of five (0.4 s apart) with
+  // a cap of 0.25 s, the cell needs 4 counted gaps after its first: frame 20.
+  Scenario t(test_params());
+  std::string t_states;
+  for (int k = 0; k < 25; ++k) {
+    t.step(k % 5 == 0 ? "OO" : "O", 5.0);
+    t_states += t.states(2)[1];
+  }
+  EXPECT_EQ(t_states, "oooooooooooooooooooo" "#####");
+}
+
+TEST(LifelongLayer, StandingStillTheObservedTimeCountsNothing) {
+  // The per-cell observed time is speed-scaled like before: a cell seen in one unit of three
+  // beside a stopped vehicle for 20 s stays CO, and becomes FO once the vehicle drives.
+  Scenario s(test_params());
+  int frame = 0;
+  auto run = [&](int n, double speed_mps) {
+    for (int k = 0; k < n; ++k, ++frame) s.step(frame % 3 == 0 ? "FO" : "F", speed_mps);
+  };
+  run(250, 0.0);  // frames 0-249, cell 1 last seen at 249
+  EXPECT_EQ(s.states(2), "fo");
+  run(12, 5.0);  // seen at 252, 255, 258, 261: 4 x 0.24 s = 0.96 s
+  EXPECT_EQ(s.states(2), "fo");
+  run(3, 5.0);  // 264: 1.20 s
+  EXPECT_EQ(s.states(2), "f#");
 }
 
 TEST(LifelongLayer, WeakEvidenceCountsOnlyAboveMinMass) {

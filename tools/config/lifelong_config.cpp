@@ -14,6 +14,8 @@ void read_lifelong(ConfigNode node, LifelongParams& out) {
   if (!(out.reference_speed_mps > 0.0)) node.fail("reference_speed_mps", "must be greater than 0");
   node.get("max_slot_s", out.max_slot_s, 0.0, 60.0);
   if (!(out.max_slot_s > 0.0)) node.fail("max_slot_s", "must be greater than 0");
+  node.get("max_cell_gap_s", out.max_cell_gap_s, 0.0, 60.0);
+  if (!(out.max_cell_gap_s > 0.0)) node.fail("max_cell_gap_s", "must be greater than 0");
   node.get("min_mass", out.min_mass, 0.0F, 1.0F);
   if (!(out.min_mass > 0.0F)) node.fail("min_mass", "must be greater than 0");
   node.finish();
