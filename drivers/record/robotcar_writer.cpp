@@ -1,6 +1,7 @@
 // RobotCar-format log writer: see robotcar_writer.hpp for the layout and the crash-safety rules.
 #include "drivers/record/robotcar_writer.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cmath>
@@ -10,7 +11,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <opencv2/imgcodecs.hpp>
+#include <png.h>
+#include <zlib.h>
+
+#include <opencv2/core/mat.hpp>
 
 namespace evigrid::drivers::record {
 namespace fs = std::filesystem;
@@ -198,20 +202,67 @@ void RobotcarWriter::append_line(LineFile& f, const std::string& line) {
   }
 }
 
+namespace {
+
+void png_append(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + n);
+}
+void png_no_flush(png_structp /*png*/) {}
+[[noreturn]] void png_on_error(png_structp png, png_const_charp /*message*/) { png_longjmp(png, 1); }
+void png_on_warning(png_structp /*png*/, png_const_charp /*message*/) {}
+
+/// Encodes an 8-bit grey image into `out` (cleared first); false on a libpng error. No C++ object
+/// with a destructor lives in this frame: libpng reports errors by longjmp.
+///
+/// Level 1 (the default) codes Huffman-only with the Average filter on every row: on noisy camera
+/// images string matching finds little, and one fixed filter skips libpng's adaptive choice (all
+/// five filters tried per row). Measured on a simulated 1280 x 960 Bayer frame: ~0.6 of the time
+/// of the adaptive filter at +0.8 % file size (Sub, OpenCV's fast choice, is +8 %). Other levels
+/// keep libpng's adaptive filters.
+bool encode_png(const cv::Mat& img, int level, std::vector<unsigned char>& out) {
+  out.clear();
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, png_on_error, png_on_warning);
+  if (png == nullptr) return false;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr) {
+    png_destroy_write_struct(&png, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png)) != 0) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_set_write_fn(png, &out, png_append, png_no_flush);
+  png_set_compression_level(png, level);
+  if (level == 1) {
+    png_set_compression_strategy(png, Z_HUFFMAN_ONLY);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_AVG);
+  } else {
+    png_set_compression_strategy(png, Z_DEFAULT_STRATEGY);  // as OpenCV's imencode set it before
+  }
+  png_set_IHDR(png, info, static_cast<png_uint_32>(img.cols), static_cast<png_uint_32>(img.rows), 8,
+               PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (int r = 0; r < img.rows; ++r) png_write_row(png, img.ptr<png_byte>(r));
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+}  // namespace
+
 void RobotcarWriter::write_png(const fs::path& file, const cv::Mat& img) {
   if (img.empty() || img.type() != CV_8UC1) {
     throw WriteError(file.string() + ": expected a non-empty 8-bit single-channel image");
   }
-  std::vector<unsigned char> buf;
-  // Level 1 (the fastest deflate) codes Huffman-only: on noisy camera images string matching finds
-  // little, and skipping it encodes a 1280 x 960 frame in ~60 % of the time with ~3 % smaller files.
-  // The strategy must follow the level (OpenCV resets it when the level is set).
-  std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression};
-  if (options_.png_compression == 1) {
-    params.insert(params.end(), {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
+  // Reserve once for an uncompressed frame plus headers: no reallocation while encoding.
+  const std::size_t raw = static_cast<std::size_t>(img.rows) * (static_cast<std::size_t>(img.cols) + 1) + 4096;
+  if (png_buf_.capacity() < raw) png_buf_.reserve(raw + raw / 8);
+  if (!encode_png(img, std::clamp(options_.png_compression, 0, 9), png_buf_)) {
+    throw WriteError(file.string() + ": PNG encoding failed");
   }
-  if (!cv::imencode(".png", img, buf, params)) throw WriteError(file.string() + ": PNG encoding failed");
-  write_file_atomic(file, buf, options_.fsync);
+  write_file_atomic(file, png_buf_, options_.fsync);
 }
 
 void RobotcarWriter::write_ldmrs(Timestamp t, std::span<const Eigen::Vector3d> points_m) {

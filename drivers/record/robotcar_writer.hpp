@@ -17,6 +17,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
@@ -121,6 +122,7 @@ class RobotcarWriter {
   LineFile stereo_;
   LineFile ins_;
   LineFile vo_;
+  std::vector<unsigned char> png_buf_;  // encoded PNG, reused from frame to frame
 };
 
 }  // namespace evigrid::drivers::record

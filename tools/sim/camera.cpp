@@ -24,10 +24,13 @@ using Eigen::Vector3f;
 constexpr double kNear = 0.1;  // near clipping plane [m]
 constexpr int kBandRows = 16;
 
+struct MipThresholds;
+
 struct Face {
   int object_id = 0;
   Material material = Material::kPlaster;
   const Texture* texture = nullptr;  // texture_for(material), looked up once per face
+  const MipThresholds* mip = nullptr;  // the texture's level thresholds for this camera
   Vector3f rgb;       // base colour × diffuse lighting
   Vector3d n;         // unit normal, camera frame
   double c = 0.0;     // n · p for points p of the face (camera frame)
@@ -185,14 +188,72 @@ Intrinsics intrinsics_of(const Scene& s) {
   return Intrinsics{m.fx_px, m.fy_px, m.cx_px, m.cy_px, m.width, m.height};
 }
 
-/// Renders a view; calls emit(u, v, rgb, depth, id) for every pixel of every row, rows of one band
-/// in order, bands in parallel.
+/// The squared level thresholds of one texture for one focal length: level k + 1 is passed when
+/// a² ≥ k2[k + 1]·c for a pixel footprint a / (fx·√c) [m] (k2[j] = (2^(j − 0.5)·texel·fx)²).
+struct MipThresholds {
+  const Texture* texture = nullptr;
+  double fx = 0.0;
+  std::array<double, Texture::kSizeLog2 + 1> k2{};
+};
+
+MipThresholds mip_thresholds(const Texture& t, double fx) {
+  MipThresholds m;
+  m.texture = &t;
+  m.fx = fx;
+  for (int j = 1; j <= Texture::kSizeLog2; ++j) {
+    const double x = t.level_start(j) * t.texel_m * fx;
+    m.k2[static_cast<std::size_t>(j)] = x * x;
+  }
+  return m;
+}
+
+/// The mip level Texture::level_of(a / (fx·√c)) gives, for a, c > 0, decided without the square
+/// root and the two divisions: squared comparisons against the thresholds, and only a comparison
+/// within a relative 1e-9 of its threshold (far above the ~1e-15 rounding of either form) falls
+/// back to the exact footprint, so the level is the same bit for bit.
+inline int mip_level(const MipThresholds& m, double a, double c) {
+  const double a2 = a * a;
+  int level = 0;
+  while (level < Texture::kSizeLog2) {
+    const double rhs = m.k2[static_cast<std::size_t>(level) + 1] * c;
+    if (a2 < rhs * (1.0 - 1e-9)) return level;
+    if (a2 < rhs * (1.0 + 1e-9)) return m.texture->level_of(a / (m.fx * std::sqrt(c)));
+    ++level;
+  }
+  return level;
+}
+
+/// Per-material thresholds for the camera's fx (texture_for order); 110 products per view.
+std::array<MipThresholds, 11> mip_table(double fx) {
+  std::array<MipThresholds, 11> table;
+  for (int i = 0; i < 11; ++i) {
+    table[static_cast<std::size_t>(i)] = mip_thresholds(texture_for(static_cast<Material>(i)), fx);
+  }
+  return table;
+}
+
+/// One rendered row: linear RGB in [0, 1] without noise, depth along the optical axis (0 sky) and
+/// object id per pixel.
+struct RowOut {
+  const Vector3f* rgb;
+  const float* depth;
+  const int* id;
+};
+
+/// Renders a view; calls emit(v, row) once per row, rows of one band in order, bands in parallel.
 template <class Emit>
 void render_rows(const Scene& s, double t_s, const Pose3& scene_camera, const Emit& emit) {
   const Intrinsics k = intrinsics_of(s);
   std::vector<Face> faces;
   faces.reserve(4096);
   collect_faces(s, t_s, scene_camera, k, faces);
+  const std::array<MipThresholds, 11> mips = mip_table(k.fx);
+  for (Face& f : faces) f.mip = &mips[static_cast<std::size_t>(f.material)];
+  const MipThresholds& road_mip = mips[static_cast<std::size_t>(Material::kRoad)];
+  const MipThresholds& pave_mip = mips[static_cast<std::size_t>(Material::kPavement)];
+  // Per-column ray slope (u − cx)/fx: the same expression as per pixel, evaluated once per column.
+  std::vector<double> du(static_cast<std::size_t>(k.width));
+  for (int u = 0; u < k.width; ++u) du[static_cast<std::size_t>(u)] = (u - k.cx) / k.fx;
   const Eigen::Matrix3d r = scene_camera.linear();
   const Vector3d cam_pos = scene_camera.translation();
   const int bands = (k.height + kBandRows - 1) / kBandRows;
@@ -204,6 +265,9 @@ void render_rows(const Scene& s, double t_s, const Pose3& scene_camera, const Em
     std::vector<const Face*> band_faces;
     std::vector<float> depth(static_cast<std::size_t>(k.width));
     std::vector<int> fid(static_cast<std::size_t>(k.width));
+    std::vector<Vector3f> out_rgb(static_cast<std::size_t>(k.width));
+    std::vector<float> out_depth(static_cast<std::size_t>(k.width));
+    std::vector<int> out_id(static_cast<std::size_t>(k.width));
     for (int band = range.begin(); band != range.end(); ++band) {
       const int v0 = band * kBandRows;
       const int v1 = std::min(k.height, v0 + kBandRows);
@@ -252,39 +316,52 @@ void render_rows(const Scene& s, double t_s, const Pose3& scene_camera, const Em
         }
         // Shade the visible surface of each pixel.
         for (int u = 0; u < k.width; ++u) {
-          const Vector3d d(1.0, (u - k.cx) / k.fx, dv);
-          const int id = fid[static_cast<std::size_t>(u)];
+          const auto iu = static_cast<std::size_t>(u);
+          const Vector3d d(1.0, du[iu], dv);
+          const int id = fid[iu];
           if (id >= 0) {
             const Face& f = faces[static_cast<std::size_t>(id)];
-            const double lambda = depth[static_cast<std::size_t>(u)];
+            const double lambda = depth[iu];
             const Vector3d p = lambda * d;
             const Vector3d q = p - f.tex_o;
-            const double cos_t = std::max(0.05, std::abs(f.n.dot(d)) / d.norm());
-            const double foot = lambda * d.norm() / (k.fx * std::sqrt(cos_t));
-            const float tex = f.texture->sample(q.dot(f.tex_a), q.dot(f.tex_b), foot);
-            emit(u, v, Vector3f(f.rgb * tex), static_cast<float>(lambda), f.object_id);
+            const double dn = d.norm();
+            const double cos_t = std::max(0.05, std::abs(f.n.dot(d)) / dn);
+            // Footprint λ‖d‖ / (fx·√cos_t) [m] decides the mip level (mip_level: same level).
+            const int level = mip_level(*f.mip, lambda * dn, cos_t);
+            const float tex = f.texture->sample_level(q.dot(f.tex_a), q.dot(f.tex_b), level);
+            out_rgb[iu] = Vector3f(f.rgb * tex);
+            out_depth[iu] = static_cast<float>(lambda);
+            out_id[iu] = f.object_id;
             continue;
           }
           const Vector3d ds = r * d;
           if (ds.z() > 1e-9 && cam_pos.z() < 0.0) {
             const double lambda = -cam_pos.z() / ds.z();
             const Vector3d p = cam_pos + lambda * ds;
-            const double cos_t = ds.z() / ds.norm();
-            const double foot = lambda * ds.norm() / (k.fx * std::sqrt(std::max(0.02, cos_t)));
+            const double dsn = ds.norm();
+            const double cos_t = ds.z() / dsn;
+            // Footprint λ‖ds‖ / (fx·√max(0.02, cos_t)) [m].
+            const double a = lambda * dsn;
+            const double c = std::max(0.02, cos_t);
             const double off = std::abs(p.y() - s.road_axis_y_m);
             Vector3f rgb;
             if (off <= s.road_half_width_m) {
               const bool line = off < 0.07 && std::fmod(std::abs(p.x()), 6.0) < 3.0;
-              rgb = (line ? line_rgb : road_rgb) * road.sample(p.x(), p.y(), foot);
+              rgb = (line ? line_rgb : road_rgb) * road.sample_level(p.x(), p.y(), mip_level(road_mip, a, c));
             } else {
-              rgb = pave_rgb * pavement.sample(p.x(), p.y(), foot);
+              rgb = pave_rgb * pavement.sample_level(p.x(), p.y(), mip_level(pave_mip, a, c));
             }
-            emit(u, v, Vector3f(rgb * ground_light), static_cast<float>(lambda), kGroundId);
+            out_rgb[iu] = Vector3f(rgb * ground_light);
+            out_depth[iu] = static_cast<float>(lambda);
+            out_id[iu] = kGroundId;
             continue;
           }
           const float up = static_cast<float>(std::clamp(-ds.z() / ds.norm(), 0.0, 1.0));
-          emit(u, v, Vector3f(Vector3f(0.62F, 0.74F, 0.95F) * (0.95F - 0.2F * up)), 0.0F, kSkyId);
+          out_rgb[iu] = Vector3f(Vector3f(0.62F, 0.74F, 0.95F) * (0.95F - 0.2F * up));
+          out_depth[iu] = 0.0F;
+          out_id[iu] = kSkyId;
         }
+        emit(v, RowOut{out_rgb.data(), out_depth.data(), out_id.data()});
       }
     }
   });
@@ -328,38 +405,38 @@ void render_8bit(const Scene& s, double t_s, const Pose3& scene_camera, std::uin
   const auto& gauss = gauss_table();
   const float sigma = static_cast<float>(m.noise_sigma);
   const bool bayer = m.bayer;
-  // Per-row noise streams: the row's first pixel (u == 0) seeds its stream; rows are emitted in order.
-  struct RowState {
-    std::uint64_t state = 0;
+  const int width = m.width;
+  // Per-row noise streams: the row seeds its stream; each draw gives five 12-bit table indices.
+  render_rows(s, t_s, scene_camera, [&](int v, const RowOut& row) {
+    std::uint64_t state = splitmix64(seed ^ (static_cast<std::uint64_t>(v) * 0x9E3779B97F4A7C15ULL));
     std::uint64_t bits = 0;
     int left = 0;
-  };
-  std::vector<RowState> rows(static_cast<std::size_t>(m.height));
-  render_rows(s, t_s, scene_camera, [&](int u, int v, const Vector3f& rgb, float depth, int id) {
-    RowState& rs = rows[static_cast<std::size_t>(v)];
-    if (u == 0) rs.state = splitmix64(seed ^ (static_cast<std::uint64_t>(v) * 0x9E3779B97F4A7C15ULL));
-    if (rs.left == 0) {
-      rs.state = splitmix64(rs.state);
-      rs.bits = rs.state;
-      rs.left = 5;
+    std::uint8_t* out = img.ptr<std::uint8_t>(v);
+    const bool even_row = (v & 1) == 0;
+    for (int u = 0; u < width; ++u) {
+      if (left == 0) {
+        state = splitmix64(state);
+        bits = state;
+        left = 5;
+      }
+      const float n = gauss[static_cast<std::size_t>(bits & 4095U)];
+      bits >>= 12;
+      --left;
+      const Vector3f& rgb = row.rgb[u];
+      float value;
+      if (bayer) {
+        // GBRG: row 0 = G B, row 1 = R G.
+        const bool even_col = (u & 1) == 0;
+        value = even_row ? (even_col ? rgb.y() : rgb.z()) : (even_col ? rgb.x() : rgb.y());
+      } else {
+        value = 0.299F * rgb.x() + 0.587F * rgb.y() + 0.114F * rgb.z();
+      }
+      const float g = value * 235.0F + sigma * n;
+      out[u] = static_cast<std::uint8_t>(std::clamp(g + 0.5F, 0.0F, 255.0F));
     }
-    const float n = gauss[static_cast<std::size_t>(rs.bits & 4095U)];
-    rs.bits >>= 12;
-    --rs.left;
-    float value;
-    if (bayer) {
-      // GBRG: row 0 = G B, row 1 = R G.
-      const bool even_row = (v & 1) == 0;
-      const bool even_col = (u & 1) == 0;
-      value = even_row ? (even_col ? rgb.y() : rgb.z()) : (even_col ? rgb.x() : rgb.y());
-    } else {
-      value = 0.299F * rgb.x() + 0.587F * rgb.y() + 0.114F * rgb.z();
-    }
-    const float g = value * 235.0F + sigma * n;
-    img.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::clamp(g + 0.5F, 0.0F, 255.0F));
     if (truth != nullptr) {
-      truth->depth_m.at<float>(v, u) = depth;
-      truth->object_id.at<std::int32_t>(v, u) = id;
+      std::copy(row.depth, row.depth + width, truth->depth_m.ptr<float>(v));
+      std::copy(row.id, row.id + width, truth->object_id.ptr<std::int32_t>(v));
     }
   });
 }
@@ -373,11 +450,13 @@ void render_view(const Scene& s, double t_s, const Pose3& scene_camera, cv::Mat&
     truth->depth_m.create(m.height, m.width, CV_32FC1);
     truth->object_id.create(m.height, m.width, CV_32SC1);
   }
-  render_rows(s, t_s, scene_camera, [&](int u, int v, const Vector3f& c, float depth, int id) {
-    rgb.at<cv::Vec3f>(v, u) = cv::Vec3f(c.x(), c.y(), c.z());
+  const int width = m.width;
+  render_rows(s, t_s, scene_camera, [&](int v, const RowOut& row) {
+    auto* out = rgb.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < width; ++u) out[u] = cv::Vec3f(row.rgb[u].x(), row.rgb[u].y(), row.rgb[u].z());
     if (truth != nullptr) {
-      truth->depth_m.at<float>(v, u) = depth;
-      truth->object_id.at<std::int32_t>(v, u) = id;
+      std::copy(row.depth, row.depth + width, truth->depth_m.ptr<float>(v));
+      std::copy(row.id, row.id + width, truth->object_id.ptr<std::int32_t>(v));
     }
   });
 }

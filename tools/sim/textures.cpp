@@ -160,29 +160,12 @@ void Texture::prepare() {
   }
 }
 
-float Texture::sample(double s_m, double t_m, double footprint_m) const {
+int Texture::level_of(double footprint_m) const {
   // Level round(log2(ratio)), clamped to [0, kSizeLog2]: the first k with ratio < 2^(k + 0.5).
   const double ratio = footprint_m / texel_m;
   int level = 0;
   while (level < kSizeLog2 && ratio >= level_from_[static_cast<std::size_t>(level) + 1]) ++level;
-  const int n = kSize >> level;
-  const double scale = scale_[static_cast<std::size_t>(level)];
-  const double fs = s_m * scale - 0.5;
-  const double ft = t_m * scale - 0.5;
-  const double fl_s = std::floor(fs);
-  const double fl_t = std::floor(ft);
-  const float ws = static_cast<float>(fs - fl_s);
-  const float wt = static_cast<float>(ft - fl_t);
-  const int mask = n - 1;
-  const int x0 = static_cast<int>(static_cast<std::int64_t>(fl_s) & mask);
-  const int y0 = static_cast<int>(static_cast<std::int64_t>(fl_t) & mask);
-  const int x1 = (x0 + 1) & mask;
-  const int y1 = (y0 + 1) & mask;
-  const std::vector<float>& img = levels[static_cast<std::size_t>(level)];
-  const auto at = [&](int x, int y) { return img[static_cast<std::size_t>(y * n + x)]; };
-  const float a = at(x0, y0) + (at(x1, y0) - at(x0, y0)) * ws;
-  const float b = at(x0, y1) + (at(x1, y1) - at(x0, y1)) * ws;
-  return a + (b - a) * wt;
+  return level;
 }
 
 const Texture& texture_for(Material m) {
