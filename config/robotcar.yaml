@@ -192,6 +192,13 @@ stereo:
     alpha_a: 0.3              # m(O) = confidence * tanh(alpha_a * C_total) (the seed's 0.3)
     confidence: 0.7           # camera confidence (the seed's 0.7)
     max_range_m: 40.0         # no stereo evidence beyond [m]
+    # Laser free evidence vouches only for the scan planes (sensor_fusion.hpp): obstacle pixels
+    # outside the heights the LD-MRS layers sweep (derived from extrinsics/ldmrs.txt, the layers in
+    # laser.layer_mask and the nominal camera mounting) mark their cells hidden from the laser when
+    # at most hidden_max_in_band_frac of the cell's evidence is in band; there the laser's free
+    # mass is discounted instead of cancelling the stereo's (an open door, a raised barrier).
+    laser_band: true
+    hidden_max_in_band_frac: 0.2
 
 grid:
   # Local grid in the vehicle frame (x forward, y right), shared by the laser, stereo and fused
@@ -244,6 +251,10 @@ temporal:
   conflict_threshold: 0.5
   # Local cells with 1 - m(Omega) at most this are not merged (no information).
   min_evidence: 0.001
+  # Belief in an obstacle outside the laser band (stereo.model.laser_band) lost per fused merge
+  # in which the camera looked at the cell and saw nothing there; while it lasts, laser free
+  # evidence in the cell is discounted by it (global_map.hpp). In [0, 1].
+  hidden_decay: 0.5
 
 lifelong:
   # Speed-scaled seconds a cell must be seen occupied (CO) before it is fixed (FO); each occupied

@@ -62,12 +62,16 @@ void CoreStereoStage::prepare(const StereoPair& pair, StereoScratch& scratch) co
   if (s.status == StereoStatus::kOk) s.status = s.processor.compute_disparity();
 }
 
-void CoreStereoStage::model(StereoScratch& scratch, EvidenceGrid& sg) const {
+void CoreStereoStage::model(StereoScratch& scratch, EvidenceGrid& sg, std::span<float> hidden) const {
   auto& s = static_cast<ProcessorScratch&>(scratch);
   if (s.status == StereoStatus::kOk) {
     s.processor.estimate_ground();
     s.processor.detect_obstacles();
     s.processor.project(sg);
+    const std::span<const float> h = s.processor.hidden();
+    std::copy_n(h.begin(), std::min(h.size(), hidden.size()), hidden.begin());
+  } else {
+    std::fill(hidden.begin(), hidden.end(), kOutOfStereoView);  // the camera gave nothing to look with
   }  // else SG stays vacuous: a skipped frame adds no evidence (counted below)
   status_[static_cast<std::size_t>(s.status)].fetch_add(1, std::memory_order_relaxed);
 }
@@ -89,14 +93,21 @@ CoreFusionStage::CoreFusionStage(const FusionParams& params, const GridGeometry&
   stereo_discount_table(local, 0.0, 0.0, params, alpha_);
 }
 
-void CoreFusionStage::fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, EvidenceGrid& sg_discounted,
-                           EvidenceGrid& fg, std::span<float> conflict) const {
+void CoreFusionStage::fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, std::span<const float> sg_hidden,
+                           EvidenceGrid& sg_discounted, EvidenceGrid& fg, std::span<float> conflict,
+                           std::span<float> fused_hidden) const {
   if (sg != nullptr) {
     sg_discounted = *sg;  // same geometry: copies the planes, no allocation
     discount_stereo_by_distance(sg_discounted, alpha_);
+    // The hidden plane is a part of m(O): discounted by the same α_c.
+    const std::size_t n = std::min({sg_hidden.size(), fused_hidden.size(), alpha_.size()});
+    for (std::size_t i = 0; i < n; ++i) {
+      fused_hidden[i] =
+          sg_hidden[i] < 0.0F ? kOutOfStereoView : sg_hidden[i] * std::clamp(alpha_[i], 0.0F, 1.0F);
+    }
   }
   if (lg != nullptr && sg != nullptr) {
-    fuse_laser_stereo(*lg, sg_discounted, fg, conflict);
+    fuse_laser_stereo(*lg, sg_discounted, fused_hidden, fg, conflict);
     return;
   }
   fg = lg != nullptr ? *lg : sg_discounted;  // FG = LG or SG' (nothing to combine)
@@ -110,7 +121,8 @@ CoreMapStage::CoreMapStage(const MapStageParams& params)
 
 void CoreMapStage::merge(const FrameUnit& u) {
   const Pose2 pose = to_pose2(u.reference_pose);
-  merge_into_global(map_, u.fused_grid, pose, params_.temporal, MapLayer::kFused, fused_report_);
+  merge_into_global(map_, u.fused_grid, pose, params_.temporal, MapLayer::kFused, fused_report_,
+                    u.has_stereo ? u.fused_hidden_plane() : std::span<const float>{});
   if (u.has_laser) merge_into_global(map_, u.laser_grid, pose, params_.temporal, MapLayer::kLaser, side_report_);
   if (u.has_stereo) merge_into_global(map_, u.stereo_grid, pose, params_.temporal, MapLayer::kStereo, side_report_);
 }

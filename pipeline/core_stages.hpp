@@ -65,7 +65,7 @@ class CoreStereoStage final : public StereoGridStage {
   CoreStereoStage(const StereoParams& params, RemapTables maps) : params_(params), maps_(std::move(maps)) {}
   [[nodiscard]] std::unique_ptr<StereoScratch> make_scratch() const override;
   void prepare(const StereoPair& pair, StereoScratch& scratch) const override;
-  void model(StereoScratch& scratch, EvidenceGrid& sg) const override;
+  void model(StereoScratch& scratch, EvidenceGrid& sg, std::span<float> hidden) const override;
   /// Frames per StereoStatus (kOk included).
   [[nodiscard]] std::array<std::uint64_t, kStereoStatusCount> status_counts() const;
   /// The processor that made a unit's SG, for its intermediate images (the Fig. 3 debug output);
@@ -83,8 +83,9 @@ class CoreStereoStage final : public StereoGridStage {
 class CoreFusionStage final : public FusionStage {
  public:
   CoreFusionStage(const FusionParams& params, const GridGeometry& local);
-  void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, EvidenceGrid& sg_discounted, EvidenceGrid& fg,
-            std::span<float> conflict) const override;
+  void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, std::span<const float> sg_hidden,
+            EvidenceGrid& sg_discounted, EvidenceGrid& fg, std::span<float> conflict,
+            std::span<float> fused_hidden) const override;
 
  private:
   std::vector<float> alpha_;  // α_c per local cell, computed once

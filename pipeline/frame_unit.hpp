@@ -76,6 +76,8 @@ struct FrameUnit {
   explicit FrameUnit(const GridGeometry& local)
       : laser_grid(local), stereo_grid(local), stereo_discounted(local), fused_grid(local) {
     conflict = make_aligned_floats(local.cells());
+    stereo_hidden = make_aligned_floats(local.cells());
+    fused_hidden = make_aligned_floats(local.cells());
   }
 
   std::uint64_t seq = 0;  // dense, global: the sequencer's key
@@ -110,6 +112,16 @@ struct FrameUnit {
   AlignedFloats conflict;    // per-cell conflict K of the fusion
   [[nodiscard]] std::span<float> conflict_plane() { return {conflict.get(), fused_grid.cells()}; }
   [[nodiscard]] std::span<const float> conflict_plane() const { return {conflict.get(), fused_grid.cells()}; }
+  /// Per cell, the occupied mass of obstacles outside the laser band (sensor_fusion.hpp): of SG
+  /// (written by the stereo model stage, 0 without stereo) and of SG' (α-discounted, written by
+  /// the fusion stage), kOutOfStereoView where the camera did not look (everywhere without stereo);
+  /// the temporal merge keeps it as the map's hidden belief.
+  AlignedFloats stereo_hidden;
+  AlignedFloats fused_hidden;
+  [[nodiscard]] std::span<float> stereo_hidden_plane() { return {stereo_hidden.get(), stereo_grid.cells()}; }
+  [[nodiscard]] std::span<const float> stereo_hidden_plane() const { return {stereo_hidden.get(), stereo_grid.cells()}; }
+  [[nodiscard]] std::span<float> fused_hidden_plane() { return {fused_hidden.get(), fused_grid.cells()}; }
+  [[nodiscard]] std::span<const float> fused_hidden_plane() const { return {fused_hidden.get(), fused_grid.cells()}; }
 
   std::unique_ptr<StereoScratch> stereo_scratch;
   StageStamps stamps;

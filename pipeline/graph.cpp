@@ -16,6 +16,7 @@
 
 #include <tbb/flow_graph.h>
 
+#include "evigrid/sensor_fusion.hpp"
 #include "pipeline/pipeline_impl.hpp"
 
 namespace evigrid::pipeline {
@@ -62,7 +63,9 @@ class FlowGraph final : public Graph {
                         const StereoGridStage* st = impl_.stages.stereo;
                         u->stamps.begin(Stage::kStereoModel);
                         u->stereo_grid.reset_vacuous();
-                        if (u->has_stereo && st != nullptr) st->model(*u->stereo_scratch, u->stereo_grid);
+                        const std::span<float> hidden = u->stereo_hidden_plane();
+                        std::fill(hidden.begin(), hidden.end(), kOutOfStereoView);
+                        if (u->has_stereo && st != nullptr) st->model(*u->stereo_scratch, u->stereo_grid, hidden);
                         u->stamps.end(Stage::kStereoModel);
                         join_branch(u, out);
                       }),
@@ -83,8 +86,11 @@ class FlowGraph final : public Graph {
                   const FusionStage* st = impl_.stages.fusion;
                   const EvidenceGrid* lg = u->has_laser ? &u->laser_grid : nullptr;
                   const EvidenceGrid* sg = u->has_stereo ? &u->stereo_grid : nullptr;
+                  const std::span<float> fused_hidden = u->fused_hidden_plane();
+                  std::fill(fused_hidden.begin(), fused_hidden.end(), kOutOfStereoView);
                   if (st != nullptr) {
-                    st->fuse(lg, sg, u->stereo_discounted, u->fused_grid, u->conflict_plane());
+                    st->fuse(lg, sg, u->stereo_hidden_plane(), u->stereo_discounted, u->fused_grid, u->conflict_plane(),
+                             fused_hidden);
                   } else {
                     u->fused_grid.reset_vacuous();
                   }

@@ -32,8 +32,9 @@ class StereoGridStage {
   [[nodiscard]] virtual std::unique_ptr<StereoScratch> make_scratch() const = 0;
   /// Demosaic, rectify, disparity into the scratch.
   virtual void prepare(const StereoPair& pair, StereoScratch& scratch) const = 0;
-  /// The stereo model from the scratch's disparity: SG in the vehicle frame (arrives vacuous).
-  virtual void model(StereoScratch& scratch, EvidenceGrid& sg) const = 0;
+  /// The stereo model from the scratch's disparity: SG in the vehicle frame (arrives vacuous) and
+  /// its hidden plane (arrives 0): m(O) of the cells whose obstacle is outside the laser band.
+  virtual void model(StereoScratch& scratch, EvidenceGrid& sg, std::span<float> hidden) const = 0;
 };
 
 class FusionStage {
@@ -41,9 +42,11 @@ class FusionStage {
   virtual ~FusionStage() = default;
   /// FG = LG ⊕ SG' with SG' the distance-discounted SG (written to `sg_discounted`); either input
   /// may be absent (nullptr): then FG is the other one (SG' for a stereo-only unit). Writes the
-  /// per-cell conflict K (0 where there was nothing to combine).
-  virtual void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, EvidenceGrid& sg_discounted, EvidenceGrid& fg,
-                    std::span<float> conflict) const = 0;
+  /// per-cell conflict K (0 where there was nothing to combine). `sg_hidden` is SG's hidden plane
+  /// (with sg); `fused_hidden` (arrives 0) receives it discounted like SG'.
+  virtual void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, std::span<const float> sg_hidden,
+                    EvidenceGrid& sg_discounted, EvidenceGrid& fg, std::span<float> conflict,
+                    std::span<float> fused_hidden) const = 0;
 };
 
 class MapStage {

@@ -7,6 +7,8 @@
 #include <limits>
 #include <span>
 
+#include "evigrid/sensor_fusion.hpp"
+
 namespace evigrid {
 
 namespace {
@@ -69,6 +71,7 @@ MapTile& GlobalMap::insert_tile(TileCoord c) {
     t->stereo = EvidenceGrid(g);
     t->conflict_arrived.assign(g.cells(), 0.0F);
     t->conflict_left.assign(g.cells(), 0.0F);
+    t->hidden.assign(g.cells(), 0.0F);
     slot = std::move(t);
   }
   return *slot;
@@ -181,7 +184,10 @@ void narrow(double a, double d, double b0, double b1, std::int64_t& lo, std::int
 }  // namespace
 
 void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& world_T_vehicle,
-                       const TemporalParams& params, MapLayer layer, MergeReport& report) {
+                       const TemporalParams& params, MapLayer layer, MergeReport& report,
+                       std::span<const float> hidden) {
+  const bool with_hidden = layer == MapLayer::kFused;
+  const bool hidden_given = with_hidden && hidden.size() == local.cells();
   report.clear();
   report.layer = layer;
   const GridGeometry& lg = local.geometry();
@@ -256,7 +262,7 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
           if (!lc) continue;
           const std::size_t li = lg.index(*lc);
           if (!(local_omega[li] < omega_limit)) continue;
-          const Bba ev = local.at(li);
+          Bba ev = local.at(li);
           if (tile == nullptr) {
             tile = &map.insert_tile(tc);
             ++report.tiles_created;
@@ -270,9 +276,19 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
           MergeReport::Cell cell;
           cell.tile_slot = static_cast<std::uint32_t>(report.tiles.size() - 1);
           cell.index = static_cast<std::uint32_t>(ti);
+          if (with_hidden) {
+            float& h = tile->hidden[ti];
+            if (hidden_given && hidden[li] > 0.0F) {
+              h = 1.0F - (1.0F - h) * (1.0F - std::min(hidden[li], 1.0F));
+            } else if (hidden_given && hidden[li] == 0.0F) {
+              h *= 1.0F - params.hidden_decay;
+            }
+            ev = discount_free_by_hidden(ev, h);
+          }
           cell.evidence = ev;
           cell.changed = merge_cell(g.at(ti), ev, params, cell.combined, cell.arrived, cell.left);
           g.set(ti, cell.combined);
+          if (with_hidden && cell.changed && !(ev.occ > 0.0F)) tile->hidden[ti] = 0.0F;
           if (layer == MapLayer::kFused) {
             tile->conflict_arrived[ti] = cell.arrived;
             tile->conflict_left[ti] = cell.left;

@@ -18,7 +18,7 @@ namespace {
 
 constexpr char kMagic[8] = {'E', 'V', 'I', 'G', 'M', 'A', 'P', '1'};
 constexpr char kEndMagic[8] = {'E', 'V', 'I', 'G', 'E', 'N', 'D', '1'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: the hidden plane of each map tile
 
 std::array<std::uint32_t, 256> make_crc_table() {
   std::array<std::uint32_t, 256> t{};
@@ -192,6 +192,7 @@ void save_map(const std::filesystem::path& file, const GlobalMap& map, const Lif
     put_grid(w, t.stereo);
     w.put_span(std::span<const float>(t.conflict_arrived));
     w.put_span(std::span<const float>(t.conflict_left));
+    w.put_span(std::span<const float>(t.hidden));
     w.seal(from);
   });
   lifelong.for_each_tile([&](const LifelongTile& t) {
@@ -222,7 +223,9 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
   r.get_raw(magic, sizeof(magic), "the header");
   if (std::memcmp(magic, kMagic, sizeof(magic)) != 0) r.fail(0, "not an evigrid map file (bad magic)");
   const auto version = r.get<std::uint32_t>("the header");
-  if (version != kVersion) r.fail(8, "map file version " + std::to_string(version) + ", this build reads version 1");
+  if (version != kVersion) {
+    r.fail(8, "map file version " + std::to_string(version) + ", this build reads version " + std::to_string(kVersion));
+  }
   GlobalMapParams tiling;
   tiling.resolution_m = r.get<double>("the header");
   tiling.tile_cells = r.get<std::int32_t>("the header");
@@ -263,6 +266,7 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
     get_grid(r, t.stereo);
     r.get_span(std::span<float>(t.conflict_arrived), "a map tile");
     r.get_span(std::span<float>(t.conflict_left), "a map tile");
+    r.get_span(std::span<float>(t.hidden), "a map tile");
     r.check(from, tile_name("map", c.tx, c.ty));
   }
   for (std::uint64_t i = 0; i < ll_tiles; ++i) {

@@ -56,4 +56,26 @@ void fuse_laser_stereo(const EvidenceGrid& lg, const EvidenceGrid& sg_discounted
   fuse_dempster(lg, sg_discounted, fg, conflict);
 }
 
+Bba discount_free_by_hidden(const Bba& m, float hidden) {
+  const float h = std::clamp(hidden, 0.0F, 1.0F);
+  if (!(h > 0.0F)) return m;
+  Bba out = m;
+  out.free = (1.0F - h) * m.free;
+  out.omega = m.omega + (m.free - out.free);
+  return out;
+}
+
+void fuse_laser_stereo(const EvidenceGrid& lg, const EvidenceGrid& sg_discounted,
+                       std::span<const float> hidden_discounted, EvidenceGrid& fg, std::span<float> conflict) {
+  fuse_dempster(lg, sg_discounted, fg, conflict);
+  const std::size_t n = std::min(hidden_discounted.size(), lg.cells());
+  for (std::size_t i = 0; i < n; ++i) {
+    const float h = hidden_discounted[i];
+    if (!(h > 0.0F)) continue;
+    const Combination c = dempster(discount_free_by_hidden(lg.at(i), h), sg_discounted.at(i));
+    fg.set(i, c.m);
+    if (i < conflict.size()) conflict[i] = c.conflict;
+  }
+}
+
 }  // namespace evigrid

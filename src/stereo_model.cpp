@@ -6,8 +6,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <random>
 
+#include "evigrid/ldmrs_geometry.hpp"
 #include "evigrid/stereo_disparity.hpp"
 
 namespace evigrid {
@@ -205,8 +207,15 @@ GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const 
 
 int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& ground, const StereoModelParams& params,
                              int num_disparities, int row_begin, int row_end, cv::Mat& ground_mask,
-                             cv::Mat& obstacle_mask, cv::Mat& ucount, cv::Mat& usum) {
+                             cv::Mat& obstacle_mask, cv::Mat& ucount, cv::Mat& usum, cv::Mat* uband,
+                             double f_times_b) {
   ground_mask.create(disparity16.size(), CV_8UC1);
+  if (uband != nullptr) {
+    uband->create(num_disparities, disparity16.cols, CV_32SC1);
+    zero(*uband);
+  }
+  const LaserBand& band = params.laser_band;
+  const bool split = uband != nullptr && band.enabled && f_times_b > 0.0;
   obstacle_mask.create(disparity16.size(), CV_8UC1);
   ucount.create(num_disparities, disparity16.cols, CV_32SC1);
   usum.create(num_disparities, disparity16.cols, CV_32FC1);
@@ -243,6 +252,7 @@ int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& groun
           const int bin = static_cast<int>(d + 0.5F);
           ++ucount.ptr<std::int32_t>(bin)[u];
           usum.ptr<float>(bin)[u] += d;
+          if (uband != nullptr && (!split || band.contains(height, f_times_b / d))) ++uband->ptr<std::int32_t>(bin)[u];
         }
       }
     }
@@ -265,8 +275,10 @@ ProjectedCell project_gd(const ScaledCamera& cam, double u, double d) {
 
 int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const ScaledCamera& cam,
                         const Pose3& camera_to_vehicle, const StereoModelParams& params,
-                        const GridGeometry& geometry, std::span<float> c_total) {
+                        const GridGeometry& geometry, std::span<float> c_total, const cv::Mat* uband,
+                        std::span<float> c_band) {
   if (c_total.size() != geometry.cells()) return 0;
+  const bool banded = uband != nullptr && c_band.size() == c_total.size() && uband->size() == ucount.size();
   const Eigen::Matrix2d r2 = camera_to_vehicle.linear().topLeftCorner<2, 2>();
   const double su2 = params.sigma_u_px * params.sigma_u_px;
   const double sd2 = params.sigma_d_px * params.sigma_d_px;
@@ -280,6 +292,7 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
   for (int bin = std::max(1, params.udisp_min_disparity); bin <= dmax; ++bin) {
     const auto* cnt = ucount.ptr<std::int32_t>(bin);
     const auto* sum = usum.ptr<float>(bin);
+    const auto* in_band = banded ? uband->ptr<std::int32_t>(bin) : nullptr;
     for (int u = 0; u < ucount.cols; ++u) {
       if (cnt[u] < params.udisp_min_count) continue;
       const double d = static_cast<double>(sum[u]) / cnt[u];  // mean sub-pixel disparity
@@ -311,6 +324,7 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
       }
       if (!(total > 0.0)) continue;
       const double scale = static_cast<double>(cnt[u]) / total;  // I_obst(U_i): the bin's pixels
+      const double band_scale = in_band != nullptr ? static_cast<double>(in_band[u]) / total : 0.0;
       idx = 0;
       for (int dx = -hf; dx <= hf; ++dx) {
         for (int dy = -hl; dy <= hl; ++dy, ++idx) {
@@ -319,6 +333,7 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
           const std::size_t cell = static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
                                    static_cast<std::size_t>(ix);
           c_total[cell] += static_cast<float>(w[static_cast<std::size_t>(idx)] * scale);
+          if (in_band != nullptr) c_band[cell] += static_cast<float>(w[static_cast<std::size_t>(idx)] * band_scale);
         }
       }
       ++projected;
@@ -327,8 +342,12 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
   return projected;
 }
 
-int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& params, EvidenceGrid& sg) {
+int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& params, EvidenceGrid& sg,
+                     std::span<const float> c_band, std::span<float> hidden) {
   const std::size_t n = std::min(c_total.size(), sg.cells());
+  const bool banded = params.laser_band.enabled && c_band.size() >= n && hidden.size() >= n;
+  if (!banded) std::fill(hidden.begin(), hidden.end(), 0.0F);
+  const auto max_in_band = static_cast<float>(params.hidden_max_in_band_frac);
   auto e = sg.empty();
   auto f = sg.free();
   auto o = sg.occ();
@@ -344,8 +363,63 @@ int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& pa
     o[i] = m_occ;
     om[i] = 1.0F - m_occ;
     occupied += m_occ > 0.0F ? 1 : 0;
+    if (banded) hidden[i] = m_occ > 0.0F && c_band[i] <= max_in_band * c ? m_occ : 0.0F;
   }
   return occupied;
+}
+
+LaserBand laser_band_from_mounting(const Pose3& scanner_in_vehicle, std::uint8_t layer_mask, const StereoCamera& camera,
+                                   double half_beam_rad) {
+  double lowest = std::numeric_limits<double>::infinity();
+  double highest = -lowest;
+  for (int k = 0; k < kLdmrsLayerCount; ++k) {
+    if ((layer_mask & (1U << k)) == 0) continue;
+    lowest = std::min(lowest, kLdmrsLayerElevationRad[static_cast<std::size_t>(k)] - half_beam_rad);
+    highest = std::max(highest, kLdmrsLayerElevationRad[static_cast<std::size_t>(k)] + half_beam_rad);
+  }
+  LaserBand band;
+  if (!std::isfinite(lowest)) return band;
+  // A point of the camera frame (x forward, z down) lies H = h − x·sinθ − z·cosθ above the ground
+  // of a camera at height h pitched down by θ (the ground the V-disparity heights refer to).
+  const Pose3 scanner_in_camera = camera.camera_to_vehicle.inverse() * scanner_in_vehicle;
+  const double h = camera.nominal_height_m;
+  const double st = std::sin(camera.nominal_pitch_rad);
+  const double ct = std::cos(camera.nominal_pitch_rad);
+  // Each plane straight ahead is a line H(x): sampled at two beam lengths.
+  const auto line = [&](double elevation, double& a, double& b) {
+    const Eigen::Vector3d dir(std::cos(elevation), 0.0, -std::sin(elevation));  // elevation + = up, z down
+    const Eigen::Vector3d p1 = scanner_in_camera * (5.0 * dir);
+    const Eigen::Vector3d p2 = scanner_in_camera * (30.0 * dir);
+    const double h1 = h - p1.x() * st - p1.z() * ct;
+    const double h2 = h - p2.x() * st - p2.z() * ct;
+    b = (h2 - h1) / (p2.x() - p1.x());
+    a = h1 - b * p1.x();
+  };
+  line(lowest, band.low_m, band.low_slope);
+  line(highest, band.high_m, band.high_slope);
+  band.enabled = std::isfinite(band.low_m) && std::isfinite(band.high_m) && std::isfinite(band.low_slope) &&
+                 std::isfinite(band.high_slope);
+  return band;
+}
+
+void stereo_view_mask(const ScaledCamera& cam, const Pose3& camera_to_vehicle, const StereoModelParams& params,
+                      const GridGeometry& geometry, std::span<std::uint8_t> in_view) {
+  if (in_view.size() != geometry.cells()) return;
+  const double fb = cam.f_px * cam.baseline_m;
+  const double near_m = fb / std::max(1, params.udisp_max_disparity);
+  const double far_m = std::min(fb / std::max(1, params.udisp_min_disparity), params.max_range_m);
+  const Pose3 vehicle_to_camera = camera_to_vehicle.inverse();
+  for (int iy = 0; iy < geometry.height; ++iy) {
+    for (int ix = 0; ix < geometry.width; ++ix) {
+      const Eigen::Vector3d p = vehicle_to_camera * Eigen::Vector3d(geometry.centre_x(ix), geometry.centre_y(iy), 0.0);
+      bool seen = p.x() >= near_m && p.x() <= far_m;
+      if (seen) {
+        const double u = cam.cx_px + cam.f_px * p.y() / p.x();  // y right: columns grow to the right
+        seen = u >= 0.0 && u < cam.width;
+      }
+      in_view[geometry.index(CellIndex{ix, iy})] = seen ? 1 : 0;
+    }
+  }
 }
 
 }  // namespace evigrid

@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "evigrid/sensor_fusion.hpp"
+
 namespace evigrid {
 
 std::string_view to_string(StereoStatus s) {
@@ -31,6 +33,7 @@ StereoProcessor::StereoProcessor(const StereoParams& params, RemapTables maps)
   obstacle_mask_.create(cam.height, cam.width, CV_8UC1);
   ucount_.create(nd, cam.width, CV_32SC1);
   usum_.create(nd, cam.width, CV_32FC1);
+  uband_.create(nd, cam.width, CV_32SC1);
   ground_ = ground_line_from_mounting(cam, params.camera.nominal_height_m, params.camera.nominal_pitch_rad);
 }
 
@@ -71,16 +74,27 @@ const GroundLine& StereoProcessor::estimate_ground() {
 
 int StereoProcessor::detect_obstacles() {
   return classify_and_u_disparity(disparity_, ground_, params_.model, params_.disparity.num_disparities, row_begin(),
-                                  row_end(), ground_mask_, obstacle_mask_, ucount_, usum_);
+                                  row_end(), ground_mask_, obstacle_mask_, ucount_, usum_, &uband_,
+                                  processing_camera().f_px * processing_camera().baseline_m);
 }
 
 int StereoProcessor::project(EvidenceGrid& sg) {
   const std::size_t n = sg.cells();
-  if (c_total_.size() != n) c_total_.resize(n);  // only when the grid geometry changes
+  if (c_total_.size() != n) {  // only when the grid geometry changes
+    c_total_.resize(n);
+    c_band_.resize(n);
+    hidden_.resize(n);
+    in_view_.resize(n);
+    stereo_view_mask(processing_camera(), params_.camera.camera_to_vehicle, params_.model, sg.geometry(), in_view_);
+  }
   std::fill(c_total_.begin(), c_total_.end(), 0.0F);
+  std::fill(c_band_.begin(), c_band_.end(), 0.0F);
   const int cells = project_u_disparity(ucount_, usum_, processing_camera(), params_.camera.camera_to_vehicle,
-                                        params_.model, sg.geometry(), c_total_);
-  occupied_cells_ = fill_stereo_grid(c_total_, params_.model, sg);
+                                        params_.model, sg.geometry(), c_total_, &uband_, c_band_);
+  occupied_cells_ = fill_stereo_grid(c_total_, params_.model, sg, c_band_, hidden_);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (in_view_[i] == 0) hidden_[i] = kOutOfStereoView;
+  }
   return cells;
 }
 
@@ -97,6 +111,8 @@ StereoFrameStats StereoProcessor::process(const StereoPair& pair, EvidenceGrid& 
     ground_mask_ = cv::Scalar(0);
     obstacle_mask_ = cv::Scalar(0);
     ucount_ = cv::Scalar(0);
+    uband_ = cv::Scalar(0);
+    std::fill(hidden_.begin(), hidden_.end(), kOutOfStereoView);  // a skipped frame looked at nothing
     return st;
   }
   st.ground = estimate_ground();

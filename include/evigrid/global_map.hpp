@@ -20,6 +20,17 @@
 // - Saturation: afterwards m(F) and m(O) are each capped at mass_cap, the excess moved to m(Ω),
 //   so that no cell becomes certain and a later contrary observation can still register as
 //   conflict.
+// - Hidden structure (fused layer only, sensor_fusion.hpp: laser free evidence vouches only for
+//   the scan planes): each tile keeps per cell a belief h ∈ [0, 1] that the cell holds an obstacle
+//   outside the laser band. A merge given a hidden plane (the α-discounted stereo occupied mass of
+//   such obstacles; kOutOfStereoView where the camera did not look) first updates h: with
+//   h_new > 0, h ← 1 − (1 − h)·(1 − h_new) (the evidence of independent frames accumulates); with
+//   h_new = 0 (the camera looked at the cell and saw no obstacle there) h ← (1 − hidden_decay)·h;
+//   out of view, h is kept. Then the new free mass is discounted by h (discount_free_by_hidden)
+//   before the combination. So a laser ray passing under an open door does not clear the door the
+//   stereo saw, in this frame or a later one while the camera no longer sees it; and an obstacle
+//   that moves away is released once the camera sees its cell empty. A cell re-initialised to
+//   evidence without occupied mass (the obstacle left) sets h to 0.
 // - Tiles are visited in order and cells within a tile row by row, so the result is the same for
 //   any thread count (the merge is serial).
 #pragma once
@@ -29,6 +40,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "evigrid/bba.hpp"
@@ -57,6 +69,7 @@ struct TemporalParams {
   float mass_cap = 0.99F;            // m(F), m(O) ≤ mass_cap after every merge, in (0.5, 1]
   float conflict_threshold = 0.5F;   // K above this re-initialises the cell from the new evidence, [0, 1]
   float min_evidence = 1e-3F;        // local cells with 1 − m(Ω) ≤ this are not merged
+  float hidden_decay = 0.5F;         // hidden belief lost per frame that looks at the cell and sees nothing, [0, 1]
   friend bool operator==(const TemporalParams&, const TemporalParams&) = default;
 };
 
@@ -90,6 +103,8 @@ struct MapTile {
   // Of the last fused update of each cell (0 until updated): the conflict split.
   std::vector<float> conflict_arrived;  // m_prev(F)·m_new(O)
   std::vector<float> conflict_left;     // m_prev(O)·m_new(F)
+  // Belief that the cell holds structure outside the laser band (the hidden rule below), in [0, 1].
+  std::vector<float> hidden;
 
   [[nodiscard]] EvidenceGrid& layer(MapLayer l);
   [[nodiscard]] const EvidenceGrid& layer(MapLayer l) const;
@@ -151,8 +166,11 @@ class GlobalMap {
 /// Merges a local grid (vehicle frame, e.g. FG) into `layer` of the map with the vehicle pose at
 /// the grid's time, by the rules at the top of this file. `report` is cleared and filled. The
 /// conflict planes of a tile are written only for the fused layer.
+/// `hidden` (empty, or local.cells() values) is the local hidden plane (sensor_fusion.hpp), used for
+/// the fused layer only.
 void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& world_T_vehicle,
-                       const TemporalParams& params, MapLayer layer, MergeReport& report);
+                       const TemporalParams& params, MapLayer layer, MergeReport& report,
+                       std::span<const float> hidden = {});
 
 /// One cell of the temporal merge (exposed for tests and for the rules above): combines prior and
 /// evidence, writes the result into `out` and returns whether the cell was re-initialised.

@@ -44,4 +44,24 @@ void discount_stereo_by_distance(const EvidenceGrid& sg, double sensor_x_m, doub
 void fuse_laser_stereo(const EvidenceGrid& lg, const EvidenceGrid& sg_discounted, EvidenceGrid& fg,
                        std::span<float> conflict);
 
+/// The laser's free evidence vouches only for its scan planes. A laser ray that passes under an
+/// open door or a raised barrier (or over a low obstacle) says "nothing in my planes", not "the
+/// cell is free"; combined as m(F) it would cancel the stereo's evidence of the obstacle it cannot
+/// see. Decided: where the map holds a belief h ∈ [0, 1] that the cell contains structure outside
+/// the laser band (stereo_model.hpp, the hidden plane), free evidence is discounted by it,
+///   m'(F) = (1 − h)·m(F),  m'(Ω) = m(Ω) + h·m(F),  m(∅) and m(O) unchanged.
+/// h = 0 returns the input; h = 1 removes the free mass.
+[[nodiscard]] Bba discount_free_by_hidden(const Bba& m, float hidden);
+
+/// The hidden plane of a stereo frame (StereoProcessor::hidden()): per local cell the occupied mass
+/// of an obstacle outside the laser band, 0 where the camera looked and saw none, and this value
+/// where the camera does not look (outside its field of view or the U-disparity's range).
+inline constexpr float kOutOfStereoView = -1.0F;
+
+/// FG = LG' ⊕ SG' where LG' is LG with its free mass discounted by the hidden occupied mass of SG'
+/// (`hidden_discounted`, α-discounted like SG'). Cells with hidden mass 0 are those of
+/// fuse_laser_stereo() above (the vectorised kernel); the others are recombined one by one.
+void fuse_laser_stereo(const EvidenceGrid& lg, const EvidenceGrid& sg_discounted,
+                       std::span<const float> hidden_discounted, EvidenceGrid& fg, std::span<float> conflict);
+
 }  // namespace evigrid

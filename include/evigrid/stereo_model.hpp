@@ -62,9 +62,12 @@ GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const 
 /// [udisp_min_disparity, udisp_max_disparity]: ucount (num_disparities × width, CV_32SC1) counts
 /// them per (integer d, u), usum (CV_32FC1) sums their sub-pixel disparities so that a kept cell
 /// is projected at its mean disparity rather than at the bin centre. Returns the obstacle pixels.
+/// With `uband`, also counts per (d, u) the obstacle pixels inside params.laser_band (height at
+/// the pixel's range f·b/d within the band; every obstacle pixel when the band is disabled).
 int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& ground, const StereoModelParams& params,
                              int num_disparities, int row_begin, int row_end, cv::Mat& ground_mask,
-                             cv::Mat& obstacle_mask, cv::Mat& ucount, cv::Mat& usum);
+                             cv::Mat& obstacle_mask, cv::Mat& ucount, cv::Mat& usum, cv::Mat* uband = nullptr,
+                             double f_times_b = 0.0);
 
 /// G_D of the seed (Sec. III-B-3) for a left-image column u and disparity d > 0, in the left
 /// camera frame (x forward, y right): forward = f·b/d, lateral = (u − u0)·b/d. The seed writes
@@ -85,12 +88,35 @@ ProjectedCell project_gd(const ScaledCamera& cam, double u, double d);
 /// weights ∝ exp(−½·‖c_k − μ‖²_K) normalised over the window (the seed's f(U_i, c_k), Eq. of
 /// C_TOTAL): each obstacle pixel brings one unit of evidence, so C_total reads "pixels per cell".
 /// Returns the number of U-disparity cells projected.
+/// With `uband` and a `c_band` of the same size as c_total, the in-band count of each U-disparity
+/// cell is spread with the same weights into c_band (so c_band ≤ c_total cell by cell).
 int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const ScaledCamera& cam,
                         const Pose3& camera_to_vehicle, const StereoModelParams& params,
-                        const GridGeometry& geometry, std::span<float> c_total);
+                        const GridGeometry& geometry, std::span<float> c_total, const cv::Mat* uband = nullptr,
+                        std::span<float> c_band = {});
 
 /// The seed's BBA per cell: m(O) = conf·tanh(α_a·C_total), m(Ω) = 1 − m(O), m(F) = m(∅) = 0.
 /// Writes every cell of sg (vacuous where C_total = 0). Returns the cells with m(O) > 0.
-int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& params, EvidenceGrid& sg);
+/// With c_band and `hidden` (both of sg's size) and the laser band enabled, hidden[i] = m(O) of
+/// the cells whose in-band evidence is at most hidden_max_in_band_frac of C_total (obstacles
+/// the laser planes pass over or under), 0 elsewhere.
+int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& params, EvidenceGrid& sg,
+                     std::span<const float> c_band = {}, std::span<float> hidden = {});
+
+/// The band of heights the laser planes sweep (LaserBand), from the scanner's pose in the vehicle
+/// frame (RobotCar axes: x forward, y right, z down), the layers in `layer_mask` (bit k: layer k of
+/// kLdmrsLayerElevationDeg), each widened by half_beam_rad (the LD-MRS beam is 0.8° tall), and the
+/// camera's nominal mounting (height, pitch, camera_to_vehicle) that defines the ground the
+/// stereo heights are measured from. The lines are those of the planes straight ahead (azimuth 0),
+/// in the camera's forward distance. An empty mask gives a disabled band.
+/// in_view[i] = 1 for the cells of `geometry` (vehicle frame) whose centre the camera sees with a
+/// disparity the U-disparity counts: in front of the camera, inside the image columns, at a forward
+/// distance between f·b/udisp_max_disparity and min(f·b/udisp_min_disparity, max_range_m).
+/// Occlusion is not modelled. in_view.size() must equal geometry.cells().
+void stereo_view_mask(const ScaledCamera& cam, const Pose3& camera_to_vehicle, const StereoModelParams& params,
+                      const GridGeometry& geometry, std::span<std::uint8_t> in_view);
+
+LaserBand laser_band_from_mounting(const Pose3& scanner_in_vehicle, std::uint8_t layer_mask, const StereoCamera& camera,
+                                   double half_beam_rad);
 
 }  // namespace evigrid

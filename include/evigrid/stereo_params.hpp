@@ -100,6 +100,21 @@ struct DisparityParams {
   bool sgbm_3way = true;       // MODE_SGBM_3WAY: faster, nearly the same quality
 };
 
+/// The heights above the ground that the laser's scan planes sweep, as two lines in the ground
+/// range r from the vehicle origin: a point at height H and range r is in band when
+/// low_m + low_slope·r ≤ H ≤ high_m + high_slope·r. laser_band_from_mounting() (stereo_model.hpp)
+/// derives them from the scanner's extrinsic, its layers and the camera's nominal mounting.
+struct LaserBand {
+  bool enabled = false;
+  double low_m = 0.0;
+  double low_slope = 0.0;   // [m/m]
+  double high_m = 0.0;
+  double high_slope = 0.0;  // [m/m]
+  [[nodiscard]] bool contains(double height_m, double range_m) const {
+    return !enabled || (height_m >= low_m + low_slope * range_m && height_m <= high_m + high_slope * range_m);
+  }
+};
+
 struct StereoModelParams {
   // --- frame checks: a frame failing them is skipped (counted by the caller), SG stays vacuous.
   double min_texture_stddev = 2.0;   // grey-level standard deviation of the left image
@@ -140,6 +155,15 @@ struct StereoModelParams {
   double alpha_a = 0.3;          // m(O) = conf · tanh(α_a · C_total)
   double confidence = 0.7;       // camera confidence: m(O) = 0.7·p, m(Ω) = 1 − 0.7·p
   double max_range_m = 40.0;     // no evidence beyond (d at 40 m is ≈ 3 px at half resolution)
+
+  // --- what the laser can see (the fusion's rule "laser free evidence vouches only for the scan
+  // planes", sensor_fusion.hpp): obstacle pixels whose height lies outside the band of heights
+  // the laser planes sweep at their ground range are out of band; a cell whose occupied evidence
+  // comes (almost) only from such pixels is an obstacle the laser cannot see, and its m(O) is
+  // also written to the stereo stage's hidden plane.
+  bool use_laser_band = true;          // config: a mapping session derives laser_band from the LD-MRS
+  LaserBand laser_band;                // disabled: no pixel is out of band, the hidden plane stays 0
+  double hidden_max_in_band_frac = 0.2;  // a cell is hidden when at most this share of its evidence is in band
 };
 
 struct StereoParams {

@@ -76,6 +76,11 @@ class StereoProcessor {
   [[nodiscard]] const cv::Mat& ground_mask() const { return ground_mask_; }
   [[nodiscard]] const GroundLine& ground() const { return ground_; }
   [[nodiscard]] std::span<const float> c_total() const { return c_total_; }
+  /// Of the last project(): per SG cell, the part of C_total from obstacle pixels inside the laser
+  /// band, and m(O) where the cell is hidden from the laser, 0 elsewhere in the camera's view and
+  /// kOutOfStereoView outside it (stereo_view_mask(); sensor_fusion.hpp).
+  [[nodiscard]] std::span<const float> c_band() const { return c_band_; }
+  [[nodiscard]] std::span<const float> hidden() const { return hidden_; }
 
  private:
   [[nodiscard]] int row_begin() const;
@@ -88,7 +93,10 @@ class StereoProcessor {
   cv::Mat vdisp_;                          // CV_32S rows × disparities
   cv::Mat ground_mask_, obstacle_mask_;    // CV_8U
   cv::Mat ucount_, usum_;                  // CV_32S / CV_32F disparities × columns
+  cv::Mat uband_;                          // CV_32S disparities × columns: in-band obstacle pixels
   std::vector<float> c_total_;             // per SG cell, resized only when the grid changes
+  std::vector<float> c_band_, hidden_;     // likewise
+  std::vector<std::uint8_t> in_view_;      // likewise: stereo_view_mask() of the grid
   GroundLine ground_;
   int valid_disparities_ = 0;
   int occupied_cells_ = 0;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "evigrid/global_map.hpp"
+#include "evigrid/sensor_fusion.hpp"
 
 namespace evigrid {
 namespace {
@@ -284,6 +285,80 @@ TEST(GlobalMap, InsertTileIsHowALoaderRestoresTiles) {
   t.fused.set(std::size_t{5}, kO);
   EXPECT_EQ(&map.insert_tile(TileCoord{3, -1}), &t);  // existing tile returned, not replaced
   EXPECT_EQ(map.at(WorldCell{13, -3}), kO);           // (13 − 12) + (−3 + 4)·4 = 5
+}
+
+// --- the hidden rule (laser free evidence vouches only for the scan planes) -------------------
+
+TEST(GlobalMapHidden, LaserFreeRaysUnderADoorTheStereoSawDoNotClearIt) {
+  // World cell (0, 0) is an open door: two stereo frames see it hidden from the laser, then ten
+  // laser-only frames pass free rays under it (the camera no longer looks: no hidden plane).
+  for (const bool rule : {true, false}) {
+    GlobalMap map(unit_tiling(4));
+    MergeReport report;
+    const EvidenceGrid stereo = local_from({"O"});
+    const std::vector<float> hidden{rule ? kLambda : 0.0F};
+    for (int f = 0; f < 2; ++f) {
+      merge_into_global(map, stereo, Pose2{}, TemporalParams{}, MapLayer::kFused, report, hidden);
+    }
+    for (int f = 0; f < 10; ++f) {
+      merge_into_global(map, local_from({"F"}), Pose2{}, TemporalParams{}, MapLayer::kFused, report);
+    }
+    const Bba m = map.at(WorldCell{0, 0});
+    if (rule) {
+      // h = 1 − 0.3² = 0.91: each free ray brings F 0.063, far below the conflict threshold.
+      EXPECT_FLOAT_EQ(map.find_tile(TileCoord{0, 0})->hidden[0], 0.91F);
+      EXPECT_GT(m.occ, 0.5F) << "the door survives the laser";
+      EXPECT_GT(m.occ, m.free);
+    } else {
+      EXPECT_GT(m.free, m.occ) << "without the rule the laser clears the door";
+    }
+  }
+}
+
+TEST(GlobalMapHidden, BeliefDecaysWhenTheCameraSeesTheCellEmptyAndIsKeptOutOfView) {
+  GlobalMap map(unit_tiling(4));
+  MergeReport report;
+  TemporalParams tp;
+  tp.hidden_decay = 0.5F;
+  merge_into_global(map, local_from({"OO"}), Pose2{}, tp, MapLayer::kFused, report, std::vector<float>{0.8F, 0.8F});
+  const MapTile* t = map.find_tile(TileCoord{0, 0});
+  ASSERT_NE(t, nullptr);
+  EXPECT_FLOAT_EQ(t->hidden[0], 0.8F);
+  EXPECT_FLOAT_EQ(t->hidden[1], 0.8F);
+  // Cell 0 in view and empty (0), cell 1 out of view: 0.8 → 0.4, and kept at 0.8.
+  merge_into_global(map, local_from({"FF"}), Pose2{}, tp, MapLayer::kFused, report,
+                    std::vector<float>{0.0F, kOutOfStereoView});
+  EXPECT_FLOAT_EQ(t->hidden[0], 0.4F);
+  EXPECT_FLOAT_EQ(t->hidden[1], 0.8F);
+  // The free evidence of that merge was discounted by the updated belief: F 0.7·0.6 = 0.42 at
+  // cell 0, 0.7·0.2 = 0.14 at cell 1 (the report holds the evidence as merged).
+  ASSERT_EQ(report.cells.size(), 2U);
+  EXPECT_FLOAT_EQ(report.cells[0].evidence.free, 0.42F);
+  EXPECT_FLOAT_EQ(report.cells[1].evidence.free, 0.14F);
+  // Other layers keep no belief and discount nothing.
+  merge_into_global(map, local_from({"F"}), Pose2{}, tp, MapLayer::kLaser, report, std::vector<float>{1.0F});
+  EXPECT_FLOAT_EQ(report.cells[0].evidence.free, kLambda);
+  EXPECT_FLOAT_EQ(t->hidden[0], 0.4F);
+}
+
+TEST(GlobalMapHidden, AnObstacleThatLeavesIsReleased) {
+  // A far pedestrian (hidden from the laser) stands in cell 0, then walks away: the camera sees
+  // the cell empty, the belief halves each frame, the laser's free rays regain their weight and
+  // clear the cell.
+  GlobalMap map(unit_tiling(4));
+  MergeReport report;
+  for (int f = 0; f < 3; ++f) {
+    merge_into_global(map, local_from({"O"}), Pose2{}, TemporalParams{}, MapLayer::kFused, report,
+                      std::vector<float>{kLambda});
+  }
+  bool released = false;
+  for (int f = 0; f < 20 && !released; ++f) {
+    merge_into_global(map, local_from({"F"}), Pose2{}, TemporalParams{}, MapLayer::kFused, report,
+                      std::vector<float>{0.0F});
+    released = map.at(WorldCell{0, 0}).free > map.at(WorldCell{0, 0}).occ;
+  }
+  EXPECT_TRUE(released);
+  EXPECT_LT(map.find_tile(TileCoord{0, 0})->hidden[0], 0.1F);
 }
 
 }  // namespace

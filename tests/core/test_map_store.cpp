@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -56,8 +57,11 @@ void drive(GlobalMap& map, LifelongLayer& ll, int first, int last) {
   for (int f = first; f < last; ++f) {
     std::mt19937 rng(1000U + static_cast<unsigned>(f));  // per frame: continuing needs no RNG state
     const EvidenceGrid local = random_local(rng);
+    // Every other occupied cell of every third frame is an obstacle outside the laser band.
+    std::vector<float> hidden(local.cells(), 0.0F);
+    for (std::size_t i = 0; f % 3 == 0 && i < local.cells(); i += 2) hidden[i] = local.at(i).occ > 0.0F ? 0.5F : 0.0F;
     const Pose2 pose{0.7 * f, 0.1 * f, 0.02 * f};
-    merge_into_global(map, local, pose, tp, MapLayer::kFused, report);
+    merge_into_global(map, local, pose, tp, MapLayer::kFused, report, hidden);
     ll.update(report, from_micros(1'000'000LL + f * 80'000LL), 5.0, lp);
     MergeReport other;
     merge_into_global(map, local, pose, tp, MapLayer::kLaser, other);
@@ -83,6 +87,7 @@ void expect_identical(const GlobalMap& a, const LifelongLayer& la, const GlobalM
     const MapTile& y = *b.find_tile(c);
     EXPECT_TRUE(same(x.fused, y.fused) && same(x.laser, y.laser) && same(x.stereo, y.stereo));
     EXPECT_TRUE(same(x.conflict_arrived, y.conflict_arrived) && same(x.conflict_left, y.conflict_left));
+    EXPECT_TRUE(same(x.hidden, y.hidden));
   }
   ASSERT_EQ(la.tile_coords(), lb.tile_coords());
   for (const TileCoord c : la.tile_coords()) {

@@ -79,5 +79,55 @@ TEST(SensorFusion, FusedGridIsDempsterOfLaserAndDiscountedStereo) {
   EXPECT_EQ(conflict[3], 0.0F);
 }
 
+// --- laser free evidence vouches only for the scan planes -----------------------------------
+
+TEST(HiddenRule, FreeMassIsDiscountedByTheHiddenBelief) {
+  const Bba laser_free{0.0F, 0.8F, 0.0F, 0.2F};
+  EXPECT_EQ(discount_free_by_hidden(laser_free, 0.0F), laser_free);
+  const Bba half = discount_free_by_hidden(laser_free, 0.5F);
+  EXPECT_FLOAT_EQ(half.free, 0.4F);
+  EXPECT_FLOAT_EQ(half.omega, 0.6F);
+  EXPECT_EQ(half.occ, 0.0F);
+  const Bba all = discount_free_by_hidden(laser_free, 1.0F);
+  EXPECT_EQ(all.free, 0.0F);
+  EXPECT_FLOAT_EQ(all.omega, 1.0F);
+  // Occupied and conflict mass are untouched; out-of-range beliefs clamp.
+  const Bba mixed{0.1F, 0.5F, 0.2F, 0.2F};
+  const Bba m = discount_free_by_hidden(mixed, 2.0F);
+  EXPECT_EQ(m.empty, 0.1F);
+  EXPECT_EQ(m.occ, 0.2F);
+  EXPECT_EQ(m.free, 0.0F);
+  EXPECT_FLOAT_EQ(m.omega, 0.7F);
+  EXPECT_EQ(discount_free_by_hidden(mixed, -1.0F), mixed);  // kOutOfStereoView: no belief
+}
+
+TEST(HiddenRule, DoorCellSeenByStereoOnlyIsOccupiedAfterFusion) {
+  // Three cells: a door above the laser planes (stereo O, hidden), an obstacle the laser also
+  // sees in band (stereo O, not hidden), and a stereo false positive on a free road (not hidden).
+  EvidenceGrid lg(GridGeometry{1.0, 0.0, 0.0, 3, 1, Frame::kVehicle});
+  EvidenceGrid sg(lg.geometry());
+  const Bba laser_free{0.0F, 0.8F, 0.0F, 0.2F};
+  const Bba stereo_occ{0.0F, 0.0F, 0.6F, 0.4F};
+  for (std::size_t i = 0; i < 3; ++i) {
+    lg.set(i, laser_free);
+    sg.set(i, stereo_occ);
+  }
+  const std::vector<float> hidden{0.6F, 0.0F, kOutOfStereoView};
+  EvidenceGrid fg;
+  std::vector<float> conflict(3, -1.0F);
+  fuse_laser_stereo(lg, sg, hidden, fg, conflict);
+  // Door: LG' = {F 0.32, Ω 0.68}; ∩ SG' = F 0.128, O 0.408, Ω 0.272, K 0.192; normalised.
+  EXPECT_NEAR(fg.at(0).occ, 0.408F / 0.808F, 1e-6F);
+  EXPECT_NEAR(fg.at(0).free, 0.128F / 0.808F, 1e-6F);
+  EXPECT_NEAR(conflict[0], 0.192F, 1e-6F);
+  EXPECT_GT(fg.at(0).occ, fg.at(0).free);
+  // The others: plain Dempster, F 0.32 / O 0.12 / K 0.48, free wins.
+  for (std::size_t i = 1; i < 3; ++i) {
+    EXPECT_NEAR(fg.at(i).free, 0.32F / 0.52F, 1e-6F) << i;
+    EXPECT_NEAR(fg.at(i).occ, 0.12F / 0.52F, 1e-6F) << i;
+    EXPECT_NEAR(conflict[i], 0.48F, 1e-6F) << i;
+  }
+}
+
 }  // namespace
 }  // namespace evigrid

@@ -70,7 +70,7 @@ class MeanStereo final : public StereoGridStage {
   void prepare(const StereoPair& pair, StereoScratch& s) const override {
     static_cast<Scratch&>(s).mean = cv::mean(pair.left)[0];
   }
-  void model(StereoScratch& s, EvidenceGrid& sg) const override {
+  void model(StereoScratch& s, EvidenceGrid& sg, std::span<float> /*hidden*/) const override {
     const int row = static_cast<int>(static_cast<Scratch&>(s).mean) % sg.geometry().height;
     for (int ix = 0; ix < sg.geometry().width; ix += 3) sg.set(CellIndex{ix, row}, Bba{0.0F, 0.0F, 0.5F, 0.5F});
   }
@@ -79,8 +79,8 @@ class MeanStereo final : public StereoGridStage {
 /// Dempster's rule per cell (scalar, for the tests only; the product uses helper A's kernel).
 class PlainFusion final : public FusionStage {
  public:
-  void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, EvidenceGrid& sgd, EvidenceGrid& fg,
-            std::span<float> conflict) const override {
+  void fuse(const EvidenceGrid* lg, const EvidenceGrid* sg, std::span<const float> /*sg_hidden*/, EvidenceGrid& sgd,
+            EvidenceGrid& fg, std::span<float> conflict, std::span<float> /*fused_hidden*/) const override {
     (void)sgd;
     for (std::size_t i = 0; i < fg.cells(); ++i) {
       const Bba a = lg ? lg->at(i) : kVacuous;

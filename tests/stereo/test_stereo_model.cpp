@@ -9,6 +9,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "evigrid/ldmrs_geometry.hpp"
+#include "evigrid/sensor_fusion.hpp"
 #include "evigrid/stereo_processor.hpp"
 #include "tests/stereo/stereo_test_scene.hpp"
 
@@ -315,6 +317,93 @@ TEST(StereoDebug, ImagesShowTheSeedsFigure3Parts) {
   cv::Mat red;
   cv::inRange(im.v_disparity, cv::Scalar(0, 0, 250), cv::Scalar(0, 0, 255), red);
   EXPECT_GT(cv::countNonZero(red), 100);
+}
+
+// --- the laser band and the hidden plane (sensor_fusion.hpp) ----------------------------------
+
+// The RobotCar-like LD-MRS of these scenes: 1.38 m below the camera, pitched 4.4° up.
+Pose3 test_scanner() {
+  Pose3 t = Pose3::Identity();
+  t.translation() = Eigen::Vector3d(0.0, 0.0, 1.38);  // z down
+  t.linear() = Eigen::AngleAxisd(4.4 * kDegToRad, Eigen::Vector3d::UnitY()).toRotationMatrix();  // nose up
+  return t;
+}
+
+TEST(LaserBand, LinesOfTheLowestAndHighestPlanesAboveTheGround) {
+  const StereoCamera cam = test::test_camera(1280, 1.8, 0.0);
+  const LaserBand b = laser_band_from_mounting(test_scanner(), 0x0F, cam, 0.4 * kDegToRad);
+  ASSERT_TRUE(b.enabled);
+  // Planes at −1.6° … +1.6° about the scanner's 4.4° pitch: 2.8° and 6.0° above the horizon, from
+  // 1.8 − 1.38 = 0.42 m above the road.
+  EXPECT_NEAR(b.low_m, 0.42, 1e-9);
+  EXPECT_NEAR(b.low_slope, std::tan(2.8 * kDegToRad), 1e-9);
+  EXPECT_NEAR(b.high_m, 0.42, 1e-9);
+  EXPECT_NEAR(b.high_slope, std::tan(6.0 * kDegToRad), 1e-9);
+  EXPECT_TRUE(b.contains(1.0, 10.0));    // 0.91 … 1.47 m at 10 m
+  EXPECT_FALSE(b.contains(0.8, 10.0));   // a car's bonnet under the planes
+  EXPECT_FALSE(b.contains(2.0, 10.0));   // a raised barrier over them
+  // One layer (the lowest): −1.6° … −0.8° about the pitch.
+  const LaserBand one = laser_band_from_mounting(test_scanner(), 0x01, cam, 0.4 * kDegToRad);
+  EXPECT_NEAR(one.high_slope, std::tan(3.6 * kDegToRad), 1e-9);
+  // The vehicle frame is the camera's: a camera pitched down 0.05 rad pitches the scanner down with
+  // it, and its lowest plane (2.8° in the camera frame) is then sin(2.8° − 0.05)/cos(2.8°) per metre
+  // of forward distance above the road: nearly level.
+  const LaserBand pitched = laser_band_from_mounting(test_scanner(), 0x0F, test::test_camera(1280, 1.8, 0.05),
+                                                     0.4 * kDegToRad);
+  EXPECT_NEAR(pitched.low_slope, std::sin(2.8 * kDegToRad - 0.05) / std::cos(2.8 * kDegToRad), 1e-9);
+  EXPECT_FALSE(laser_band_from_mounting(test_scanner(), 0x00, cam, 0.0).enabled);
+}
+
+struct HiddenRun {
+  EvidenceGrid sg{local_geometry()};
+  std::vector<float> hidden;
+};
+
+HiddenRun run_hidden(const TestScene& sc, bool band) {
+  StereoParams p = params_for(sc.camera);
+  if (band) p.model.laser_band = laser_band_from_mounting(test_scanner(), 0x0F, sc.camera, 0.4 * kDegToRad);
+  StereoProcessor proc(p);
+  HiddenRun r;
+  EXPECT_EQ(proc.process(render_test_pair(sc), r.sg).status, StereoStatus::kOk);
+  r.hidden.assign(proc.hidden().begin(), proc.hidden().end());
+  return r;
+}
+
+TEST(StereoHidden, OpenDoorAboveThePlanesIsHiddenABoxInThemIsNot) {
+  TestScene door;
+  door.camera = test::test_camera(1280, 1.8, 0.0);
+  door.boxes.push_back(TestBox{12.0, 12.05, 2.0, 3.0, 1.9, 2.7});
+  TestScene box;
+  box.camera = door.camera;
+  box.boxes.push_back(TestBox{10.0, 11.0, -1.0, 1.0, 0.0, 1.5});
+  const GridGeometry g = local_geometry();
+  const auto sum_in = [&](const HiddenRun& r, bool hidden_only) {
+    double occ = 0.0, hid = 0.0;
+    for (std::size_t i = 0; i < r.sg.cells(); ++i) {
+      occ += r.sg.at(i).occ;
+      hid += std::max(r.hidden[i], 0.0F);
+      if (r.hidden[i] > 0.0F) {
+        EXPECT_FLOAT_EQ(r.hidden[i], r.sg.at(i).occ) << "hidden is the cell's m(O)";
+      }
+    }
+    return hidden_only ? hid : occ;
+  };
+  const HiddenRun d = run_hidden(door, true);
+  EXPECT_GT(sum_in(d, false), 0.5);
+  EXPECT_GT(sum_in(d, true), 0.9 * sum_in(d, false)) << "the door's evidence is hidden from the laser";
+  const HiddenRun b = run_hidden(box, true);
+  EXPECT_GT(sum_in(b, false), 1.0);
+  EXPECT_LT(sum_in(b, true), 0.1 * sum_in(b, false)) << "the box is in the planes: the laser sees it";
+  // Without a band nothing is hidden, and the SG itself does not change.
+  const HiddenRun d0 = run_hidden(door, false);
+  EXPECT_EQ(sum_in(d0, true), 0.0);
+  for (std::size_t i = 0; i < d.sg.cells(); ++i) ASSERT_EQ(d.sg.at(i), d0.sg.at(i));
+  // Out of the camera's view (behind it, beside it, nearer than the U-disparity range): marked so.
+  const auto at = [&](double x, double y) { return d.hidden[g.index(*g.cell_of(x, y))]; };
+  EXPECT_EQ(at(-5.0, 0.0), kOutOfStereoView);
+  EXPECT_EQ(at(2.0, 0.0), kOutOfStereoView);
+  EXPECT_EQ(at(10.0, 20.0), kOutOfStereoView);
+  EXPECT_EQ(at(15.0, -2.0), 0.0F);  // in view, nothing there
 }
 
 }  // namespace

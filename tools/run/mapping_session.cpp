@@ -10,8 +10,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include "evigrid/ldmrs_geometry.hpp"
 #include "evigrid/local_grid.hpp"
 #include "evigrid/map_store.hpp"
+#include "evigrid/stereo_model.hpp"
 
 namespace evigrid::cli {
 
@@ -40,6 +42,17 @@ void fix_mmap_threshold() {
   std::call_once(once, [] { (void)mallopt(M_MMAP_THRESHOLD, 4 << 20); });
 }
 
+// The heights the LD-MRS planes sweep (stereo_model.hpp), for the stereo model's hidden plane.
+StereoParams with_laser_band(StereoParams p, const Pose3& T_vehicle_ldmrs, std::uint8_t layer_mask) {
+  if (p.model.use_laser_band) {
+    p.model.laser_band = laser_band_from_mounting(T_vehicle_ldmrs, layer_mask, p.camera, kLdmrsLayerToleranceRad);
+    const LaserBand& b = p.model.laser_band;
+    spdlog::debug("laser band: {:.2f} m {:+.4f}/m to {:.2f} m {:+.4f}/m above the ground", b.low_m, b.low_slope,
+                  b.high_m, b.high_slope);
+  }
+  return p;
+}
+
 }  // namespace
 
 MappingSession::MappingSession(const config::Config& cfg, pipeline::Mode mode, const SensorSetup& sensors,
@@ -49,7 +62,7 @@ MappingSession::MappingSession(const config::Config& cfg, pipeline::Mode mode, c
       poses_(track_),
       dead_reckoning_(sensors.poses == SensorSetup::PoseInput::kStationary),
       laser_(models_from(cfg).laser),
-      stereo_(sensors.stereo, sensors.maps),
+      stereo_(with_laser_band(sensors.stereo, sensors.T_vehicle_ldmrs, models_from(cfg).laser.layer_mask), sensors.maps),
       fusion_(models_from(cfg).fusion, local_grid_geometry(models_from(cfg).grid.local)),
       map_(pipeline::MapStageParams{models_from(cfg).grid.global, models_from(cfg).temporal, models_from(cfg).lifelong}),
       trajectory_(out_dir / "trajectory.csv"),
