@@ -265,7 +265,9 @@ lifelong:
   # count) [1/s].
   accumulator_decay: 1.0
   # Observed seconds of free evidence that release an FO cell back to CF (speed-independent) [s].
-  release_s: 0.5
+  # 0.3 s (4 scans, 5 stereo frames): at 0.5 s a kerb cell of pedestrian P3 seen free in 5
+  # consecutive observations (fused m(F) 0.99) before it left the view stayed FO.
+  release_s: 0.3
   # Without new information for timeout_s, CF becomes CU and CO becomes U; the timeout clock runs
   # at max(speed factor, timeout_min_rate) [s].
   timeout_s: 3.0
