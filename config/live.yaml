@@ -202,6 +202,11 @@ stereo:
     # mass is discounted instead of cancelling the stereo's (an open door, a raised barrier).
     laser_band: true
     hidden_max_in_band_frac: 0.2
+    # Pixels under the band (low obstacles far ahead that the rising planes pass over) hidden too.
+    # false lets the laser's free rays clear them: fewer stereo ghosts far ahead (default drive:
+    # precision 64.4 -> 66.3 %, moving-object cells ending FO 43 -> 19) but less of the real low
+    # structure kept (static cells ending FO 78.1 -> 72.6 %).
+    hidden_below_band: true
 
 grid:
   # Local grid in the vehicle frame (x forward, y right), shared by the laser, stereo and fused

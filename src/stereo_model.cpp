@@ -252,7 +252,12 @@ int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& groun
           const int bin = static_cast<int>(d + 0.5F);
           ++ucount.ptr<std::int32_t>(bin)[u];
           usum.ptr<float>(bin)[u] += d;
-          if (uband != nullptr && (!split || band.contains(height, f_times_b / d))) ++uband->ptr<std::int32_t>(bin)[u];
+          if (uband != nullptr) {
+            const double range = split ? f_times_b / d : 0.0;
+            const bool seen_by_laser = !split || band.contains(height, range) ||
+                                       (!params.hidden_below_band && band.below(height, range));
+            if (seen_by_laser) ++uband->ptr<std::int32_t>(bin)[u];
+          }
         }
       }
     }

@@ -63,7 +63,8 @@ GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const 
 /// them per (integer d, u), usum (CV_32FC1) sums their sub-pixel disparities so that a kept cell
 /// is projected at its mean disparity rather than at the bin centre. Returns the obstacle pixels.
 /// With `uband`, also counts per (d, u) the obstacle pixels inside params.laser_band (height at
-/// the pixel's range f·b/d within the band; every obstacle pixel when the band is disabled).
+/// the pixel's range f·b/d within the band, or under it unless params.hidden_below_band; every
+/// obstacle pixel when the band is disabled).
 int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& ground, const StereoModelParams& params,
                              int num_disparities, int row_begin, int row_end, cv::Mat& ground_mask,
                              cv::Mat& obstacle_mask, cv::Mat& ucount, cv::Mat& usum, cv::Mat* uband = nullptr,

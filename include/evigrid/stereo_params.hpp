@@ -113,6 +113,9 @@ struct LaserBand {
   [[nodiscard]] bool contains(double height_m, double range_m) const {
     return !enabled || (height_m >= low_m + low_slope * range_m && height_m <= high_m + high_slope * range_m);
   }
+  [[nodiscard]] bool below(double height_m, double range_m) const {
+    return enabled && height_m < low_m + low_slope * range_m;
+  }
 };
 
 struct StereoModelParams {
@@ -164,6 +167,10 @@ struct StereoModelParams {
   bool use_laser_band = true;          // config: a mapping session derives laser_band from the LD-MRS
   LaserBand laser_band;                // disabled: no pixel is out of band, the hidden plane stays 0
   double hidden_max_in_band_frac = 0.2;  // a cell is hidden when at most this share of its evidence is in band
+  /// Whether pixels under the band (low obstacles far ahead that the rising planes pass over) count
+  /// as hidden too: physically they are (no plane sweeps them), so on by default; off trades real
+  /// low structure for fewer stereo ghosts, which far ahead all lie under the band.
+  bool hidden_below_band = true;
 };
 
 struct StereoParams {

@@ -359,8 +359,9 @@ struct HiddenRun {
   std::vector<float> hidden;
 };
 
-HiddenRun run_hidden(const TestScene& sc, bool band) {
+HiddenRun run_hidden(const TestScene& sc, bool band, bool below_band = true) {
   StereoParams p = params_for(sc.camera);
+  p.model.hidden_below_band = below_band;
   if (band) p.model.laser_band = laser_band_from_mounting(test_scanner(), 0x0F, sc.camera, 0.4 * kDegToRad);
   StereoProcessor proc(p);
   HiddenRun r;
@@ -404,6 +405,28 @@ TEST(StereoHidden, OpenDoorAboveThePlanesIsHiddenABoxInThemIsNot) {
   EXPECT_EQ(at(2.0, 0.0), kOutOfStereoView);
   EXPECT_EQ(at(10.0, 20.0), kOutOfStereoView);
   EXPECT_EQ(at(15.0, -2.0), 0.0F);  // in view, nothing there
+}
+
+TEST(StereoHidden, ALowObstacleUnderTheRisingPlanesIsHiddenUnlessTurnedOff) {
+  // At 20 m the lowest plane is 0.42 + 20·tan 2.8° ≈ 1.40 m above the road: a 0.8 m box there is
+  // under every plane. Hidden by default; with hidden_below_band off it counts as seen by the laser.
+  TestScene low;
+  low.camera = test::test_camera(1280, 1.8, 0.0);
+  low.boxes.push_back(TestBox{20.0, 21.0, -1.5, 1.5, 0.0, 0.8});
+  const auto sums = [](const HiddenRun& r) {
+    double occ = 0.0, hid = 0.0;
+    for (std::size_t i = 0; i < r.sg.cells(); ++i) {
+      occ += r.sg.at(i).occ;
+      hid += std::max(r.hidden[i], 0.0F);
+    }
+    return std::pair{occ, hid};
+  };
+  const auto [occ_on, hid_on] = sums(run_hidden(low, true, true));
+  const auto [occ_off, hid_off] = sums(run_hidden(low, true, false));
+  EXPECT_GT(occ_on, 0.5);
+  EXPECT_DOUBLE_EQ(occ_on, occ_off) << "the switch changes the hidden plane only";
+  EXPECT_GT(hid_on, 0.9 * occ_on);
+  EXPECT_LT(hid_off, 0.1 * occ_off);
 }
 
 }  // namespace

@@ -141,6 +141,7 @@ void read_stereo_model(ConfigNode node, StereoModelParams& p, int num_disparitie
   node.get("max_range_m", p.max_range_m, 1.0, 500.0);
   node.get("laser_band", p.use_laser_band);
   node.get("hidden_max_in_band_frac", p.hidden_max_in_band_frac, 0.0, 1.0);
+  node.get("hidden_below_band", p.hidden_below_band);
   node.finish();
 }
 
