@@ -7,24 +7,32 @@
 #include <cstdlib>
 #include <new>
 
+#include "evigrid/alloc_tag.hpp"
 #include "pipeline/alloc_scope.hpp"
 
 // What it counts: every call of the global operator new / new[] (plain, aligned and nothrow).
 // Memory taken with malloc, calloc, posix_memalign directly — cv::fastMalloc (every cv::Mat
 // buffer), libpng, zlib, oneTBB's scalable allocator — is NOT counted.
 // Allocations made while a thread runs the pipeline's output sinks (pipeline/alloc_scope.hpp) are
-// counted in both g_allocations and g_sink_allocations.
+// counted in both g_allocations and g_sink_allocations; those made while a map grows by a tile
+// (evigrid/alloc_tag.hpp), outside the sinks, in both g_allocations and g_map_growth_allocations.
 namespace evigrid::bench {
 inline std::atomic<long long> g_allocations{0};
 inline std::atomic<long long> g_sink_allocations{0};
+inline std::atomic<long long> g_map_growth_allocations{0};
 inline long long allocations() { return g_allocations.load(std::memory_order_relaxed); }
 inline long long sink_allocations() { return g_sink_allocations.load(std::memory_order_relaxed); }
+inline long long map_growth_allocations() { return g_map_growth_allocations.load(std::memory_order_relaxed); }
 /// Called (when set) with the size of every counted allocation: `evigrid bench --trace-allocations`
 /// records the call stacks of allocations after the warm-up with it.
 inline std::atomic<void (*)(std::size_t)> g_allocation_hook{nullptr};
 inline void count_allocation(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (pipeline::t_in_output_sinks) g_sink_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (pipeline::t_in_output_sinks) {
+    g_sink_allocations.fetch_add(1, std::memory_order_relaxed);
+  } else if (t_growing_map) {
+    g_map_growth_allocations.fetch_add(1, std::memory_order_relaxed);
+  }
   if (auto* hook = g_allocation_hook.load(std::memory_order_relaxed)) hook(n);
 }
 }  // namespace evigrid::bench

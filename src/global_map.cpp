@@ -7,6 +7,7 @@
 #include <limits>
 #include <span>
 
+#include "evigrid/alloc_tag.hpp"
 #include "evigrid/sensor_fusion.hpp"
 
 namespace evigrid {
@@ -61,6 +62,7 @@ MapTile* GlobalMap::find_tile(TileCoord c) {
 }
 
 MapTile& GlobalMap::insert_tile(TileCoord c) {
+  const MapGrowthScope growth;  // the map node and the tile's planes
   auto& slot = tiles_[c];
   if (!slot) {
     auto t = std::make_unique<MapTile>();

@@ -131,7 +131,9 @@ void build_laser_grid(const LaserScan& scan, const Pose3& T_vehicle_sensor, cons
   }
   const std::uint32_t epoch = scratch.epoch;
   scratch.rays.clear();
-  if (scratch.rays.capacity() < scan.points.size()) scratch.rays.reserve(scan.points.size());
+  // At most one ray per point. Reserving the container's capacity (the slot pool's bound on points
+  // per scan), not this scan's size, means a later, longer scan does not reallocate.
+  if (scratch.rays.capacity() < scan.points.capacity()) scratch.rays.reserve(scan.points.capacity());
 
   const float lambda = std::clamp(params.lambda, 0.0F, 1.0F);
   const Bba occ_bba{0.0F, 0.0F, lambda, 1.0F - lambda};

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "evigrid/alloc_tag.hpp"
+
 namespace evigrid {
 
 namespace {
@@ -49,6 +51,7 @@ LifelongTile* LifelongLayer::find_tile(TileCoord c) {
 }
 
 LifelongTile& LifelongLayer::insert_tile(TileCoord c) {
+  const MapGrowthScope growth;  // the map node and the tile's arrays
   auto& slot = tiles_[c];
   if (!slot) {
     auto t = std::make_unique<LifelongTile>();

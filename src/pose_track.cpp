@@ -28,7 +28,12 @@ const char* to_string(PoseStatus s) {
 }
 
 PoseTrack::PoseTrack(const PoseTrackParams& params, const Pose3& T_vehicle_ins)
-    : params_(params), T_vehicle_ins_(T_vehicle_ins), T_ins_vehicle_(T_vehicle_ins.inverse()) {}
+    : params_(params), T_vehicle_ins_(T_vehicle_ins), T_ins_vehicle_(T_vehicle_ins.inverse()) {
+  // Room for 512 live fixes (10 s at the INS's 50 Hz) before the FIFOs would grow: in a pipeline,
+  // forget_before keeps a fraction of a second, so adding a fix never allocates after start-up.
+  samples_.reserve(kReservedSamples);
+  odometry_.reserve(kReservedSamples);
+}
 
 void PoseTrack::set_origin(const LocalOrigin& origin) {
   if (!samples_.empty() || origin_) {

@@ -100,6 +100,7 @@ bench::RunReport run_once(const config::Config& cfg, const std::filesystem::path
   r.cpu_ms_per_unit = r.units > 0 ? 1000.0 * cpu / static_cast<double>(r.units) : 0.0;
   r.allocations_per_unit = probe.allocations_per_unit();
   r.sink_allocations_per_unit = probe.sink_allocations_per_unit();
+  r.map_growth_allocations = probe.map_growth_allocations();
   for (std::size_t i = 0; i < pipeline::kStageCount; ++i) {
     const auto stage = static_cast<pipeline::Stage>(i);
     if (stage == pipeline::Stage::kSinks) continue;  // still open when the probe runs
@@ -126,7 +127,7 @@ void register_bench(CLI::App& app, Context& ctx) {
   sub->add_flag("--no-paced", opts->skip_paced, "skip the paced run");
   sub->add_flag("--no-unpaced", opts->skip_unpaced, "skip the unpaced run");
   sub->add_option("--trace-allocations", opts->trace_allocations,
-                  "print to stderr the call stacks of the first N heap allocations after the warm-up of each run")
+                  "print to stderr the call stacks of the first N heap allocations after the warm-up of each run, of the mapping path and of the output sinks apart")
       ->check(CLI::Range(0, 256));
   sub->callback([&ctx, opts] {
     if (opts->compare.empty() && opts->json.empty()) throw CLI::RequiredError("--json (or --compare A B)");

@@ -20,9 +20,10 @@
 // Odometry also gives the vehicle speed at t (odometry_speed()). No I/O, no threads.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -77,6 +78,45 @@ struct PoseLookup {
   [[nodiscard]] bool ok() const { return status == PoseStatus::kOk; }
 };
 
+namespace detail {
+
+/// A FIFO over one std::vector: pop_front advances a head index, and the dead prefix is erased in
+/// place (capacity kept) once it is at least half the storage and the vector is full. With a bounded
+/// number of live elements (forget_before) the storage stops growing and push_back no longer
+/// allocates, which std::deque (a block per 512 bytes crossed) does forever.
+template <typename T>
+class FifoVector {
+ public:
+  using const_iterator = typename std::vector<T>::const_iterator;
+  void push_back(const T& v) {
+    if (items_.size() == items_.capacity() && head_ > 0 && 2 * head_ >= items_.size()) {
+      items_.erase(items_.begin(), items_.begin() + static_cast<std::ptrdiff_t>(head_));
+      head_ = 0;
+    }
+    items_.push_back(v);
+  }
+  void pop_front() {
+    if (++head_ == items_.size()) {
+      items_.clear();
+      head_ = 0;
+    }
+  }
+  void reserve(std::size_t n) { items_.reserve(n); }
+  [[nodiscard]] bool empty() const { return head_ == items_.size(); }
+  [[nodiscard]] std::size_t size() const { return items_.size() - head_; }
+  [[nodiscard]] const T& front() const { return items_[head_]; }
+  [[nodiscard]] const T& back() const { return items_.back(); }
+  [[nodiscard]] const T& operator[](std::size_t i) const { return items_[head_ + i]; }
+  [[nodiscard]] const_iterator begin() const { return items_.begin() + static_cast<std::ptrdiff_t>(head_); }
+  [[nodiscard]] const_iterator end() const { return items_.end(); }
+
+ private:
+  std::vector<T> items_;
+  std::size_t head_ = 0;
+};
+
+}  // namespace detail
+
 class PoseTrack {
  public:
   enum class AddResult : std::uint8_t { kAdded, kNotIncreasing, kNotFinite, kBadSolution };
@@ -129,9 +169,10 @@ class PoseTrack {
     double speed_mps;
     double yaw_rate_radps;  // NED sign: positive increases yaw
   };
+  static constexpr std::size_t kReservedSamples = 1024;  // per FIFO; it compacts at half dead
   [[nodiscard]] bool dead_reckon(const Sample& from, std::int64_t t_us, PoseLookup& out) const;
-  std::deque<Sample> samples_;
-  std::deque<OdoSample> odometry_;
+  detail::FifoVector<Sample> samples_;
+  detail::FifoVector<OdoSample> odometry_;
 };
 
 }  // namespace evigrid

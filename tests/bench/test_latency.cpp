@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include "bench/alloc_counter.hpp"
+#include "evigrid/global_map.hpp"
+#include "evigrid/lifelong.hpp"
 #include "tools/bench/latency.hpp"
 
 namespace evigrid::bench {
@@ -54,6 +56,32 @@ TEST(AllocationCounter, OutputSinkAllocationsAreCountedApart) {
   EXPECT_EQ(allocations() - a0, 6);
   EXPECT_EQ(sink_allocations() - s0, 4);
   EXPECT_FALSE(pipeline::t_in_output_sinks);
+}
+
+TEST(AllocationCounter, MapGrowthAllocationsAreCountedApartFromThePerFrameOnes) {
+  const long long a0 = allocations(), g0 = map_growth_allocations(), s0 = sink_allocations();
+  GlobalMapParams params;
+  params.tile_cells = 64;
+  GlobalMap map(params);
+  LifelongLayer lifelong(params);
+  const long long g_ctor = map_growth_allocations() - g0;
+  EXPECT_EQ(g_ctor, 0) << "constructing allocates nothing tagged";
+  map.insert_tile(TileCoord{0, 0});
+  lifelong.insert_tile(TileCoord{0, 0});
+  const long long grown = map_growth_allocations() - g0;
+  EXPECT_GE(grown, 4) << "the map nodes and the tiles' planes";
+  EXPECT_GE(allocations() - a0, grown) << "also in the process total";
+  const long long g1 = map_growth_allocations();
+  map.insert_tile(TileCoord{0, 0});  // already there: no growth
+  (void)map.find_tile(TileCoord{1, 0});
+  EXPECT_EQ(map_growth_allocations(), g1);
+  {
+    const pipeline::OutputSinkScope sinks;  // a sink that grows a map counts as the sink's
+    map.insert_tile(TileCoord{2, 0});
+  }
+  EXPECT_EQ(map_growth_allocations(), g1);
+  EXPECT_GT(sink_allocations(), s0);
+  EXPECT_FALSE(t_growing_map);
 }
 
 BenchReport sample(double scale) {

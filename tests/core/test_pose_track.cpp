@@ -1,10 +1,12 @@
 // PoseTrack against hand-computed values: at a sample, midway, across the ±π yaw wrap, outside the
 // record, inside a gap; the origin rule; the vehicle pose through the INS extrinsics.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include <gtest/gtest.h>
 
+#include "bench/alloc_counter.hpp"
 #include "evigrid/pose_track.hpp"
 
 namespace evigrid {
@@ -172,6 +174,39 @@ TEST(PoseTrack, ForgetBeforeKeepsWhatLaterQueriesNeed) {
   const PoseLookup p = track.ins_pose(from_micros(kT0 + 50'000));
   ASSERT_TRUE(p.ok());
   EXPECT_NEAR(p.pose.translation().x(), 2.5, 1e-9);
+}
+
+TEST(PoseTrack, StreamingWithForgetBeforeStaysExactAndStopsAllocating) {
+  // Ten minutes of 50 Hz fixes and odometry, a query at every midpoint, the history trimmed to the
+  // last 0.5 s as a pipeline does: the FIFOs compact in place many times over, every answer stays
+  // the hand-computed one, and after the first fix no fix or odometry sample allocates.
+  PoseTrack track;
+  const auto odo_sample = [](std::int64_t t_us) {
+    Odometry o;
+    o.stamp = from_micros(t_us);
+    o.speed_mps = 5.0;
+    return o;
+  };
+  track.add(fix(kT0, 5735000.0, 620000.0, 0, 0, 0, 0));
+  track.add(odo_sample(kT0));
+  const long long before = bench::allocations();
+  std::size_t max_size = 0;
+  for (std::int64_t k = 1; k < 30'000; ++k) {
+    const std::int64_t t = kT0 + 20'000 * k;
+    ASSERT_EQ(track.add(fix(t, 5735000.0 + 0.1 * static_cast<double>(k), 620000.0, 0, 0, 0, 0)),
+              PoseTrack::AddResult::kAdded);
+    ASSERT_EQ(track.add(odo_sample(t)), PoseTrack::AddResult::kAdded);
+    const PoseLookup p = track.ins_pose(from_micros(t - 10'000));
+    ASSERT_TRUE(p.ok()) << "k " << k << ": " << to_string(p.status);
+    ASSERT_NEAR(p.pose.translation().x(), 0.1 * (static_cast<double>(k) - 0.5), 1e-9) << "k " << k;
+    ASSERT_DOUBLE_EQ(*track.odometry_speed(from_micros(t - 10'000)), 5.0);
+    track.forget_before(from_micros(t - 500'000));
+    max_size = std::max(max_size, track.size());
+  }
+  EXPECT_EQ(bench::allocations() - before, 0);
+  EXPECT_EQ(max_size, 26U) << "the fixes of the last 0.5 s plus the one before";
+  EXPECT_EQ(track.first_stamp(), from_micros(kT0 + 20'000 * (30'000 - 26)));
+  EXPECT_EQ(track.ins_pose(from_micros(kT0)).status, PoseStatus::kBeforeRecord) << "forgotten";
 }
 
 Odometry odo(std::int64_t t_us, double speed, double yaw_rate) {

@@ -16,7 +16,9 @@ namespace evigrid::bench {
 /// definition that replaces this one at link time) nothing counts: -1.
 __attribute__((weak)) long long process_allocations() { return -1; }
 __attribute__((weak)) long long process_sink_allocations() { return 0; }
+__attribute__((weak)) long long process_map_growth_allocations() { return 0; }
 __attribute__((weak)) void start_allocation_trace(int /*max_traces*/) {}
+__attribute__((weak)) void mark_allocation_trace() {}
 __attribute__((weak)) void print_allocation_trace(std::FILE* /*out*/) {}
 
 namespace {
@@ -48,25 +50,35 @@ void LatencyProbe::on_frame(const pipeline::FrameUnit& unit) {
   if (published != MonoTime{} && done.ran()) push(e2e_ms_, ms_between(published, done.end));
   const long long a = process_allocations();
   const long long sa = process_sink_allocations();
+  const long long ga = process_map_growth_allocations();
   if (units_ == warmup_) {
     allocs_at_warmup_ = a;
     sink_allocs_at_warmup_ = sa;
+    growth_allocs_at_warmup_ = ga;
     units_at_warmup_ = units_;
     if (trace_allocations_ > 0) start_allocation_trace(trace_allocations_);
   }
+  if (trace_allocations_ > 0) mark_allocation_trace();
   allocs_last_ = a;
   sink_allocs_last_ = sa;
+  growth_allocs_last_ = ga;
 }
 
 double LatencyProbe::allocations_per_unit() const {
   if (allocs_at_warmup_ < 0 || units_ <= units_at_warmup_) return -1.0;  // too few units, or not counted
-  const long long mapping = (allocs_last_ - allocs_at_warmup_) - (sink_allocs_last_ - sink_allocs_at_warmup_);
+  const long long mapping = (allocs_last_ - allocs_at_warmup_) - (sink_allocs_last_ - sink_allocs_at_warmup_) -
+                            (growth_allocs_last_ - growth_allocs_at_warmup_);
   return static_cast<double>(mapping) / static_cast<double>(units_ - units_at_warmup_);
 }
 
 double LatencyProbe::sink_allocations_per_unit() const {
   if (allocs_at_warmup_ < 0 || units_ <= units_at_warmup_) return -1.0;
   return static_cast<double>(sink_allocs_last_ - sink_allocs_at_warmup_) / static_cast<double>(units_ - units_at_warmup_);
+}
+
+long long LatencyProbe::map_growth_allocations() const {
+  if (allocs_at_warmup_ < 0 || units_ <= units_at_warmup_) return -1;
+  return growth_allocs_last_ - growth_allocs_at_warmup_;
 }
 
 Percentiles percentiles(std::vector<float> v) {
@@ -107,10 +119,12 @@ std::string to_json(const BenchReport& r) {
     s += fmt::format(
         "    \"{}\": {{\n      \"wall_s\": {:.3f}, \"log_duration_s\": {:.3f}, \"realtime_factor\": {:.3f}, "
         "\"units\": {}, \"throughput_units_per_s\": {:.2f}, \"cpu_ms_per_unit\": {:.3f}, "
-        "\"allocations_per_unit\": {:.2f}, \"sink_allocations_per_unit\": {:.2f},\n      \"frames\": {}, "
+        "\"allocations_per_unit\": {:.2f}, \"sink_allocations_per_unit\": {:.2f}, \"map_growth_allocations\": {},\n"
+        "      \"frames\": {}, "
         "\"dropped\": {},\n      \"stages\": {{\n",
         run.name, run.wall_s, run.log_duration_s, run.realtime_factor, run.units, run.throughput_units_per_s,
-        run.cpu_ms_per_unit, run.allocations_per_unit, run.sink_allocations_per_unit, count_map_json(run.frames),
+        run.cpu_ms_per_unit, run.allocations_per_unit, run.sink_allocations_per_unit, run.map_growth_allocations,
+        count_map_json(run.frames),
         count_map_json(run.dropped));
     std::size_t k = 0;
     for (const auto& [name, p] : run.stages) {
@@ -130,10 +144,10 @@ std::string to_table(const BenchReport& r) {
   for (const RunReport& run : r.runs) {
     t += fmt::format("\n[{}] {:.2f} s wall for {:.2f} s of log (real-time factor {:.2f}), {} units, {:.1f} units/s, "
                      "{:.2f} ms CPU per unit, {:.2f} allocations per unit after warm-up in the mapping path "
-                     "(+ {:.2f} in the output sinks)\n",
+                     "(+ {:.2f} in the output sinks; {} in all on new map tiles)\n",
                      run.name, run.wall_s, run.log_duration_s, run.realtime_factor, run.units,
                      run.throughput_units_per_s, run.cpu_ms_per_unit, run.allocations_per_unit,
-                     run.sink_allocations_per_unit);
+                     run.sink_allocations_per_unit, run.map_growth_allocations);
     t += "  frames:";
     for (const auto& [k, v] : run.frames) t += fmt::format(" {} {}", k, v);
     t += "   dropped:";
@@ -163,7 +177,7 @@ std::map<std::string, ParsedRun> parse_report(const std::string& file) {
   }
   std::map<std::string, ParsedRun> runs;
   static const std::regex run_re(R"re("(paced|unpaced)": \{)re");
-  static const std::regex scalar_re(R"re("(wall_s|realtime_factor|throughput_units_per_s|cpu_ms_per_unit|allocations_per_unit|sink_allocations_per_unit)": ([-0-9.eE+]+))re");
+  static const std::regex scalar_re(R"re("(wall_s|realtime_factor|throughput_units_per_s|cpu_ms_per_unit|allocations_per_unit|sink_allocations_per_unit|map_growth_allocations)": ([-0-9.eE+]+))re");
   static const std::regex stage_re(
       R"re("(\w+)": \{"count": (\d+), "p50_ms": ([-0-9.eE+]+), "p90_ms": ([-0-9.eE+]+), "p99_ms": ([-0-9.eE+]+), "max_ms": ([-0-9.eE+]+)\})re");
   std::vector<std::pair<std::size_t, std::string>> starts;

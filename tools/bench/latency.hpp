@@ -19,9 +19,13 @@ namespace evigrid::bench {
 long long process_allocations();
 /// Of those, the ones made inside the pipeline's output sinks (pipeline/alloc_scope.hpp).
 long long process_sink_allocations();
+long long process_map_growth_allocations();
 /// From now on, record the call stacks of the next `max_traces` counted allocations (no-op without
 /// the counting operator new); print_allocation_trace() stops and prints them.
 void start_allocation_trace(int max_traces);
+/// Marks the end of a unit: print_allocation_trace() shows only allocations made before the last
+/// mark (not those of the run's shutdown: final map and trajectory files, thread joins).
+void mark_allocation_trace();
 void print_allocation_trace(std::FILE* out);
 
 class LatencyProbe final : public pipeline::FrameSink {
@@ -38,9 +42,11 @@ class LatencyProbe final : public pipeline::FrameSink {
   [[nodiscard]] std::uint64_t units() const { return units_; }
   [[nodiscard]] std::uint64_t overflow() const { return overflow_; }
   /// Allocations per unit between the end of the warm-up and the last unit (-1: too few units),
-  /// of the mapping path (everything but the output sinks) and of the output sinks.
+  /// of the mapping path (everything but the output sinks and the map's growth by new tiles) and of
+  /// the output sinks; and the map's growth allocations in that span, in total (-1: not counted).
   [[nodiscard]] double allocations_per_unit() const;
   [[nodiscard]] double sink_allocations_per_unit() const;
+  [[nodiscard]] long long map_growth_allocations() const;
 
  private:
   void push(std::vector<float>& v, float x);
@@ -54,6 +60,8 @@ class LatencyProbe final : public pipeline::FrameSink {
   long long allocs_last_ = 0;
   long long sink_allocs_at_warmup_ = 0;
   long long sink_allocs_last_ = 0;
+  long long growth_allocs_at_warmup_ = 0;
+  long long growth_allocs_last_ = 0;
   std::uint64_t units_at_warmup_ = 0;
 };
 
@@ -74,8 +82,9 @@ struct RunReport {
   std::map<std::string, std::uint64_t> dropped;  // per stream: dropped (oldest or no slot) + skipped
   double throughput_units_per_s = 0.0;
   double cpu_ms_per_unit = 0.0;
-  double allocations_per_unit = -1.0;       // mapping path: all but the output sinks
+  double allocations_per_unit = -1.0;       // mapping path: all but the output sinks and map growth
   double sink_allocations_per_unit = -1.0;  // output sinks (frame images, metrics, plots)
+  long long map_growth_allocations = -1;    // after warm-up, in total: new map tiles (not per frame)
   std::map<std::string, Percentiles> stages;  // stage name -> percentiles; plus "end_to_end"
 };
 
