@@ -9,28 +9,6 @@
 
 namespace evigrid {
 
-std::int64_t GridGeometry::axis_cell(double v_m, double origin_m, double res_m) {
-  // floor((v - o) / r) can land one cell off when v sits exactly on a border, because the
-  // division rounds. Correct it against the border positions computed the same way as
-  // centre/border coordinates are (o + k·r), so a point on a border always maps to cell k.
-  const double rel = v_m - origin_m;
-  auto k = static_cast<std::int64_t>(std::floor(rel / res_m));
-  if (origin_m + static_cast<double>(k + 1) * res_m <= v_m) {
-    ++k;
-  } else if (origin_m + static_cast<double>(k) * res_m > v_m) {
-    --k;
-  }
-  return k;
-}
-
-std::optional<CellIndex> GridGeometry::cell_of(double x_m, double y_m) const {
-  if (!std::isfinite(x_m) || !std::isfinite(y_m)) return std::nullopt;
-  const std::int64_t ix = axis_cell(x_m, origin_x_m, resolution_m);
-  const std::int64_t iy = axis_cell(y_m, origin_y_m, resolution_m);
-  if (ix < 0 || iy < 0 || ix >= width || iy >= height) return std::nullopt;
-  return CellIndex{static_cast<int>(ix), static_cast<int>(iy)};
-}
-
 void AlignedFree::operator()(float* p) const noexcept { std::free(p); }
 
 AlignedFloats make_aligned_floats(std::size_t n) {
