@@ -97,7 +97,7 @@ pipeline:
   stereo_slots: 6
   ins_slots: 256
   odometry_slots: 256
-  # Frame units in the flow graph at once (the limiter's threshold); each holds four local grids.
+  # Frame units in the flow graph at once (a pool the pump takes from); each holds four local grids.
   max_in_flight: 4
   # Point capacity reserved per laser slot (an LD-MRS scan has at most ~11000 echoes).
   laser_max_points: 16384

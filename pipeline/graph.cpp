@@ -1,14 +1,18 @@
 // The flow graph, wired in this one file (node bodies are one-liners into the stages).
 //
 //   entry (async_node: the pump thread pushes through its gateway)
-//     -> queue (holds units the limiter cannot take yet)
-//     -> limiter (threshold = units in flight; decremented by the serial end)
 //     -> split (broadcast)
 //          -> stereo_prep (concurrency c_s) -> stereo_model (c_s) --+
 //          -> laser_grid (c_l) --------------------------------------+-> fusion (c_f)
 //                  (the branch finishing last for a unit forwards it: an atomic count in the unit)
 //     -> sequencer (keyed on the unit's dense seq: strict time order restored)
-//     -> end (serial: temporal merge, life-long layer, sinks, slot recycling) -> limiter.decrement
+//     -> end (serial: temporal merge, life-long layer, sinks, slot recycling)
+//
+// Units in flight are bounded by the pool of frame units (pipeline.max_in_flight): the pump takes a
+// free unit before it submits one, and the serial end gives it back. No limiter_node: one with the
+// pool's size raced the end's give-back (the pump could submit the returned unit before the limiter
+// was decremented), and every rejection reversed a TBB edge, which allocates a std::list node.
+// Every edge here accepts (broadcast, queueing function nodes, sequencer), so none ever reverses.
 //
 // Parallel stages only read their unit's inputs and write their unit's outputs, so what reaches
 // the serial end does not depend on scheduling; the end runs in seq order (determinism).
@@ -42,8 +46,6 @@ class FlowGraph final : public Graph {
   explicit FlowGraph(Pipeline::Impl& impl)
       : impl_(impl),
         entry_(g_, flow::unlimited, [](const flow::continue_msg&, Entry::gateway_type&) {}),
-        queue_(g_),
-        limiter_(g_, impl.units.size()),
         split_(g_),
         stereo_prep_(g_, concurrency(impl.params.config.stereo_concurrency),
                      [this](Ptr u) {
@@ -103,9 +105,7 @@ class FlowGraph final : public Graph {
           impl_.finish_unit(u);
           return flow::continue_msg{};
         }) {
-    flow::make_edge(entry_, queue_);
-    flow::make_edge(queue_, limiter_);
-    flow::make_edge(limiter_, split_);
+    flow::make_edge(entry_, split_);
     flow::make_edge(split_, stereo_prep_);
     flow::make_edge(stereo_prep_, stereo_model_);
     flow::make_edge(split_, laser_grid_);
@@ -113,7 +113,6 @@ class FlowGraph final : public Graph {
     flow::make_edge(flow::output_port<0>(laser_grid_), fusion_);
     flow::make_edge(fusion_, sequencer_);
     flow::make_edge(sequencer_, end_);
-    flow::make_edge(end_, limiter_.decrementer());
   }
 
   void open() override { entry_.gateway().reserve_wait(); }
@@ -125,8 +124,6 @@ class FlowGraph final : public Graph {
   Pipeline::Impl& impl_;
   flow::graph g_;
   Entry entry_;
-  flow::queue_node<Ptr> queue_;
-  flow::limiter_node<Ptr> limiter_;
   flow::broadcast_node<Ptr> split_;
   flow::function_node<Ptr, Ptr> stereo_prep_;
   Forward stereo_model_;

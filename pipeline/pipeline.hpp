@@ -2,10 +2,9 @@
 // into, a pump thread (ring consumer, pose lookup and laser/stereo pairing: time_association.hpp)
 // feeding one oneTBB flow graph (wired in pipeline/graph.cpp):
 //
-//   pump ─▶ entry(async) ─▶ queue ─▶ limiter ─▶ split ─┬▶ stereo_prep ▶ stereo_model ─┬▶ fusion ─▶ sequencer ─▶ end
-//                                       ▲               └▶ laser_grid ────────────────┘   (parallel)  (seq)    (serial:
-//                                       └──────────────────────── decrement ─────────────────────────────── merge,
-//                                                                                                    lifelong, sinks)
+//   pump ─▶ entry(async) ─▶ split ─┬▶ stereo_prep ▶ stereo_model ─┬▶ fusion ─▶ sequencer ─▶ end
+//     ▲                            └▶ laser_grid ────────────────┘   (parallel)  (seq)    (serial:
+//     └───────────── free frame unit (pool of max_in_flight) ◀────────────────── merge, lifelong, sinks)
 //
 // Use: construct, hand publishers() to the drivers, start(); when the input ends call
 // end_of_input() (any thread); for SIGINT call stop() (drivers see acquire() == nullptr, frames in

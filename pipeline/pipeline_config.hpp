@@ -13,7 +13,7 @@ struct PipelineConfig {
   std::size_t stereo_slots = 6;
   std::size_t ins_slots = 256;
   std::size_t odometry_slots = 256;
-  // Frame units in flight in the graph (the limiter's threshold); each holds 3 local grids.
+  // Frame units in flight in the graph (the pool the pump takes from); each holds 4 local grids.
   std::size_t max_in_flight = 4;
   // Start-up reservation of the variable parts of a slot.
   std::size_t laser_max_points = 16384;
