@@ -15,7 +15,8 @@
 // buffer), libpng, zlib, oneTBB's scalable allocator — is NOT counted.
 // Allocations made while a thread runs the pipeline's output sinks (pipeline/alloc_scope.hpp) are
 // counted in both g_allocations and g_sink_allocations; those made while a map grows by a tile
-// (evigrid/alloc_tag.hpp), outside the sinks, in both g_allocations and g_map_growth_allocations.
+// (evigrid/alloc_tag.hpp; also a sink's per-tile cache) in g_allocations and g_map_growth_allocations
+// only.
 namespace evigrid::bench {
 inline std::atomic<long long> g_allocations{0};
 inline std::atomic<long long> g_sink_allocations{0};
@@ -28,10 +29,10 @@ inline long long map_growth_allocations() { return g_map_growth_allocations.load
 inline std::atomic<void (*)(std::size_t)> g_allocation_hook{nullptr};
 inline void count_allocation(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (pipeline::t_in_output_sinks) {
-    g_sink_allocations.fetch_add(1, std::memory_order_relaxed);
-  } else if (t_growing_map) {
+  if (t_growing_map) {  // new ground, wherever it is recorded (the map, a sink's per-tile cache)
     g_map_growth_allocations.fetch_add(1, std::memory_order_relaxed);
+  } else if (pipeline::t_in_output_sinks) {
+    g_sink_allocations.fetch_add(1, std::memory_order_relaxed);
   }
   if (auto* hook = g_allocation_hook.load(std::memory_order_relaxed)) hook(n);
 }

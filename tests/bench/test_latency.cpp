@@ -76,11 +76,11 @@ TEST(AllocationCounter, MapGrowthAllocationsAreCountedApartFromThePerFrameOnes) 
   (void)map.find_tile(TileCoord{1, 0});
   EXPECT_EQ(map_growth_allocations(), g1);
   {
-    const pipeline::OutputSinkScope sinks;  // a sink that grows a map counts as the sink's
+    const pipeline::OutputSinkScope sinks;  // a map growing inside a sink is still map growth
     map.insert_tile(TileCoord{2, 0});
   }
-  EXPECT_EQ(map_growth_allocations(), g1);
-  EXPECT_GT(sink_allocations(), s0);
+  EXPECT_GT(map_growth_allocations(), g1);
+  EXPECT_EQ(sink_allocations(), s0);
   EXPECT_FALSE(t_growing_map);
 }
 

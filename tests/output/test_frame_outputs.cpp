@@ -180,6 +180,63 @@ TEST(FrameImages, FrameImagesHavePanelsOfTheRightSizeAndTheWallInTheLifelongPane
   EXPECT_EQ(frames, 4);
 }
 
+// A raw GBRG image (rows G B / R G) whose top half is one colour and bottom half another.
+cv::Mat two_colour_bayer(int width, int height, cv::Vec3b top_bgr, cv::Vec3b bottom_bgr) {
+  cv::Mat raw(height, width, CV_8UC1);
+  for (int r = 0; r < height; ++r) {
+    const cv::Vec3b c = r < height / 2 ? top_bgr : bottom_bgr;
+    for (int col = 0; col < width; ++col) {
+      const bool even_row = r % 2 == 0, even_col = col % 2 == 0;
+      raw.at<std::uint8_t>(r, col) = even_row == even_col ? c[1] : (even_row ? c[0] : c[2]);
+    }
+  }
+  return raw;
+}
+
+cv::Mat camera_panel_of(const std::string& name, const cv::Mat& raw) {
+  OutputConfig c = test_config();
+  c.every_n_frames = 1;
+  c.video = false;
+  c.metrics = false;
+  const fs::path out = fresh_dir(name);
+  pipeline::CoreMapStage map{pipeline::MapStageParams{}};
+  RunOutputs outputs(map, c, out);
+  StereoPair pair;
+  pair.format = PixelFormat::kBayerGB8;
+  pair.left = raw;
+  pair.right = raw;
+  pipeline::FrameUnit unit(local_grid_geometry(LocalGridParams{}));
+  std::fill_n(unit.conflict.get(), unit.fused_grid.cells(), 0.0F);
+  unit.origin = LocalOrigin{5'735'000.0, 620'000.0};
+  unit.has_stereo = true;
+  unit.stereo = &pair;
+  unit.reference_stamp = Timestamp{Micros{1'600'000'000'000'000LL}};
+  map.merge(unit);
+  map.lifelong(unit);
+  for (pipeline::FrameSink* s : outputs.sinks()) s->on_frame(unit);
+  for (pipeline::FrameSink* s : outputs.sinks()) s->on_finish();
+  const cv::Mat image = cv::imread((out / "frames" / "frame_000000.png").string(), cv::IMREAD_COLOR);
+  EXPECT_FALSE(image.empty());
+  return image.empty() ? cv::Mat() : image(cv::Rect(0, 18, 320, 240)).clone();
+}
+
+TEST(FrameImages, CameraPanelShowsTheRawBayerImageInItsColours) {
+  const cv::Vec3b orange(50, 100, 200), teal(180, 140, 20);  // BGR
+  // 1280 × 960 (RobotCar): 4 × 4 Bayer cells per panel pixel, averaged per colour.
+  const cv::Mat fast = camera_panel_of("camera_fast", two_colour_bayer(1280, 960, orange, teal));
+  ASSERT_FALSE(fast.empty());
+  EXPECT_EQ(count_colour(fast(cv::Rect(0, 0, 320, 120)), orange), 320U * 120U);
+  EXPECT_EQ(count_colour(fast(cv::Rect(0, 120, 320, 120)), teal), 320U * 120U);
+  // 1000 × 750: no integer factor, so OpenCV's demosaic and area resize; colours near the truth
+  // away from the border between the halves and the image edges.
+  const cv::Mat slow = camera_panel_of("camera_fallback", two_colour_bayer(1000, 750, orange, teal));
+  ASSERT_FALSE(slow.empty());
+  for (const auto& [row, colour] : {std::pair{40, orange}, std::pair{200, teal}}) {
+    const cv::Vec3b p = slow.at<cv::Vec3b>(row, 160);
+    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(p[ch], colour[ch], 3) << "row " << row << " channel " << ch;
+  }
+}
+
 TEST(FrameImages, FinalLifelongMapShowsTheWallBlueWhereItIsAndTheTrajectoryYellow) {
   Drive d("final", test_config());
   const WorldWindow w = window_of_map(d.map.map());

@@ -155,7 +155,7 @@ class OdometryReplay : public ::testing::Test {
 fs::path OdometryReplay::log_;
 
 TEST_F(OdometryReplay, VoBridgesTheInsGapAndGivesTheLifelongSpeed) {
-  ReplayRun with{temp("vo")}, without{temp("no_vo")};
+  ReplayRun with{temp("vo"), {}}, without{temp("no_vo"), {}};
   replay(log_, with, true, 2);
   replay(log_, without, false, 2);
   const auto a = trajectory(with.out), b = trajectory(without.out);
@@ -194,7 +194,7 @@ TEST_F(OdometryReplay, VoBridgesTheInsGapAndGivesTheLifelongSpeed) {
 }
 
 TEST_F(OdometryReplay, OutputIsBitIdenticalForOneAndTwoThreads) {
-  ReplayRun one{temp("t1")}, two{temp("t2")};
+  ReplayRun one{temp("t1"), {}}, two{temp("t2"), {}};
   replay(log_, one, true, 1);
   replay(log_, two, true, 2);
   for (const char* f : {"map/fused.npy", "map/laser.npy", "map/stereo.npy", "map/lifelong.png", "trajectory.csv"}) {

@@ -32,7 +32,7 @@ thread_local bool t_recording = false;
 void record(std::size_t n) {
   if (t_recording) return;  // backtrace() itself may allocate the first time
   t_recording = true;
-  if (t_growing_map && !pipeline::t_in_output_sinks) {  // counted apart, not traced (new map tiles)
+  if (t_growing_map) {  // counted apart, not traced (new map tiles)
     t_recording = false;
     return;
   }

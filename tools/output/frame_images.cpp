@@ -1,11 +1,16 @@
 // Frame images, the video and the final map images (see frame_images.hpp).
 #include "tools/output/frame_images.hpp"
 
+#include <png.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <csetjmp>
+#include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,23 +24,136 @@ namespace evigrid::output {
 namespace {
 
 constexpr int kLabelPx = 18;  // caption strip above the panels
-// Captions as std::string once: cv::putText takes a const std::string&, and one built from a
-// literal per image allocates when it is longer than the small-string buffer.
-const std::string kCameraLabel = "camera";
-const std::string kLaserLabel = "laser LG";
-const std::string kStereoLabel = "stereo SG";
-const std::string kFusedLabel = "fused FG";
-const std::string kLifelongLabel = "life-long (north up)";
+const cv::Scalar kBackground(40, 40, 40);
 
-// Copies `src` into `dst` at column `x0` below the caption strip and writes `label` above it.
-void place_panel(const cv::Mat& src, cv::Mat& dst, int x0, const std::string& label) {
-  src.copyTo(dst(cv::Rect(x0, kLabelPx, src.cols, src.rows)));
-  cv::putText(dst, label, cv::Point(x0 + 4, kLabelPx - 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
-              cv::LINE_AA);
+void draw_caption(cv::Mat& strip, int x0, const char* label) {
+  cv::putText(strip, label, cv::Point(x0 + 4, kLabelPx - 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255),
+              1, cv::LINE_AA);
 }
 
-void write_png(const std::string& file, const cv::Mat& image) {
-  if (!cv::imwrite(file, image)) spdlog::warn("could not write {}", file);
+// Sets every pixel of an 8-bit 3-channel image (or view) to (b, g, r); cv::Mat::setTo allocates.
+// Copies `src` into `dst` at column `x0` below the caption strip.
+void place_panel(const cv::Mat& src, cv::Mat& dst, int x0) {
+  src.copyTo(dst(cv::Rect(x0, kLabelPx, src.cols, src.rows)));
+}
+
+void fill_bgr(cv::Mat& m, std::uint8_t b, std::uint8_t g, std::uint8_t r) {
+  for (int y = 0; y < m.rows; ++y) {
+    std::uint8_t* p = m.ptr<std::uint8_t>(y);
+    for (int x = 0; x < m.cols; ++x, p += 3) {
+      p[0] = b;
+      p[1] = g;
+      p[2] = r;
+    }
+  }
+}
+
+// Shrinks `src` (8-bit, 3 channels) into `dst` (a view of the target size): the mean of each k×k
+// block, rounded to nearest, when the sizes differ by one integer factor k (the camera panel: 1280
+// or 640 wide into 320); cv::resize INTER_AREA (which allocates its tables per call) otherwise.
+void shrink_into(const cv::Mat& src, cv::Mat& dst) {
+  const int k = dst.cols > 0 ? src.cols / dst.cols : 0;
+  if (k < 1 || src.cols != k * dst.cols || src.rows != k * dst.rows) {
+    cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_AREA);
+    return;
+  }
+  const unsigned area = static_cast<unsigned>(k * k);
+  for (int y = 0; y < dst.rows; ++y) {
+    std::uint8_t* out = dst.ptr<std::uint8_t>(y);
+    for (int x = 0; x < dst.cols; ++x) {
+      unsigned sum[3] = {0, 0, 0};
+      for (int dy = 0; dy < k; ++dy) {
+        const std::uint8_t* in = src.ptr<std::uint8_t>(y * k + dy) + 3 * x * k;
+        for (int dx = 0; dx < k; ++dx, in += 3) {
+          sum[0] += in[0];
+          sum[1] += in[1];
+          sum[2] += in[2];
+        }
+      }
+      for (int ch = 0; ch < 3; ++ch) out[3 * x + ch] = static_cast<std::uint8_t>((sum[ch] + area / 2) / area);
+    }
+  }
+}
+
+// The camera panel straight from the raw image when it is k×k times the panel (k even for Bayer):
+// each panel pixel is the mean of each colour's samples in its k×k block (a 2×2-cell demosaic, as
+// the stereo preparation's half-size path). False: another size, the caller demosaics and shrinks.
+// Cheaper than a full-resolution cv::cvtColor, which also takes OpenCV thread-local memory the
+// first time each worker thread runs it.
+bool camera_panel_from_raw(const cv::Mat& raw, PixelFormat format, cv::Mat& dst) {
+  const int k = dst.cols > 0 ? raw.cols / dst.cols : 0;
+  const bool mono = format == PixelFormat::kMono8;
+  if (raw.type() != CV_8UC1 || k < 1 || raw.cols != k * dst.cols || raw.rows != k * dst.rows || (!mono && k % 2 != 0)) {
+    return false;
+  }
+  // Channel (0 B, 1 G, 2 R) of the sample at (row & 1, column & 1).
+  std::array<int, 4> channel{1, 1, 1, 1};
+  switch (format) {
+    case PixelFormat::kMono8: break;
+    case PixelFormat::kBayerGB8: channel = {1, 0, 2, 1}; break;
+    case PixelFormat::kBayerGR8: channel = {1, 2, 0, 1}; break;
+    case PixelFormat::kBayerRG8: channel = {2, 1, 1, 0}; break;
+    case PixelFormat::kBayerBG8: channel = {0, 1, 1, 2}; break;
+  }
+  std::array<unsigned, 3> count{0, 0, 0};
+  for (int dy = 0; dy < k; ++dy) {
+    for (int dx = 0; dx < k; ++dx) ++count[static_cast<std::size_t>(channel[static_cast<std::size_t>((dy & 1) * 2 + (dx & 1))])];
+  }
+  for (int y = 0; y < dst.rows; ++y) {
+    std::uint8_t* out = dst.ptr<std::uint8_t>(y);
+    for (int x = 0; x < dst.cols; ++x) {
+      std::array<unsigned, 3> sum{0, 0, 0};
+      for (int dy = 0; dy < k; ++dy) {
+        const std::uint8_t* in = raw.ptr<std::uint8_t>(y * k + dy) + x * k;
+        for (int dx = 0; dx < k; ++dx) sum[static_cast<std::size_t>(channel[static_cast<std::size_t>((dy & 1) * 2 + (dx & 1))])] += in[dx];
+      }
+      if (mono) {
+        const auto v = static_cast<std::uint8_t>((sum[1] + count[1] / 2) / count[1]);
+        out[3 * x] = out[3 * x + 1] = out[3 * x + 2] = v;
+      } else {
+        for (std::size_t ch = 0; ch < 3; ++ch) out[3 * x + ch] = static_cast<std::uint8_t>((sum[ch] + count[ch] / 2) / count[ch]);
+      }
+    }
+  }
+  return true;
+}
+
+void png_append(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + n);
+}
+void png_no_flush(png_structp /*png*/) {}
+[[noreturn]] void png_on_error(png_structp png, png_const_charp /*message*/) { png_longjmp(png, 1); }
+void png_on_warning(png_structp /*png*/, png_const_charp /*message*/) {}
+
+/// Encodes an 8-bit grey or BGR image into `out` (cleared first, its capacity kept); false on a
+/// libpng error. No C++ object with a destructor lives in this frame: libpng reports errors by
+/// longjmp. libpng and zlib take their memory with malloc; `out` grows only past its capacity.
+bool encode_png(const cv::Mat& img, std::vector<unsigned char>& out) {
+  out.clear();
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, png_on_error, png_on_warning);
+  if (png == nullptr) return false;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr) {
+    png_destroy_write_struct(&png, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png)) != 0) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_set_write_fn(png, &out, png_append, png_no_flush);
+  png_set_compression_level(png, 3);  // the images are flat colour: fast and still small
+  const bool colour = img.channels() == 3;
+  png_set_IHDR(png, info, static_cast<png_uint_32>(img.cols), static_cast<png_uint_32>(img.rows), 8,
+               colour ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  if (colour) png_set_bgr(png);
+  for (int r = 0; r < img.rows; ++r) png_write_row(png, img.ptr<png_byte>(r));
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return true;
 }
 
 }  // namespace
@@ -49,6 +167,26 @@ FrameImageSink::FrameImageSink(const pipeline::CoreMapStage& map, const OutputCo
   frame_path_ = (out_dir_ / "frames" / "").string();
   frame_dir_chars_ = frame_path_.size();
   frame_path_.reserve(frame_dir_chars_ + 64);
+}
+
+void FrameImageSink::write_png(const std::string& file, const cv::Mat& image) {
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
+    if (!cv::imwrite(file, image)) spdlog::warn("could not write {}", file);
+    return;
+  }
+  const std::size_t raw = image.total() * image.elemSize() + static_cast<std::size_t>(image.rows) + 4096;
+  if (png_.capacity() < raw) png_.reserve(raw);  // an image's worst case: stored, not compressed
+  if (!encode_png(image, png_)) {
+    spdlog::warn("could not encode {}", file);
+    return;
+  }
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  const bool ok = f != nullptr && std::fwrite(png_.data(), 1, png_.size(), f) == png_.size();
+  if (f != nullptr && std::fclose(f) != 0) {
+    spdlog::warn("could not write {}", file);
+    return;
+  }
+  if (!ok) spdlog::warn("could not write {}", file);
 }
 
 void FrameImageSink::on_frame(const pipeline::FrameUnit& unit) {
@@ -72,29 +210,43 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
   const int camera_w = config_.side_by_side ? h * 4 / 3 : 0;
   const int total_w = camera_w + 3 * grid_w + h;
   composite_.create(h + kLabelPx, total_w, CV_8UC3);
-  composite_.setTo(cv::Scalar(40, 40, 40));
+  if (captions_.cols != total_w) {  // once per layout: cv::putText allocates on every call
+    captions_.create(kLabelPx, total_w, CV_8UC3);
+    captions_.setTo(kBackground);
+    int x = 0;
+    if (config_.side_by_side) {
+      draw_caption(captions_, x, "camera");
+      x += camera_w;
+    }
+    for (const char* label : {"laser LG", "stereo SG", "fused FG"}) {
+      draw_caption(captions_, x, label);
+      x += grid_w;
+    }
+    draw_caption(captions_, x, "life-long (north up)");
+  }
+  captions_.copyTo(composite_(cv::Rect(0, 0, total_w, kLabelPx)));
+  cv::Mat body = composite_(cv::Rect(0, kLabelPx, total_w, h));
+  fill_bgr(body, 40, 40, 40);
 
   int x0 = 0;
   if (config_.side_by_side) {
     cv::Mat cam = composite_(cv::Rect(0, kLabelPx, camera_w, h));
     if (unit.has_stereo && unit.stereo != nullptr && !unit.stereo->left.empty()) {
       const cv::Mat& left = unit.stereo->left;
-      if (unit.stereo->format == PixelFormat::kMono8) cv::cvtColor(left, camera_bgr_, cv::COLOR_GRAY2BGR);
-      else cv::cvtColor(left, camera_bgr_, bayer_to_bgr_code(unit.stereo->format));
-      cv::resize(camera_bgr_, cam, cam.size(), 0, 0, cv::INTER_AREA);
+      if (!camera_panel_from_raw(left, unit.stereo->format, cam)) {
+        if (unit.stereo->format == PixelFormat::kMono8) cv::cvtColor(left, camera_bgr_, cv::COLOR_GRAY2BGR);
+        else cv::cvtColor(left, camera_bgr_, bayer_to_bgr_code(unit.stereo->format));
+        shrink_into(camera_bgr_, cam);
+      }
     } else {
-      cam.setTo(cv::Scalar(0, 0, 0));
+      fill_bgr(cam, 0, 0, 0);
     }
-    cv::putText(composite_, kCameraLabel, cv::Point(4, kLabelPx - 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     x0 = camera_w;
   }
-  const std::array<std::pair<const EvidenceGrid*, const std::string*>, 3> grids{{
-      {&unit.laser_grid, &kLaserLabel}, {&unit.stereo_grid, &kStereoLabel}, {&unit.fused_grid, &kFusedLabel}}};
-  for (const auto& [grid, label] : grids) {
+  for (const EvidenceGrid* grid : {&unit.laser_grid, &unit.stereo_grid, &unit.fused_grid}) {
     render_local_grid(*grid, grid_);
     cv::resize(grid_, panel_, cv::Size(grid_w, h), 0, 0, cv::INTER_NEAREST);
-    place_panel(panel_, composite_, x0, *label);
+    place_panel(panel_, composite_, x0);
     x0 += grid_w;
   }
   const GlobalMapParams& tiling = map_.map().params();
@@ -103,7 +255,7 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
   render_lifelong(map_.lifelong_layer(), map_.params().lifelong, w, window_);
   cv::resize(window_, window_panel_, cv::Size(h, h), 0, 0, cv::INTER_NEAREST);
   draw_trajectory(window_panel_, tiling, w, trajectory_, 2);
-  place_panel(window_panel_, composite_, x0, kLifelongLabel);
+  place_panel(window_panel_, composite_, x0);
 
   char name[40];
   const int len = std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(unit.seq));

@@ -9,7 +9,9 @@
 //   OUT/map_fused.png             at the end: the fused global masses (mass colours), trajectory too
 // The final images cover window_of_map(): every tile of the map; pixel (row r, column c) is world
 // cell (gx0 + H − 1 − r, gy0 + c), gx0/gy0 those of OUT/map/geometry.json's origin.
-// Cheap at the serial end: only every Nth unit is drawn, into cv::Mat buffers reused across frames.
+// Cheap at the serial end: only every Nth unit is drawn, into cv::Mat buffers reused across frames;
+// after the first image nothing is allocated per image (`evigrid bench` counts it; captions drawn
+// once per layout, the camera panel box-averaged, PNGs encoded with libpng into a reused buffer).
 #pragma once
 
 #include <cstdint>
@@ -37,6 +39,7 @@ class FrameImageSink final : public pipeline::FrameSink {
 
  private:
   void render(const pipeline::FrameUnit& unit);
+  void write_png(const std::string& file, const cv::Mat& image);
 
   const pipeline::CoreMapStage& map_;
   OutputConfig config_;
@@ -54,6 +57,8 @@ class FrameImageSink final : public pipeline::FrameSink {
   cv::VideoWriter video_;
   // Reused buffers (each keeps one size over the run, so none is reallocated after the first image).
   cv::Mat grid_, panel_, camera_bgr_, composite_, window_, window_panel_, final_;
+  cv::Mat captions_;                 // the caption strip of the current layout, drawn once
+  std::vector<unsigned char> png_;   // the encoded PNG, reused
 };
 
 }  // namespace evigrid::output

@@ -1,6 +1,8 @@
 // metrics.csv and the metric plots (see metrics.hpp).
 #include "tools/output/metrics.hpp"
 
+#include "evigrid/alloc_tag.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -79,7 +81,12 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
     for (std::int32_t ty = t0.ty; ty <= t1.ty; ++ty) {
       const MapTile* tile = map.find_tile(TileCoord{tx, ty});
       if (tile == nullptr) continue;
-      auto& q = cache_[tile->coord];
+      auto it = cache_.find(tile->coord);
+      if (it == cache_.end()) {
+        const MapGrowthScope growth;  // one entry per map tile: grows with the map, not per frame
+        it = cache_.try_emplace(tile->coord).first;
+      }
+      auto& q = it->second;
       q[0] = grid_quality(tile->laser);
       q[1] = grid_quality(tile->stereo);
       q[2] = grid_quality(tile->fused);
