@@ -1,7 +1,9 @@
 // Which part of the serial end a thread is running, for the heap-allocation count of `evigrid bench`
-// (bench/alloc_counter.hpp): the output sinks (frame images, metrics files, plots: PNG encoding
-// and text drawing allocate inside OpenCV/libpng) are counted apart from the mapping path.
+// (bench/alloc_counter.hpp): the output sinks (frame images, video, metrics files, plots, map saves)
+// are counted apart from the mapping path.
 #pragma once
+
+#include "evigrid/alloc_tag.hpp"
 
 namespace evigrid::pipeline {
 
@@ -9,15 +11,9 @@ namespace evigrid::pipeline {
 inline thread_local bool t_in_output_sinks = false;
 
 /// Sets t_in_output_sinks for its lifetime.
-class OutputSinkScope {
+class OutputSinkScope : ScopedFlag {
  public:
-  OutputSinkScope() : previous_(t_in_output_sinks) { t_in_output_sinks = true; }
-  ~OutputSinkScope() { t_in_output_sinks = previous_; }
-  OutputSinkScope(const OutputSinkScope&) = delete;
-  OutputSinkScope& operator=(const OutputSinkScope&) = delete;
-
- private:
-  bool previous_;
+  OutputSinkScope() : ScopedFlag(t_in_output_sinks) {}
 };
 
 }  // namespace evigrid::pipeline

@@ -11,10 +11,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <png.h>
-#include <zlib.h>
-
 #include <opencv2/core/mat.hpp>
+
+#include "drivers/common/png_encode.hpp"
 
 namespace evigrid::drivers::record {
 namespace fs = std::filesystem;
@@ -201,56 +200,6 @@ void RobotcarWriter::append_line(LineFile& f, const std::string& line) {
     throw WriteError(f.path.string() + ": write failed: " + errno_text());
   }
 }
-
-namespace {
-
-void png_append(png_structp png, png_bytep data, png_size_t n) {
-  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
-  out->insert(out->end(), data, data + n);
-}
-void png_no_flush(png_structp /*png*/) {}
-[[noreturn]] void png_on_error(png_structp png, png_const_charp /*message*/) { png_longjmp(png, 1); }
-void png_on_warning(png_structp /*png*/, png_const_charp /*message*/) {}
-
-/// Encodes an 8-bit grey image into `out` (cleared first); false on a libpng error. No C++ object
-/// with a destructor lives in this frame: libpng reports errors by longjmp.
-///
-/// Level 1 (the default) codes Huffman-only with the Average filter on every row: on noisy camera
-/// images string matching finds little, and one fixed filter skips libpng's adaptive choice (all
-/// five filters tried per row). Measured on a simulated 1280 x 960 Bayer frame: ~0.6 of the time
-/// of the adaptive filter at +0.8 % file size (Sub, OpenCV's fast choice, is +8 %). Other levels
-/// keep libpng's adaptive filters.
-bool encode_png(const cv::Mat& img, int level, std::vector<unsigned char>& out) {
-  out.clear();
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, png_on_error, png_on_warning);
-  if (png == nullptr) return false;
-  png_infop info = png_create_info_struct(png);
-  if (info == nullptr) {
-    png_destroy_write_struct(&png, nullptr);
-    return false;
-  }
-  if (setjmp(png_jmpbuf(png)) != 0) {
-    png_destroy_write_struct(&png, &info);
-    return false;
-  }
-  png_set_write_fn(png, &out, png_append, png_no_flush);
-  png_set_compression_level(png, level);
-  if (level == 1) {
-    png_set_compression_strategy(png, Z_HUFFMAN_ONLY);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_AVG);
-  } else {
-    png_set_compression_strategy(png, Z_DEFAULT_STRATEGY);  // as OpenCV's imencode set it before
-  }
-  png_set_IHDR(png, info, static_cast<png_uint_32>(img.cols), static_cast<png_uint_32>(img.rows), 8,
-               PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int r = 0; r < img.rows; ++r) png_write_row(png, img.ptr<png_byte>(r));
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return true;
-}
-
-}  // namespace
 
 void RobotcarWriter::write_png(const fs::path& file, const cv::Mat& img) {
   if (img.empty() || img.type() != CV_8UC1) {

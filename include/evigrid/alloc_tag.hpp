@@ -8,16 +8,23 @@ namespace evigrid {
 
 inline thread_local bool t_growing_map = false;
 
-/// Marks the allocations made on this thread while it lives (nestable).
-class MapGrowthScope {
+/// Sets a thread-local flag while it lives and restores the previous value (nestable).
+class ScopedFlag {
  public:
-  MapGrowthScope() : previous_(t_growing_map) { t_growing_map = true; }
-  ~MapGrowthScope() { t_growing_map = previous_; }
-  MapGrowthScope(const MapGrowthScope&) = delete;
-  MapGrowthScope& operator=(const MapGrowthScope&) = delete;
+  explicit ScopedFlag(bool& flag) : flag_(flag), previous_(flag) { flag_ = true; }
+  ~ScopedFlag() { flag_ = previous_; }
+  ScopedFlag(const ScopedFlag&) = delete;
+  ScopedFlag& operator=(const ScopedFlag&) = delete;
 
  private:
+  bool& flag_;
   bool previous_;
+};
+
+/// Marks the allocations made on this thread while it lives as the map's growth.
+class MapGrowthScope : ScopedFlag {
+ public:
+  MapGrowthScope() : ScopedFlag(t_growing_map) {}
 };
 
 }  // namespace evigrid

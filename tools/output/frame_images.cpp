@@ -1,12 +1,9 @@
 // Frame images, the video and the final map images (see frame_images.hpp).
 #include "tools/output/frame_images.hpp"
 
-#include <png.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <csetjmp>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -16,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
+#include "drivers/common/png_encode.hpp"
 #include "evigrid/stereo_prepare.hpp"
 #include "tools/output/render.hpp"
 
@@ -118,44 +116,6 @@ bool camera_panel_from_raw(const cv::Mat& raw, PixelFormat format, cv::Mat& dst)
   return true;
 }
 
-void png_append(png_structp png, png_bytep data, png_size_t n) {
-  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
-  out->insert(out->end(), data, data + n);
-}
-void png_no_flush(png_structp /*png*/) {}
-[[noreturn]] void png_on_error(png_structp png, png_const_charp /*message*/) { png_longjmp(png, 1); }
-void png_on_warning(png_structp /*png*/, png_const_charp /*message*/) {}
-
-/// Encodes an 8-bit grey or BGR image into `out` (cleared first, its capacity kept); false on a
-/// libpng error. No C++ object with a destructor lives in this frame: libpng reports errors by
-/// longjmp. libpng and zlib take their memory with malloc; `out` grows only past its capacity.
-bool encode_png(const cv::Mat& img, std::vector<unsigned char>& out) {
-  out.clear();
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, png_on_error, png_on_warning);
-  if (png == nullptr) return false;
-  png_infop info = png_create_info_struct(png);
-  if (info == nullptr) {
-    png_destroy_write_struct(&png, nullptr);
-    return false;
-  }
-  if (setjmp(png_jmpbuf(png)) != 0) {
-    png_destroy_write_struct(&png, &info);
-    return false;
-  }
-  png_set_write_fn(png, &out, png_append, png_no_flush);
-  png_set_compression_level(png, 3);  // the images are flat colour: fast and still small
-  const bool colour = img.channels() == 3;
-  png_set_IHDR(png, info, static_cast<png_uint_32>(img.cols), static_cast<png_uint_32>(img.rows), 8,
-               colour ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  if (colour) png_set_bgr(png);
-  for (int r = 0; r < img.rows; ++r) png_write_row(png, img.ptr<png_byte>(r));
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return true;
-}
-
 }  // namespace
 
 FrameImageSink::FrameImageSink(const pipeline::CoreMapStage& map, const OutputConfig& config,
@@ -176,7 +136,7 @@ void FrameImageSink::write_png(const std::string& file, const cv::Mat& image) {
   }
   const std::size_t raw = image.total() * image.elemSize() + static_cast<std::size_t>(image.rows) + 4096;
   if (png_.capacity() < raw) png_.reserve(raw);  // an image's worst case: stored, not compressed
-  if (!encode_png(image, png_)) {
+  if (!encode_png(image, 3, png_)) {  // flat colour images: level 3 is fast and small
     spdlog::warn("could not encode {}", file);
     return;
   }

@@ -6,8 +6,7 @@ add_library(evigrid_output STATIC
   ${CMAKE_CURRENT_LIST_DIR}/render.cpp
 )
 target_include_directories(evigrid_output PUBLIC ${PROJECT_SOURCE_DIR})
-find_package(PNG REQUIRED)
-target_link_libraries(evigrid_output PUBLIC evigrid_core spdlog::spdlog PRIVATE evigrid_project_options PNG::PNG)
+target_link_libraries(evigrid_output PUBLIC evigrid_core evigrid_drivers spdlog::spdlog PRIVATE evigrid_project_options)
 target_link_libraries(evigrid PRIVATE evigrid_output)
 
 # The map a run writes (OUT/map/, OUT/trajectory.csv): helper H.
