@@ -9,7 +9,9 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,11 +29,34 @@ namespace {
 constexpr std::string_view kSource = "gige";
 // How long one blocking pop waits; bounds the stop latency and the software-trigger jitter.
 constexpr std::chrono::milliseconds kPopWait{20};
-// Receive buffer of each stream's UDP socket [bytes] (see open_camera): three 1280x960 frames.
-// Not more: with 16 MiB (above this machine's net.core.rmem_max of 4 MiB) the stream received no
-// packet at all from a camera in another process (`evigrid record`/`run` against
-// arv-fake-gv-camera-0.8: every frame dropped, all packets missing; test_run_live, test_gige_record_camera).
-constexpr int kSocketBufferBytes = 4 << 20;
+// Least receive buffer of each stream's UDP socket [bytes] (see stream_socket_buffer_bytes): about
+// three 1280x960 frames. Never more than net.core.rmem_max: with 16 MiB (above this machine's 4 MiB)
+// the stream received no packet at all from a camera in another process (`evigrid record`/`run`
+// against arv-fake-gv-camera-0.8: every frame dropped, all packets missing; test_run_live,
+// test_gige_record_camera).
+constexpr std::size_t kMinSocketBufferBytes = std::size_t{4} << 20;
+
+}  // namespace
+
+std::size_t stream_socket_buffer_bytes(std::size_t payload_bytes, std::optional<std::size_t> rmem_max_bytes,
+                                       bool& short_of_three_frames) {
+  const std::size_t want = std::max(kMinSocketBufferBytes, 3 * payload_bytes);
+  const std::size_t got = rmem_max_bytes && *rmem_max_bytes > 0 ? std::min(want, *rmem_max_bytes) : want;
+  short_of_three_frames = got < 3 * payload_bytes;
+  return got;
+}
+
+std::optional<std::size_t> read_rmem_max() {
+  std::FILE* f = std::fopen("/proc/sys/net/core/rmem_max", "r");
+  if (f == nullptr) return std::nullopt;
+  unsigned long long v = 0;
+  const bool ok = std::fscanf(f, "%llu", &v) == 1;
+  std::fclose(f);
+  if (!ok) return std::nullopt;
+  return static_cast<std::size_t>(v);
+}
+
+namespace {
 
 /// Owns a GError and says what it was.
 struct GErrorHolder {
@@ -270,18 +295,27 @@ struct StereoDriver::Impl {
       if (c.stream == nullptr) {
         throw CameraError(c.label() + ": cannot create the stream: " + err.message());
       }
+      const guint payload = arv_camera_get_payload(c.camera, &err.error);
+      check(c, err, "PayloadSize (read)");
       if (ARV_IS_GV_STREAM(c.stream)) {
         // The UDP socket must hold a few whole frames of bursts: the packet-socket ring it
         // replaces held 32 MiB; Aravis' automatic size (one payload) drops packets on a loaded
-        // machine. The kernel caps it at net.core.rmem_max.
+        // machine. The kernel caps it at net.core.rmem_max, so ask for no more than that.
+        bool short_of_three_frames = false;
+        const std::optional<std::size_t> rmem_max = read_rmem_max();
+        const std::size_t socket_bytes = stream_socket_buffer_bytes(payload, rmem_max, short_of_three_frames);
+        if (short_of_three_frames) {
+          spdlog::warn("{}: {}: net.core.rmem_max is {} bytes, less than three frames ({} bytes): the stream "
+                       "will lose packets under load; raise it (sysctl -w net.core.rmem_max={})",
+                       kSource, c.label(), rmem_max.value_or(0), 3 * static_cast<std::size_t>(payload),
+                       3 * static_cast<std::size_t>(payload));
+        }
         g_object_set(c.stream, "packet-resend",
                      cfg.packet_resend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS
                                        : ARV_GV_STREAM_PACKET_RESEND_NEVER,
                      "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
-                     kSocketBufferBytes, nullptr);
+                     static_cast<gint>(std::min<std::size_t>(socket_bytes, 1U << 30)), nullptr);
       }
-      const guint payload = arv_camera_get_payload(c.camera, &err.error);
-      check(c, err, "PayloadSize (read)");
       for (int i = 0; i < cfg.stream_buffers; ++i) {
         arv_stream_push_buffer(c.stream, arv_buffer_new_allocate(payload));
       }
