@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <numbers>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -49,6 +50,27 @@ LdmrsConfig client_config(std::uint16_t port) {
   return c;
 }
 
+/// An emulator and a client connected to it, both started; the client publishes into `rec`.
+/// `configure` adjusts the client's config (client_config of the emulator's port) before it starts.
+struct Link {
+  explicit Link(const EmulatorOptions& o, const std::function<void(LdmrsConfig&)>& configure = {}) : emu(o) {
+    emu.start();
+    LdmrsConfig c = client_config(emu.port());
+    if (configure) configure(c);
+    client.emplace(c, rec);
+    client->start();
+  }
+  /// Waits (bounded, see wait_until) for `pred`, then stops the client. False on timeout.
+  bool run_until(const std::function<bool()>& pred) {
+    const bool ok = wait_until(pred);
+    client->stop();
+    return ok;
+  }
+  LdmrsEmulator emu;
+  RecordingPublisher<LaserScan> rec;
+  std::optional<LdmrsClient> client;
+};
+
 std::size_t scan_message_bytes(const LdmrsEmulator& emu, std::uint64_t k) {
   std::vector<WirePoint> pts;
   emu.scan_points(k, pts);
@@ -56,21 +78,16 @@ std::size_t scan_message_bytes(const LdmrsEmulator& emu, std::uint64_t k) {
 }
 
 TEST(LdmrsClientEmulator, ScansArriveCompleteAndInOrder) {
-  LdmrsEmulator emu(fast_emulator(30));
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsClient client(client_config(emu.port()), rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 30; }));
-  client.stop();
+  Link link(fast_emulator(30));
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 30; }));
 
-  ASSERT_EQ(rec.messages().size(), 30U);
+  ASSERT_EQ(link.rec.messages().size(), 30U);
   std::vector<WirePoint> expected;
   for (std::size_t i = 0; i < 30; ++i) {
-    const LaserScan& s = *rec.messages()[i];
+    const LaserScan& s = *link.rec.messages()[i];
     EXPECT_EQ(s.seq, i + 1);
     EXPECT_EQ(s.scan_number, i + 1);
-    emu.scan_points(i + 1, expected);
+    link.emu.scan_points(i + 1, expected);
     ASSERT_EQ(s.points.size(), expected.size());
     ASSERT_GT(expected.size(), 1000U);
     for (std::size_t j = 0; j < expected.size(); ++j) {
@@ -83,10 +100,10 @@ TEST(LdmrsClientEmulator, ScansArriveCompleteAndInOrder) {
     EXPECT_LE(s.start, s.stamp);
     EXPECT_LE(s.stamp, s.end);
     if (i > 0) {
-      EXPECT_GT(s.stamp, rec.messages()[i - 1]->stamp);
+      EXPECT_GT(s.stamp, link.rec.messages()[i - 1]->stamp);
     }
   }
-  const ClientCounters c = client.counters();
+  const ClientCounters c = link.client->counters();
   EXPECT_EQ(c.scans, 30U);
   EXPECT_EQ(c.connects, 1U);
   EXPECT_EQ(c.reconnects, 0U);
@@ -99,24 +116,19 @@ TEST(LdmrsClientEmulator, ScansArriveCompleteAndInOrder) {
       command::kGetStatus,     command::kGetParameter,  command::kGetParameter, command::kSetNtpSeconds,
       command::kSetNtpFraction, command::kSetParameter,  command::kGetParameter, command::kSetParameter,
       command::kSetParameter,  command::kSetParameter,  command::kStartMeasure, command::kStopMeasure};
-  EXPECT_EQ(emu.commands(), expected_cmds);
-  EXPECT_FALSE(emu.measuring());
-  EXPECT_EQ(emu.parameter(param::kDataOutputFlags), kOutputScansAndErrors);
-  EXPECT_EQ(emu.parameter(param::kScanFrequency), kFrequency12_5Hz);
+  EXPECT_EQ(link.emu.commands(), expected_cmds);
+  EXPECT_FALSE(link.emu.measuring());
+  EXPECT_EQ(link.emu.parameter(param::kDataOutputFlags), kOutputScansAndErrors);
+  EXPECT_EQ(link.emu.parameter(param::kScanFrequency), kFrequency12_5Hz);
 }
 
 TEST(LdmrsClientEmulator, GarbageBetweenMessagesIsSkippedAndCountedExactly) {
   EmulatorOptions o = fast_emulator(30);
   o.faults.garbage_every = 5;
   o.faults.garbage_bytes = 61;
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsClient client(client_config(emu.port()), rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 30; }));
-  client.stop();
-  const ClientCounters c = client.counters();
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 30; }));
+  const ClientCounters c = link.client->counters();
   EXPECT_EQ(c.scans, 30U);
   EXPECT_EQ(c.bytes_skipped, 6U * 61U);
   EXPECT_EQ(c.malformed, 0U);
@@ -127,51 +139,37 @@ TEST(LdmrsClientEmulator, MessagesSplitOverManySmallWritesAreReassembled) {
   EmulatorOptions o = fast_emulator(30);
   o.faults.split_every = 3;
   o.faults.split_bytes = 7;
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsClient client(client_config(emu.port()), rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 30; }));
-  client.stop();
-  const ClientCounters c = client.counters();
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 30; }));
+  const ClientCounters c = link.client->counters();
   EXPECT_EQ(c.scans, 30U);
   EXPECT_EQ(c.bytes_skipped, 0U);
   EXPECT_EQ(c.malformed, 0U);
   // Ten scans of ~17 kB in 7-byte writes.
-  EXPECT_GT(emu.writes(), 10U * scan_message_bytes(emu, 3) / 7U);
-  for (std::size_t i = 0; i < 30; ++i) EXPECT_EQ(rec.messages()[i]->scan_number, i + 1);
+  EXPECT_GT(link.emu.writes(), 10U * scan_message_bytes(link.emu, 3) / 7U);
+  for (std::size_t i = 0; i < 30; ++i) EXPECT_EQ(link.rec.messages()[i]->scan_number, i + 1);
 }
 
 TEST(LdmrsClientEmulator, WrongSizeFieldDropsThatScanOnlyAndIsCounted) {
   EmulatorOptions o = fast_emulator(31);
   o.faults.bad_size_every = 10;
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsClient client(client_config(emu.port()), rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 28; }));
-  client.stop();
-  const ClientCounters c = client.counters();
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 28; }));
+  const ClientCounters c = link.client->counters();
   EXPECT_EQ(c.scans, 28U);
   EXPECT_EQ(c.malformed, 3U);
   EXPECT_EQ(c.scan_gaps, 3U);
-  EXPECT_EQ(c.bytes_skipped, scan_message_bytes(emu, 10) + scan_message_bytes(emu, 20) + scan_message_bytes(emu, 30));
-  EXPECT_EQ(rec.messages()[9]->scan_number, 11U);
+  EXPECT_EQ(c.bytes_skipped,
+            scan_message_bytes(link.emu, 10) + scan_message_bytes(link.emu, 20) + scan_message_bytes(link.emu, 30));
+  EXPECT_EQ(link.rec.messages()[9]->scan_number, 11U);
 }
 
 TEST(LdmrsClientEmulator, ErrorMessagesAreCountedByNamedBit) {
   EmulatorOptions o = fast_emulator(20);
   o.faults.error_every = 4;
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsClient client(client_config(emu.port()), rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return client.counters().error_messages >= 5 && rec.size() >= 20; }));
-  client.stop();
-  const ClientCounters c = client.counters();
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.client->counters().error_messages >= 5 && link.rec.size() >= 20; }));
+  const ClientCounters c = link.client->counters();
   EXPECT_EQ(c.error_messages, 5U);
   EXPECT_EQ(c.bits[8], 5U);  // error1.apd_under_temperature
   EXPECT_EQ(error_warning_bit_name(8), "error1.apd_under_temperature");
@@ -183,31 +181,21 @@ TEST(LdmrsClientEmulator, ErrorMessagesAreCountedByNamedBit) {
 TEST(LdmrsClientEmulator, ErrorOutputOffMeansNoErrorMessages) {
   EmulatorOptions o = fast_emulator(20);
   o.faults.error_every = 4;
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsConfig cfg = client_config(emu.port());
-  cfg.error_output = false;
-  LdmrsClient client(cfg, rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 20; }));
-  client.stop();
-  EXPECT_EQ(emu.parameter(param::kDataOutputFlags), 0xFFFEU);
-  EXPECT_EQ(emu.error_messages_sent(), 0U);
-  EXPECT_EQ(client.counters().error_messages, 0U);
+  Link link(o, [](LdmrsConfig& cfg) {
+    cfg.error_output = false;
+  });
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 20; }));
+  EXPECT_EQ(link.emu.parameter(param::kDataOutputFlags), 0xFFFEU);
+  EXPECT_EQ(link.emu.error_messages_sent(), 0U);
+  EXPECT_EQ(link.client->counters().error_messages, 0U);
 }
 
 TEST(LdmrsClientEmulator, UnknownTypesAreSkippedBySize) {
   EmulatorOptions o = fast_emulator(20);
   o.faults.unknown_every = 2;
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsClient client(client_config(emu.port()), rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return client.counters().unknown_types >= 10 && rec.size() >= 20; }));
-  client.stop();
-  const ClientCounters c = client.counters();
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.client->counters().unknown_types >= 10 && link.rec.size() >= 20; }));
+  const ClientCounters c = link.client->counters();
   EXPECT_EQ(c.unknown_types, 10U);
   EXPECT_EQ(c.scans, 20U);
   EXPECT_EQ(c.bytes_skipped, 0U);
@@ -217,22 +205,17 @@ TEST(LdmrsClientEmulator, DroppedConnectionIsReconnectedWithoutLosingScans) {
   EmulatorOptions o = fast_emulator(35);
   o.faults.drop_after = 10;
   o.faults.drop_count = 2;
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsClient client(client_config(emu.port()), rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 35; }));
-  client.stop();
-  const ClientCounters c = client.counters();
-  EXPECT_EQ(emu.drops_done(), 2U);
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 35; }));
+  const ClientCounters c = link.client->counters();
+  EXPECT_EQ(link.emu.drops_done(), 2U);
   EXPECT_EQ(c.connects, 3U);
   EXPECT_EQ(c.reconnects, 2U);
   EXPECT_EQ(c.connection_drops, 2U);
   EXPECT_EQ(c.scans, 35U);
   // The emulator kept measuring across the drops, so scans were interleaved with the replies of
   // the second and third start-up; every scan still arrived, in order.
-  for (std::size_t i = 0; i < 35; ++i) EXPECT_EQ(rec.messages()[i]->scan_number, i + 1);
+  for (std::size_t i = 0; i < 35; ++i) EXPECT_EQ(link.rec.messages()[i]->scan_number, i + 1);
   EXPECT_EQ(c.unexpected_replies, 0U);
 }
 
@@ -264,17 +247,12 @@ TEST(LdmrsClientEmulator, RestartedEmulatorOnTheSamePortIsReconnectedTo) {
 }
 
 TEST(LdmrsClientEmulator, NoDataWhileMeasuringTriggersReconnect) {
-  LdmrsEmulator emu(fast_emulator(5));
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsConfig cfg = client_config(emu.port());
-  cfg.data_timeout_s = 0.3;
-  LdmrsClient client(cfg, rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return client.counters().reconnects >= 1; }));
-  client.stop();
-  EXPECT_GE(client.counters().data_timeouts, 1U);
-  EXPECT_EQ(client.counters().scans, 5U);
+  Link link(fast_emulator(5), [](LdmrsConfig& cfg) {
+    cfg.data_timeout_s = 0.3;
+  });
+  ASSERT_TRUE(link.run_until([&] { return link.client->counters().reconnects >= 1; }));
+  EXPECT_GE(link.client->counters().data_timeouts, 1U);
+  EXPECT_EQ(link.client->counters().scans, 5U);
 }
 
 TEST(LdmrsClientEmulator, AnglesAreSetInTheOrderThatKeepsStartAboveEnd) {
@@ -282,26 +260,21 @@ TEST(LdmrsClientEmulator, AnglesAreSetInTheOrderThatKeepsStartAboveEnd) {
   EmulatorOptions o = fast_emulator(3);
   o.parameters[param::kStartAngle] = param_from_int16(1600);
   o.parameters[param::kEndAngle] = param_from_int16(800);
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsConfig cfg = client_config(emu.port());
-  cfg.start_angle_deg = 12.53;  // 401 ticks: odd, moved inward to 400
-  cfg.end_angle_deg = -12.5;
-  LdmrsClient client(cfg, rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
-  client.stop();
-  EXPECT_EQ(client.counters().startup_failures, 0U);
-  EXPECT_EQ(int16_from_param(emu.parameter(param::kStartAngle)), 400);
-  EXPECT_EQ(int16_from_param(emu.parameter(param::kEndAngle)), -400);
+  Link link(o, [](LdmrsConfig& cfg) {
+    cfg.start_angle_deg = 12.53;  // 401 ticks: odd, moved inward to 400
+    cfg.end_angle_deg = -12.5;
+  });
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 3; }));
+  EXPECT_EQ(link.client->counters().startup_failures, 0U);
+  EXPECT_EQ(int16_from_param(link.emu.parameter(param::kStartAngle)), 400);
+  EXPECT_EQ(int16_from_param(link.emu.parameter(param::kEndAngle)), -400);
   std::vector<std::uint16_t> order;
-  for (const auto& [index, value] : emu.parameter_writes()) {
+  for (const auto& [index, value] : link.emu.parameter_writes()) {
     if (index == param::kStartAngle || index == param::kEndAngle) order.push_back(index);
   }
   EXPECT_EQ(order, (std::vector<std::uint16_t>{param::kEndAngle, param::kStartAngle}));
   // Points only inside the configured field of view.
-  for (const LaserPoint& p : rec.messages()[0]->points) {
+  for (const LaserPoint& p : link.rec.messages()[0]->points) {
     EXPECT_LE(std::abs(std::atan2(-p.y_m, p.x_m)), 12.5 * 3.14159265 / 180.0 + 1e-4);
   }
 }
@@ -310,48 +283,33 @@ TEST(LdmrsClientEmulator, AnglesMovingUpSetStartFirst) {
   EmulatorOptions o = fast_emulator(3);
   o.parameters[param::kStartAngle] = param_from_int16(-800);
   o.parameters[param::kEndAngle] = param_from_int16(-1600);
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsClient client(client_config(emu.port()), rec);  // default 50 .. -60 deg
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
-  client.stop();
+  Link link(o);  // default 50 .. -60 deg
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 3; }));
   std::vector<std::uint16_t> order;
-  for (const auto& [index, value] : emu.parameter_writes()) {
+  for (const auto& [index, value] : link.emu.parameter_writes()) {
     if (index == param::kStartAngle || index == param::kEndAngle) order.push_back(index);
   }
   EXPECT_EQ(order, (std::vector<std::uint16_t>{param::kStartAngle, param::kEndAngle}));
-  EXPECT_EQ(int16_from_param(emu.parameter(param::kStartAngle)), 1600);
-  EXPECT_EQ(int16_from_param(emu.parameter(param::kEndAngle)), -1920);
+  EXPECT_EQ(int16_from_param(link.emu.parameter(param::kStartAngle)), 1600);
+  EXPECT_EQ(int16_from_param(link.emu.parameter(param::kEndAngle)), -1920);
 }
 
 TEST(LdmrsClientEmulator, ScanFrequencyIsConfigured) {
-  LdmrsEmulator emu(fast_emulator(3));
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsConfig cfg = client_config(emu.port());
-  cfg.scan_frequency_hz = 50.0;
-  LdmrsClient client(cfg, rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
-  client.stop();
-  EXPECT_EQ(emu.parameter(param::kScanFrequency), kFrequency50Hz);
+  Link link(fast_emulator(3), [](LdmrsConfig& cfg) {
+    cfg.scan_frequency_hz = 50.0;
+  });
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 3; }));
+  EXPECT_EQ(link.emu.parameter(param::kScanFrequency), kFrequency50Hz);
   // 0.5 deg steps at 50 Hz: half the points of 12.5 Hz.
-  EXPECT_EQ(rec.messages()[0]->points.size(), 4U * (3520U / 16U + 1U));
+  EXPECT_EQ(link.rec.messages()[0]->points.size(), 4U * (3520U / 16U + 1U));
 }
 
 TEST(LdmrsClientEmulator, UnsupportedUpsideDownParameterIsAFailedReplyNotAFailedStartup) {
-  LdmrsEmulator emu(fast_emulator(2));
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsClient client(client_config(emu.port()), rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 2; }));
-  client.stop();
-  EXPECT_EQ(client.counters().command_failures, 1U);  // Get Parameter 0x1109 -> 0x8011
-  EXPECT_EQ(client.counters().startup_failures, 0U);
-  EXPECT_FALSE(client.sensor_info().upside_down_supported);
+  Link link(fast_emulator(2));
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 2; }));
+  EXPECT_EQ(link.client->counters().command_failures, 1U);  // Get Parameter 0x1109 -> 0x8011
+  EXPECT_EQ(link.client->counters().startup_failures, 0U);
+  EXPECT_FALSE(link.client->sensor_info().upside_down_supported);
 
   EmulatorOptions o = fast_emulator(2);
   o.parameters[param::kUpsideDown] = 1;
@@ -369,50 +327,40 @@ TEST(LdmrsClientEmulator, UnsupportedUpsideDownParameterIsAFailedReplyNotAFailed
   EXPECT_NEAR(client2.sensor_info().beam_tilt_rad, -0.01, 1e-12);
   // The tilt moves the points: same wire data, different z. Compared on the last scans, which
   // surely follow the start-up sequence that read the tilt.
-  EXPECT_NE(rec.messages().back()->points[0].z_m, rec2.messages().back()->points[0].z_m);
+  EXPECT_NE(link.rec.messages().back()->points[0].z_m, rec2.messages().back()->points[0].z_m);
 }
 
 TEST(LdmrsClientEmulator, ReadBeamTiltOffSkipsTheParameterAndLeavesPointsUntilted) {
   EmulatorOptions o = fast_emulator(3);
   o.parameters[param::kBeamTilt] = param_from_int16(-100);
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsConfig cfg = client_config(emu.port());
-  cfg.read_beam_tilt = false;
-  LdmrsClient client(cfg, rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
-  client.stop();
-  EXPECT_EQ(client.sensor_info().beam_tilt_rad, 0.0);
+  Link link(o, [](LdmrsConfig& cfg) {
+    cfg.read_beam_tilt = false;
+  });
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 3; }));
+  EXPECT_EQ(link.client->sensor_info().beam_tilt_rad, 0.0);
   // Of the three Get Parameter of the default start-up (beam tilt, upside down, current angles)
   // only the angles' remains.
-  const std::vector<std::uint16_t> cmds = emu.commands();
+  const std::vector<std::uint16_t> cmds = link.emu.commands();
   EXPECT_EQ(std::count(cmds.begin(), cmds.end(), command::kGetParameter), 1);
   std::vector<WirePoint> expected;
-  const LaserScan& s = *rec.messages().back();
-  emu.scan_points(s.scan_number, expected);
+  const LaserScan& s = *link.rec.messages().back();
+  link.emu.scan_points(s.scan_number, expected);
   ASSERT_EQ(s.points.size(), expected.size());
   const LaserPoint want = to_laser_point(expected[0], 0, kTicksPerRotation, {});
   EXPECT_FLOAT_EQ(s.points[0].z_m, want.z_m);
 }
 
 TEST(LdmrsClientEmulator, MountingMovesPointsIntoTheVehicleFrame) {
-  LdmrsEmulator emu(fast_emulator(3));
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsConfig cfg = client_config(emu.port());
-  cfg.mounting.enabled = true;
-  cfg.mounting.x_m = 1.5;
-  cfg.mounting.z_m = -1.0;
-  cfg.mounting.yaw_rad = std::numbers::pi / 2;  // scanner looking left
-  LdmrsClient client(cfg, rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 3; }));
-  client.stop();
-  const LaserScan& s = *rec.messages().back();
+  Link link(fast_emulator(3), [](LdmrsConfig& cfg) {
+    cfg.mounting.enabled = true;
+    cfg.mounting.x_m = 1.5;
+    cfg.mounting.z_m = -1.0;
+    cfg.mounting.yaw_rad = std::numbers::pi / 2;  // scanner looking left
+  });
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 3; }));
+  const LaserScan& s = *link.rec.messages().back();
   std::vector<WirePoint> expected;
-  emu.scan_points(s.scan_number, expected);
+  link.emu.scan_points(s.scan_number, expected);
   ASSERT_EQ(s.points.size(), expected.size());
   ASSERT_GT(expected.size(), 100U);
   for (std::size_t j = 0; j < expected.size(); j += 97) {
@@ -428,19 +376,14 @@ TEST(LdmrsClientEmulator, SensorClockIsMappedToHostTime) {
   // The sensor's clock is 1000 s ahead and not set by the driver: the mapping removes it.
   EmulatorOptions o = fast_emulator(10);
   o.sensor_clock_offset_us = 1'000'000'000;
-  LdmrsEmulator emu(o);
-  emu.start();
-  RecordingPublisher<LaserScan> rec;
-  LdmrsConfig cfg = client_config(emu.port());
-  cfg.sync_clock = false;
-  LdmrsClient client(cfg, rec);
-  client.start();
-  ASSERT_TRUE(wait_until([&] { return rec.size() >= 10; }));
-  client.stop();
-  EXPECT_EQ(emu.sensor_clock_offset_us(), 1'000'000'000);
-  EXPECT_NEAR(static_cast<double>(client.clock_offset().count()), -1e9, 30e6);
+  Link link(o, [](LdmrsConfig& cfg) {
+    cfg.sync_clock = false;
+  });
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 10; }));
+  EXPECT_EQ(link.emu.sensor_clock_offset_us(), 1'000'000'000);
+  EXPECT_NEAR(static_cast<double>(link.client->clock_offset().count()), -1e9, 30e6);
   const auto now = std::chrono::time_point_cast<Micros>(std::chrono::system_clock::now());
-  EXPECT_LT(std::abs((now - rec.messages().back()->stamp).count()), 60'000'000);
+  EXPECT_LT(std::abs((now - link.rec.messages().back()->stamp).count()), 60'000'000);
 
   // With sync_clock the driver sets the sensor's clock to host time at start-up.
   LdmrsEmulator emu2(o);
