@@ -1,26 +1,14 @@
 // Config sections `replay` and `poses`: each key reaches its struct field; bad values name the key.
 #include <gtest/gtest.h>
 
+#include "tests/config/config_test_util.hpp"
 #include "tools/config/config.hpp"
 
 namespace evigrid::config {
 namespace {
 
-Config read(const std::string& yaml) {
-  ConfigNode root = parse_yaml(yaml, "test.yaml");
-  Config cfg = default_config();
-  read_config(root, cfg);
-  return cfg;
-}
-
-std::string error_of(const std::string& yaml) {
-  try {
-    (void)read(yaml);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::string& yaml) { return test::error_of(yaml, "test.yaml"); }
+Config read(const std::string& yaml) { return test::read_yaml(yaml, "test.yaml"); }
 
 TEST(ReplayConfig, EveryKeyReachesItsField) {
   const Config c = read(

@@ -7,28 +7,14 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "tests/config/config_test_util.hpp"
 #include "tools/config/config.hpp"
 
 namespace evigrid::config {
 namespace {
 
-std::string error_of(const std::string& yaml) {
-  try {
-    ConfigNode root = parse_yaml(yaml, "s.yaml");
-    Config cfg = default_config();
-    read_config(root, cfg);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-Config read(const std::string& yaml) {
-  ConfigNode root = parse_yaml(yaml, "s.yaml");
-  Config cfg = default_config();
-  read_config(root, cfg);
-  return cfg;
-}
+std::string error_of(const std::string& yaml) { return test::error_of(yaml, "s.yaml"); }
+Config read(const std::string& yaml) { return test::read_yaml(yaml, "s.yaml"); }
 
 TEST(StereoConfig, ValuesReachTheParams) {
   const Config c = read(

@@ -4,26 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/config/config_test_util.hpp"
 #include "tools/config/config.hpp"
 
 namespace evigrid::config {
 namespace {
 
-Config read(const std::string& yaml) {
-  ConfigNode root = parse_yaml(yaml, "cam.yaml");
-  Config cfg = default_config();
-  read_config(root, cfg);
-  return cfg;
-}
-
-std::string error_of(const std::string& yaml) {
-  try {
-    read(yaml);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::string& yaml) { return test::error_of(yaml, "cam.yaml"); }
+Config read(const std::string& yaml) { return test::read_yaml(yaml, "cam.yaml"); }
 
 TEST(CameraConfig, ValuesReachTheDriverConfig) {
   const Config cfg = read(
