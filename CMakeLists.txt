@@ -49,7 +49,11 @@ add_library(evigrid_warnings INTERFACE)
 target_compile_options(evigrid_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local -Wno-psabi>)
 add_library(evigrid_sanitizers INTERFACE)
 if(EVIGRID_ASAN)
-  target_compile_options(evigrid_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Every UBSan finding stops the process, except `vptr`, which is recoverable so that
+  # tests/ubsan.supp can suppress the one in oneTBB's own header (ctest preset asan sets
+  # UBSAN_OPTIONS with halt_on_error=1: any vptr finding not suppressed still fails the run).
+  target_compile_options(evigrid_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined -fsanitize-recover=vptr)
   target_link_options(evigrid_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
 if(EVIGRID_TSAN)
