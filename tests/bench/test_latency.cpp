@@ -127,8 +127,9 @@ TEST(EvigridBench, ShortSimulatedDriveReportsEveryField) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  for (const char* field : {"\"unpaced\"", "\"realtime_factor\"", "\"cpu_ms_per_unit\"", "\"allocations_per_unit\"", "\"sink_allocations_per_unit\"",
-                            "\"peak_rss_mb\"", "\"end_to_end\"", "\"laser_grid\"", "\"stereo_prep\"", "\"merge\"",
+  for (const char* field : {"\"unpaced\"", "\"realtime_factor\"", "\"cpu_ms_per_unit\"", "\"allocations_per_unit\"",
+                            "\"sink_allocations_per_unit\"", "\"map_growth_allocations\"", "\"peak_rss_mb\"",
+                            "\"end_to_end\"", "\"laser_grid\"", "\"stereo_prep\"", "\"merge\"",
                             "\"dropped\": {\"ins\": 0, \"laser\": 0, \"stereo\": 0}"}) {
     EXPECT_NE(text.find(field), std::string::npos) << field << "\n" << text;
   }

@@ -30,12 +30,9 @@ std::atomic<int> g_marked[2]{0, 0};  // g_next at the last unit's end
 thread_local bool t_recording = false;
 
 void record(std::size_t n) {
-  if (t_recording) return;  // backtrace() itself may allocate the first time
+  // backtrace() itself may allocate the first time; map growth is counted apart, not traced.
+  if (t_recording || t_growing_map) return;
   t_recording = true;
-  if (t_growing_map) {  // counted apart, not traced (new map tiles)
-    t_recording = false;
-    return;
-  }
   const int kind = pipeline::t_in_output_sinks ? 1 : 0;
   const int i = g_next[kind].fetch_add(1, std::memory_order_relaxed);
   if (i < g_limit.load(std::memory_order_relaxed)) {

@@ -19,6 +19,7 @@ namespace evigrid::bench {
 long long process_allocations();
 /// Of those, the ones made inside the pipeline's output sinks (pipeline/alloc_scope.hpp).
 long long process_sink_allocations();
+/// Of those, the ones made while a map grew by a tile (evigrid/alloc_tag.hpp), counted apart.
 long long process_map_growth_allocations();
 /// From now on, record the call stacks of the next `max_traces` counted allocations (no-op without
 /// the counting operator new); print_allocation_trace() stops and prints them.

@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
@@ -22,19 +21,19 @@ namespace evigrid::output {
 namespace {
 
 constexpr int kLabelPx = 18;  // caption strip above the panels
-const cv::Scalar kBackground(40, 40, 40);
+constexpr std::uint8_t kBackground = 40;  // grey behind and between the panels
 
 void draw_caption(cv::Mat& strip, int x0, const char* label) {
   cv::putText(strip, label, cv::Point(x0 + 4, kLabelPx - 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255),
               1, cv::LINE_AA);
 }
 
-// Sets every pixel of an 8-bit 3-channel image (or view) to (b, g, r); cv::Mat::setTo allocates.
 // Copies `src` into `dst` at column `x0` below the caption strip.
 void place_panel(const cv::Mat& src, cv::Mat& dst, int x0) {
   src.copyTo(dst(cv::Rect(x0, kLabelPx, src.cols, src.rows)));
 }
 
+// Sets every pixel of an 8-bit 3-channel image (or view) to (b, g, r); cv::Mat::setTo allocates.
 void fill_bgr(cv::Mat& m, std::uint8_t b, std::uint8_t g, std::uint8_t r) {
   for (int y = 0; y < m.rows; ++y) {
     std::uint8_t* p = m.ptr<std::uint8_t>(y);
@@ -42,33 +41,6 @@ void fill_bgr(cv::Mat& m, std::uint8_t b, std::uint8_t g, std::uint8_t r) {
       p[0] = b;
       p[1] = g;
       p[2] = r;
-    }
-  }
-}
-
-// Shrinks `src` (8-bit, 3 channels) into `dst` (a view of the target size): the mean of each k×k
-// block, rounded to nearest, when the sizes differ by one integer factor k (the camera panel: 1280
-// or 640 wide into 320); cv::resize INTER_AREA (which allocates its tables per call) otherwise.
-void shrink_into(const cv::Mat& src, cv::Mat& dst) {
-  const int k = dst.cols > 0 ? src.cols / dst.cols : 0;
-  if (k < 1 || src.cols != k * dst.cols || src.rows != k * dst.rows) {
-    cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_AREA);
-    return;
-  }
-  const unsigned area = static_cast<unsigned>(k * k);
-  for (int y = 0; y < dst.rows; ++y) {
-    std::uint8_t* out = dst.ptr<std::uint8_t>(y);
-    for (int x = 0; x < dst.cols; ++x) {
-      unsigned sum[3] = {0, 0, 0};
-      for (int dy = 0; dy < k; ++dy) {
-        const std::uint8_t* in = src.ptr<std::uint8_t>(y * k + dy) + 3 * x * k;
-        for (int dx = 0; dx < k; ++dx, in += 3) {
-          sum[0] += in[0];
-          sum[1] += in[1];
-          sum[2] += in[2];
-        }
-      }
-      for (int ch = 0; ch < 3; ++ch) out[3 * x + ch] = static_cast<std::uint8_t>((sum[ch] + area / 2) / area);
     }
   }
 }
@@ -130,10 +102,6 @@ FrameImageSink::FrameImageSink(const pipeline::CoreMapStage& map, const OutputCo
 }
 
 void FrameImageSink::write_png(const std::string& file, const cv::Mat& image) {
-  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
-    if (!cv::imwrite(file, image)) spdlog::warn("could not write {}", file);
-    return;
-  }
   const std::size_t raw = image.total() * image.elemSize() + static_cast<std::size_t>(image.rows) + 4096;
   if (png_.capacity() < raw) png_.reserve(raw);  // an image's worst case: stored, not compressed
   if (!encode_png(image, 3, png_)) {  // flat colour images: level 3 is fast and small
@@ -172,7 +140,7 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
   composite_.create(h + kLabelPx, total_w, CV_8UC3);
   if (captions_.cols != total_w) {  // once per layout: cv::putText allocates on every call
     captions_.create(kLabelPx, total_w, CV_8UC3);
-    captions_.setTo(kBackground);
+    fill_bgr(captions_, kBackground, kBackground, kBackground);
     int x = 0;
     if (config_.side_by_side) {
       draw_caption(captions_, x, "camera");
@@ -186,7 +154,7 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
   }
   captions_.copyTo(composite_(cv::Rect(0, 0, total_w, kLabelPx)));
   cv::Mat body = composite_(cv::Rect(0, kLabelPx, total_w, h));
-  fill_bgr(body, 40, 40, 40);
+  fill_bgr(body, kBackground, kBackground, kBackground);
 
   int x0 = 0;
   if (config_.side_by_side) {
@@ -196,7 +164,7 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
       if (!camera_panel_from_raw(left, unit.stereo->format, cam)) {
         if (unit.stereo->format == PixelFormat::kMono8) cv::cvtColor(left, camera_bgr_, cv::COLOR_GRAY2BGR);
         else cv::cvtColor(left, camera_bgr_, bayer_to_bgr_code(unit.stereo->format));
-        shrink_into(camera_bgr_, cam);
+        cv::resize(camera_bgr_, cam, cam.size(), 0, 0, cv::INTER_AREA);  // allocates: other sizes only
       }
     } else {
       fill_bgr(cam, 0, 0, 0);

@@ -11,7 +11,8 @@
 // cell (gx0 + H − 1 − r, gy0 + c), gx0/gy0 those of OUT/map/geometry.json's origin.
 // Cheap at the serial end: only every Nth unit is drawn, into cv::Mat buffers reused across frames;
 // after the first image nothing is allocated per image (`evigrid bench` counts it; captions drawn
-// once per layout, the camera panel box-averaged, PNGs encoded with libpng into a reused buffer).
+// once per layout, the camera panel made from the raw image by k×k block means, PNGs encoded with
+// libpng into a reused buffer).
 #pragma once
 
 #include <cstdint>

@@ -1,8 +1,6 @@
 // metrics.csv and the metric plots (see metrics.hpp).
 #include "tools/output/metrics.hpp"
 
-#include "evigrid/alloc_tag.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,6 +8,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
+
+#include "evigrid/alloc_tag.hpp"
 
 #include "tools/output/plot.hpp"
 
