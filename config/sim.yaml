@@ -55,6 +55,10 @@ eval:
   # SA scores the static cells the truth saw in at least this many sensor frames (scans + stereo
   # frames): the accumulator's 1.5 s at the simulator's 12.5 + 16 frames/s. 0 scores every cell.
   min_seen_frames: 43
+  # ... and had it in view at least this many speed-scaled seconds (truth_seen_moving_ms.png: the
+  # accumulator's currency, standing still adds nothing; 1.5 = lifelong.accumulator_s). 0: no such
+  # condition.
+  min_seen_moving_s: 1.5
 
 replay:
   # Folder holding extrinsics/*.txt and models/*.txt (+ *_distortion_lut.bin). Empty: the log folder

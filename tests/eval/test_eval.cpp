@@ -38,6 +38,7 @@ class EvalFixture : public ::testing::Test {
     cv::imwrite((gt / "truth_labels.png").string(), labels);
     cv::imwrite((gt / "truth_obstacle_ids.png").string(), ids);
     seen_ = cv::Mat(20, 50, CV_16U, cv::Scalar(100));  // every cell observed in 100 frames
+    seen_moving_ms_ = cv::Mat(20, 50, CV_16U, cv::Scalar(4000));  // for 4 s while moving
     write_seen();
     std::ofstream(gt / "obstacles.csv") << "id,class,dynamic,height_band,laser_hits\n1,wall,0,2,120\n"
                                            "2,gate,0,4,0\n3,pedestrian,1,2,40\n";
@@ -48,7 +49,10 @@ class EvalFixture : public ::testing::Test {
     states_ = cv::Mat(10, 25, CV_8U, cv::Scalar(1));  // CF
   }
   void TearDown() override { fs::remove_all(root_); }
-  void write_seen() { cv::imwrite((root_ / "sim" / "ground_truth" / "truth_seen_frames.png").string(), seen_); }
+  void write_seen() {
+    cv::imwrite((root_ / "sim" / "ground_truth" / "truth_seen_frames.png").string(), seen_);
+    cv::imwrite((root_ / "sim" / "ground_truth" / "truth_seen_moving_ms.png").string(), seen_moving_ms_);
+  }
 
   std::vector<float> masses(float occ) const {
     std::vector<float> m(static_cast<std::size_t>(map_geometry_.width * map_geometry_.height) * 4);
@@ -80,6 +84,7 @@ class EvalFixture : public ::testing::Test {
   std::vector<float> fused_, laser_, stereo_;
   cv::Mat states_;
   cv::Mat seen_;
+  cv::Mat seen_moving_ms_;
 };
 
 TEST_F(EvalFixture, ScoresMatchHandCount) {
@@ -158,6 +163,38 @@ TEST_F(EvalFixture, SaScoresOnlyStaticCellsSeenLongEnough) {
   EXPECT_EQ(every.lifelong.static_fo, 6U);
   EXPECT_EQ(every.lifelong.static_cells_short, 0U);
   EXPECT_DOUBLE_EQ(every.lifelong.sa, 6.0 / 20.0);
+}
+
+TEST_F(EvalFixture, SaDoesNotScoreStaticCellsSeenOnlyFromAStandingCar) {
+  // The whole wall (truth x 30..31, y 5..14) held occupied, seen in 100 frames; rows y 5..9 end FO,
+  // rows y 10..14 CO. Rows y 10..14 were in view for 4 s but only 1.4 speed-scaled seconds (the car
+  // stood still most of the time): below min_seen_moving_s 1.5 they are not scored, SA 10/10. With
+  // 1.4 s in view they are (SA 10/20); with min_seen_moving_s 0 the raster is not even read.
+  for (int iy = 2; iy <= 7; ++iy) {
+    occupy(fused_, 15, iy);
+    states_.at<std::uint8_t>(iy, 15) = iy <= 4 ? 4 : 3;  // map rows 2..4 = truth y 4..9
+  }
+  seen_moving_ms_(cv::Rect(30, 10, 2, 5)) = 1400;
+  write_seen();
+  write_map();
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(r.lifelong.static_cells, 10U);
+  EXPECT_EQ(r.lifelong.static_fo, 10U);
+  EXPECT_EQ(r.lifelong.static_cells_short, 10U);
+  EXPECT_DOUBLE_EQ(r.lifelong.sa, 1.0);
+  EvalParams shorter;
+  shorter.min_seen_moving_s = 1.4;
+  EXPECT_DOUBLE_EQ(evaluate(root_ / "out", root_ / "sim", shorter).lifelong.sa, 0.5);
+  fs::remove(root_ / "sim" / "ground_truth" / "truth_seen_moving_ms.png");
+  try {
+    evaluate(root_ / "out", root_ / "sim", EvalParams{});
+    FAIL() << "a missing truth_seen_moving_ms.png must be an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("truth_seen_moving_ms.png"), std::string::npos) << e.what();
+  }
+  EvalParams frames_only;
+  frames_only.min_seen_moving_s = 0.0;
+  EXPECT_DOUBLE_EQ(evaluate(root_ / "out", root_ / "sim", frames_only).lifelong.sa, 0.5);
 }
 
 TEST_F(EvalFixture, MovingObjectCellsBesideStaticStructureAreNotScoredForDa) {

@@ -145,7 +145,7 @@ TEST(SimTruth, FilesDecodeAndAgreeWithTheScene) {
   write_simulation(scene, dir);
   const fs::path gt = dir / "ground_truth";
   for (const char* f : {"truth_geometry.json", "truth_labels.png", "truth_obstacle_ids.png", "truth_seen_frames.png",
-                        "obstacles.csv", "objects.csv", "vehicle.csv", "README.txt"}) {
+                        "truth_seen_moving_ms.png", "obstacles.csv", "objects.csv", "vehicle.csv", "README.txt"}) {
     EXPECT_TRUE(fs::exists(gt / f)) << f;
   }
   const output::RasterGeometry g = output::read_geometry_json(gt / "truth_geometry.json");
@@ -202,6 +202,39 @@ TEST(SimTruth, FilesDecodeAndAgreeWithTheScene) {
   const auto vehicle = read_csv(gt / "vehicle.csv");
   ASSERT_EQ(vehicle.size(), 1U + 51U);
   EXPECT_NEAR(std::stod(vehicle[1][1]), scene.origin_northing_m + scene.ego.x_m.front(), 1e-3);
+  // The urban drive stands still for its first 3 s: every cell seen, none for any speed-scaled time.
+  const cv::Mat seen = cv::imread((gt / "truth_seen_frames.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat seen_moving = cv::imread((gt / "truth_seen_moving_ms.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(seen_moving.type(), CV_16UC1);
+  ASSERT_EQ(seen_moving.size(), labels.size());
+  EXPECT_GT(cv::countNonZero(seen), 1000);
+  EXPECT_EQ(cv::countNonZero(seen_moving), 0);
+  fs::remove_all(dir);
+}
+
+TEST(SimTruth, SeenMovingTimeCountsTheTimeInViewAtSpeed) {
+  // Scenario "empty": the ego drives at 3 m/s (speed factor 1) for 1 s. A cell in view from the
+  // first frame to the last counts 0.25 s for its first observation plus the time to its last
+  // (≤ 1 s); every cell seen counts at least the 0.25 s of its first observation.
+  const fs::path dir = fresh_dir("truth_moving");
+  write_simulation(scene_from_options(small("empty", 1, 1.0)), dir);
+  const fs::path gt = dir / "ground_truth";
+  const cv::Mat seen = cv::imread((gt / "truth_seen_frames.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat moving = cv::imread((gt / "truth_seen_moving_ms.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(moving.type(), CV_16UC1);
+  double max_ms = 0;
+  cv::minMaxLoc(moving, nullptr, &max_ms);
+  EXPECT_GE(max_ms, 1100.0);
+  EXPECT_LE(max_ms, 1250.0);
+  int seen_cells = 0;
+  for (int iy = 0; iy < seen.rows; ++iy) {
+    for (int ix = 0; ix < seen.cols; ++ix) {
+      if (seen.at<std::uint16_t>(iy, ix) == 0) continue;
+      ++seen_cells;
+      ASSERT_GE(moving.at<std::uint16_t>(iy, ix), 249) << "cell " << ix << "," << iy;
+    }
+  }
+  EXPECT_GT(seen_cells, 1000);
   fs::remove_all(dir);
 }
 

@@ -126,18 +126,20 @@ struct TruthLayers {
   cv::Mat labels;   // CV_8U
   cv::Mat ids;      // CV_16U
   cv::Mat seen;     // CV_16U, sensor frames that observed the cell
+  cv::Mat seen_moving_ms;  // CV_16U, speed-scaled milliseconds in view (empty when not read)
   cv::Mat surface;  // CV_8U, 1 on static surface cells
   cv::Mat unhit_surface;
   cv::Mat dist_static;   // to label 2
   cv::Mat dist_dynamic;  // to label 3
 };
 
-TruthLayers load_truth(const std::filesystem::path& dir) {
+TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) {
   TruthLayers t;
   t.geometry = output::read_geometry_json(dir / "truth_geometry.json");
   t.labels = read_png(dir / "truth_labels.png", CV_8U, t.geometry);
   t.ids = read_png(dir / "truth_obstacle_ids.png", CV_16U, t.geometry);
   t.seen = read_png(dir / "truth_seen_frames.png", CV_16U, t.geometry);
+  if (read_seen_moving) t.seen_moving_ms = read_png(dir / "truth_seen_moving_ms.png", CV_16U, t.geometry);
   const auto obstacles = read_obstacles(dir / "obstacles.csv");
   cv::Mat free_mask = t.labels == kTruthFree;
   cv::Mat near_free;
@@ -206,7 +208,7 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   const std::filesystem::path truth_dir =
       std::filesystem::exists(truth_arg / "ground_truth" / "truth_geometry.json") ? truth_arg / "ground_truth" : truth_arg;
   const std::filesystem::path map_dir = out / "map";
-  const TruthLayers t = load_truth(truth_dir);
+  const TruthLayers t = load_truth(truth_dir, p.min_seen_moving_s > 0.0);
   const RasterGeometry mg = output::read_geometry_json(map_dir / "geometry.json");
   const output::NpyArray fused = read_masses(map_dir / "fused.npy", mg);
   const output::NpyArray laser = read_masses(map_dir / "laser.npy", mg);
@@ -244,7 +246,10 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
       if (state < 5) ++l.state_counts[state];
       const std::uint8_t label = t.labels.at<std::uint8_t>(y, x);
       if (t.surface.at<std::uint8_t>(y, x) && fused.data[static_cast<std::size_t>(m) * 4 + 2] >= p.occupied_threshold) {
-        if (t.seen.at<std::uint16_t>(y, x) >= p.min_seen_frames) {
+        const bool long_enough =
+            t.seen.at<std::uint16_t>(y, x) >= p.min_seen_frames &&
+            (t.seen_moving_ms.empty() || t.seen_moving_ms.at<std::uint16_t>(y, x) >= 1000.0 * p.min_seen_moving_s);
+        if (long_enough) {
           ++l.static_cells;
           l.static_fo += state == kStateFo ? 1 : 0;
         } else {
@@ -282,13 +287,13 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
   const LifelongScore& l = r.lifelong;
   return fmt::format(
       "{{\n  \"params\": {{\"occupied_threshold\": {}, \"observed_threshold\": {}, \"tolerance_m\": {}, "
-      "\"min_seen_frames\": {}}},\n"
+      "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}}},\n"
       "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {},\n"
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
       "  \"lifelong\": {{\"sa\": {:.6f}, \"da\": {:.6f}, \"aa\": {:.6f}, \"static_cells\": {}, \"static_fo\": {}, "
       "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_near_static\": {}, "
       "\"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}}\n}}\n",
-      p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, r.truth_resolution_m,
+      p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, r.truth_resolution_m,
       r.map_resolution_m, r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
       l.sa, l.da, l.aa, l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
       l.dynamic_near_static, l.state_counts[0], l.state_counts[1],

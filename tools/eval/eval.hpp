@@ -14,12 +14,16 @@
 //   over those plus the ones near no occupied truth at all (false positives). Predicted-occupied
 //   cells near only moving-object cells (label 3) are counted apart as trail cells;
 // - SA: static surface cells seen long enough that end FO, over those seen long enough. "Seen long
-//   enough": the fused map holds the cell occupied and the truth says at least min_seen_frames
-//   sensor frames observed it (truth_seen_frames.png, LD-MRS scans + stereo frames), i.e. it was in
-//   view long enough for the life-long accumulator to fill: the default 43 is accumulator_s
-//   (1.5 s) at the simulated sensors' 28.5 frames/s (12.5 Hz scans + 16 Hz stereo pairs). A cell
-//   glimpsed for a few frames cannot be expected to be fixed, so it is not scored (it is counted in
-//   static_cells_short);
+//   enough": the fused map holds the cell occupied and the truth had it in view long enough for the
+//   life-long accumulator to fill, counted in the accumulator's own currency: at least
+//   min_seen_moving_s speed-scaled seconds (truth_seen_moving_ms.png: each observing frame adds the
+//   time since the cell's previous one, at most 0.25 s, times min(1, speed / 3 m/s); default 1.5 s
+//   = accumulator_s), and at least min_seen_frames sensor frames (truth_seen_frames.png, LD-MRS
+//   scans + stereo frames; 43 = 1.5 s at the simulated 28.5 frames/s). The accumulator stands still
+//   while the vehicle does (a waiting pedestrian must not become FO), so a static cell seen only
+//   from a standing car, or glimpsed for a few frames, cannot be expected to be fixed: it is not
+//   scored (it is counted in static_cells_short). min_seen_moving_s 0 drops the speed condition
+//   (and the file is not read);
 // - DA: moving-object cells (label 3) in the region that do not end FO, over those cells; a
 //   moving-object cell within tolerance_m of static structure is not scored (counted in
 //   dynamic_near_static): at that distance the detection scores above already count an occupied
@@ -38,6 +42,7 @@ struct EvalParams {
   double observed_threshold = 0.99;  // m(Ω) below: observed
   double tolerance_m = 0.5;          // distance within which a prediction matches the truth
   int min_seen_frames = 43;          // SA scores static cells observed in at least this many frames
+  double min_seen_moving_s = 1.5;    // ... and in view at least this many speed-scaled seconds
 };
 
 struct DetectionScore {
@@ -58,7 +63,7 @@ struct DetectionScore {
 struct LifelongScore {
   std::uint64_t static_cells = 0;        // static surface cells held occupied and seen long enough
   std::uint64_t static_fo = 0;
-  std::uint64_t static_cells_short = 0;  // held occupied but seen in fewer than min_seen_frames
+  std::uint64_t static_cells_short = 0;  // held occupied but not seen long enough (min_seen_*)
   std::uint64_t dynamic_cells = 0;       // moving-object cells in the region, away from static
   std::uint64_t dynamic_fo = 0;          // must be 0: a moving object never ends FO
   std::uint64_t dynamic_near_static = 0; // moving-object cells within tolerance_m of static, unscored

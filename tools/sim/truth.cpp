@@ -48,6 +48,8 @@ TruthAccumulator::TruthAccumulator(const Scene& scene) : scene_(scene) {
   moving_id_.assign(n, 0);
   seen_.assign(n, 0);
   last_frame_.assign(n, 0);
+  last_seen_s_.assign(n, -1e9);
+  seen_moving_s_.assign(n, 0.0F);
   for (const SceneObject& o : scene.objects) {
     ObstacleTruth t;
     t.id = o.id;
@@ -108,16 +110,25 @@ void TruthAccumulator::rasterise(const SceneObject& o, const Pose2& pose, const 
   }
 }
 
-void TruthAccumulator::mark_seen(long cell, std::uint32_t frame) {
+double TruthAccumulator::speed_factor_at(Timestamp t) const {
+  return std::min(1.0, std::abs(ego_at(scene_, t).speed_mps) / kTruthReferenceSpeedMps);
+}
+
+void TruthAccumulator::mark_seen(long cell, std::uint32_t frame, double t_s, double speed_factor) {
   if (cell < 0) return;
   const auto i = static_cast<std::size_t>(cell);
   if (last_frame_[i] == frame) return;
   last_frame_[i] = frame;
   if (seen_[i] < 65535) ++seen_[i];
+  const double gap = std::clamp(t_s - last_seen_s_[i], 0.0, kTruthMaxCellGapS);
+  last_seen_s_[i] = t_s;
+  seen_moving_s_[i] += static_cast<float>(gap * speed_factor);
 }
 
 void TruthAccumulator::add_scan(Timestamp t, const LaserScan& scan, const LaserTruth& truth) {
   const std::uint32_t frame = ++frame_;
+  const double now_s = scene_time_s(scene_, t);
+  const double speed = speed_factor_at(t);
   const Pose3 scanner = scanner_in_scene(scene_, t);
   const Eigen::Vector3d o = scanner.translation();
   const double r = scene_.truth_resolution_m;
@@ -135,11 +146,11 @@ void TruthAccumulator::add_scan(Timestamp t, const LaserScan& scan, const LaserT
     const int n = static_cast<int>(len / (r * 0.5));
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(k) / std::max(1, n));
-      mark_seen(cell_of(q.x(), q.y()), frame);
+      mark_seen(cell_of(q.x(), q.y()), frame, now_s, speed);
     }
     const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d((b - a) / len) : Eigen::Vector2d::Zero();
     const Eigen::Vector2d in = b + dir * 0.03;
-    mark_seen(cell_of(in.x(), in.y()), frame);
+    mark_seen(cell_of(in.x(), in.y()), frame, now_s, speed);
   }
   // Height band of each obstacle whose reference point lies in the fan (within its reach).
   const LdmrsModel& m = scene_.calib.ldmrs_model;
@@ -172,6 +183,8 @@ void TruthAccumulator::add_scan(Timestamp t, const LaserScan& scan, const LaserT
 
 void TruthAccumulator::add_stereo(Timestamp t, const StereoTruth& truth, int stride, double max_range_m) {
   const std::uint32_t frame = ++frame_;
+  const double now_s = scene_time_s(scene_, t);
+  const double speed = speed_factor_at(t);
   const Pose3 cam = left_camera_in_scene(scene_, t);
   const StereoModel& m = scene_.calib.stereo_model;
   for (int v = stride / 2; v < truth.depth_m.rows; v += stride) {
@@ -180,7 +193,7 @@ void TruthAccumulator::add_stereo(Timestamp t, const StereoTruth& truth, int str
       if (depth <= 0.0F || depth > max_range_m) continue;
       const Eigen::Vector3d d(1.0, (u - m.cx_px) / m.fx_px, (v - m.cy_px) / m.fy_px);
       const Eigen::Vector3d p = cam * (d * (depth + 0.03));
-      mark_seen(cell_of(p.x(), p.y()), frame);
+      mark_seen(cell_of(p.x(), p.y()), frame, now_s, speed);
     }
   }
 }
@@ -214,6 +227,11 @@ void TruthAccumulator::write(const std::filesystem::path& dir) const {
   write_png(dir / "truth_obstacle_ids.png", cv::Mat(height_, width_, CV_16UC1, ids.data()));
   std::vector<std::uint16_t> seen = seen_;
   write_png(dir / "truth_seen_frames.png", cv::Mat(height_, width_, CV_16UC1, seen.data()));
+  std::vector<std::uint16_t> moving_ms(seen_moving_s_.size());
+  for (std::size_t i = 0; i < moving_ms.size(); ++i) {
+    moving_ms[i] = static_cast<std::uint16_t>(std::min(65535.0, std::round(1000.0 * seen_moving_s_[i])));
+  }
+  write_png(dir / "truth_seen_moving_ms.png", cv::Mat(height_, width_, CV_16UC1, moving_ms.data()));
 
   std::ostringstream obs;
   obs << "id,class,dynamic,height_band,laser_hits\n";
@@ -269,7 +287,11 @@ void TruthAccumulator::write(const std::filesystem::path& dir) const {
             "  truth_obstacle_ids.png uint16: the static obstacle id per cell; where there is none, the id of the\n"
             "                       (last) moving object that covered the cell; 0 none. Independent of observation.\n"
             "  truth_seen_frames.png uint16: number of sensor frames (LD-MRS scans + stereo frames) that\n"
-            "                       observed the cell.\n\n"
+            "                       observed the cell.\n"
+            "  truth_seen_moving_ms.png uint16: milliseconds the cell was in view, counted as the life-long\n"
+            "                       accumulator counts them at its defaults: each observing frame adds the time since\n"
+            "                       the cell's previous observing frame (at most 250 ms) times min(1, ego speed / 3 m/s),\n"
+            "                       so standing still adds nothing (at most 65535).\n\n"
             "Tables (CSV with a header line):\n"
             "  obstacles.csv  id,class,dynamic,height_band,laser_hits — one row per obstacle. height_band is a\n"
             "                 bit mask relative to the LD-MRS planes at the obstacle's range whenever its reference\n"

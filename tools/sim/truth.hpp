@@ -30,6 +30,13 @@ inline constexpr std::uint8_t kBandBelow = 1;
 inline constexpr std::uint8_t kBandWithin = 2;
 inline constexpr std::uint8_t kBandAbove = 4;
 
+/// truth_seen_moving_ms.png counts the time a cell was in view as the life-long accumulator counts
+/// it at its defaults (config lifelong: reference_speed_mps 3, max_cell_gap_s 0.25): each observing
+/// frame adds the time since the cell's previous observing frame, at most kTruthMaxCellGapS, times
+/// min(1, ego speed / kTruthReferenceSpeedMps). Standing still adds nothing.
+inline constexpr double kTruthReferenceSpeedMps = 3.0;
+inline constexpr double kTruthMaxCellGapS = 0.25;
+
 class TruthAccumulator {
  public:
   explicit TruthAccumulator(const Scene& scene);
@@ -52,7 +59,9 @@ class TruthAccumulator {
 
  private:
   [[nodiscard]] long cell_of(double x_m, double y_m) const;  // -1 outside
-  void mark_seen(long cell, std::uint32_t frame);
+  void mark_seen(long cell, std::uint32_t frame, double t_s, double speed_factor);
+  /// min(1, ego speed / kTruthReferenceSpeedMps) at t.
+  [[nodiscard]] double speed_factor_at(Timestamp t) const;
   void rasterise(const SceneObject& o, const Pose2& pose, const std::function<void(long)>& f) const;
 
   const Scene& scene_;
@@ -61,6 +70,8 @@ class TruthAccumulator {
   std::vector<std::uint16_t> static_id_;
   std::vector<std::uint16_t> moving_id_;
   std::vector<std::uint16_t> seen_;
+  std::vector<double> last_seen_s_;    // scene time of the cell's previous observing frame
+  std::vector<float> seen_moving_s_;   // speed-scaled seconds in view (truth_seen_moving_ms.png)
   std::vector<std::uint32_t> last_frame_;
   std::uint32_t frame_ = 0;
   std::vector<ObstacleTruth> obstacles_;  // index = object index in scene.objects
