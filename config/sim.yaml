@@ -185,13 +185,19 @@ stereo:
     max_pitch_dev_rad: 0.08   # fitted pitch within this of nominal_pitch_rad, else nominal
     min_height_m: 0.25        # obstacle pixels at least this far above the ground [m]
     max_height_m: 3.5         # and at most this (overhead structure ignored) [m]
-    udisp_min_disparity: 5    # U-disparity over d in [5, 25] (the seed's) [px]
+    # The U-disparity range and the Gaussian below are tuned on the simulated drive (the seed's in
+    # brackets; robotcar.yaml and live.yaml keep the seed's): d >= 3 reaches 39 m, where the
+    # rising laser planes pass over cars, and errors of 2 px along u and 0.25 px in d are what the
+    # block matcher makes here (the seed's 20 px smears every facade 0.8 m towards the road).
+    # Default drive (README): fused precision 64 -> 74 %, recall of obstacles no laser hit 27 -> 43 %,
+    # SA 80 -> 86 %, moving-object cells ending FO 43 -> 11; overall fused recall 86 -> 82 %.
+    udisp_min_disparity: 3    # U-disparity over d in [3, 25] (seed: [5, 25]) [px]
     udisp_max_disparity: 25
     udisp_min_count: 11       # cells with more than 10 pixels kept (the seed's)
-    sigma_u_px: 20.0          # matching error along u (the seed's) [px]
-    sigma_d_px: 0.5           # matching error in disparity (the seed's) [px]
-    window_forward_cells: 7   # Gaussian spread window, odd (the seed's 5 x 7) [cells]
-    window_lateral_cells: 5
+    sigma_u_px: 2.0           # matching error along u (seed: 20) [px]
+    sigma_d_px: 0.25          # matching error in disparity (seed: 0.5) [px]
+    window_forward_cells: 7   # Gaussian spread window, odd (seed: 5 x 7) [cells]
+    window_lateral_cells: 3   # (seed: 5)
     alpha_a: 0.3              # m(O) = confidence * tanh(alpha_a * C_total) (the seed's 0.3)
     confidence: 0.7           # camera confidence (the seed's 0.7)
     max_range_m: 40.0         # no stereo evidence beyond [m]
@@ -203,9 +209,10 @@ stereo:
     laser_band: true
     hidden_max_in_band_frac: 0.2
     # Pixels under the band (low obstacles far ahead that the rising planes pass over) hidden too.
-    # false lets the laser's free rays clear them: fewer stereo ghosts far ahead (default drive:
-    # precision 64.4 -> 66.3 %, moving-object cells ending FO 43 -> 19) but less of the real low
-    # structure kept (static cells ending FO 78.1 -> 72.6 %).
+    # false lets the laser's free rays clear them: with the seed's stereo errors fewer ghosts far
+    # ahead (precision 64.4 -> 66.3 %, moving-object cells ending FO 43 -> 19); with the errors
+    # above nothing gained (precision 74.5 -> 73.0 %, FO 11 -> 11) and less of the real low
+    # structure kept (SA 86.4 -> 80.1 %).
     hidden_below_band: true
 
 grid:
