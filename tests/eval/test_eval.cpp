@@ -124,9 +124,33 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
   EXPECT_EQ(r.lifelong.dynamic_fo, 4U);
   EXPECT_DOUBLE_EQ(r.lifelong.da, 0.75);
   EXPECT_NEAR(r.lifelong.aa, std::sqrt(0.75), 1e-12);
+  // The raised obstacle (id 2) one by one: stereo and fused see all of it, the laser none; no
+  // vehicle.csv, so no closest distance.
+  ASSERT_EQ(r.unhit_obstacles.size(), 1U);
+  EXPECT_EQ(r.unhit_obstacles[0].id, 2);
+  EXPECT_EQ(r.unhit_obstacles[0].cls, "gate");
+  EXPECT_EQ(r.unhit_obstacles[0].surface_cells, 10U);
+  EXPECT_EQ(r.unhit_obstacles[0].laser_recalled, 0U);
+  EXPECT_EQ(r.unhit_obstacles[0].stereo_recalled, 10U);
+  EXPECT_EQ(r.unhit_obstacles[0].fused_recalled, 10U);
+  EXPECT_DOUBLE_EQ(r.unhit_obstacles[0].closest_m, -1.0);
   const std::string json = to_json(r, EvalParams{});
   EXPECT_NE(json.find("\"unhit_recall\": 1.000000"), std::string::npos) << json;
+  EXPECT_NE(json.find("{\"id\": 2, \"class\": \"gate\", \"surface_cells\": 10, \"laser_recalled\": 0, "
+                      "\"stereo_recalled\": 10, \"fused_recalled\": 10, \"closest_m\": -1.00}"),
+            std::string::npos)
+      << json;
   EXPECT_NE(to_table(r).find("fused"), std::string::npos);
+  EXPECT_NE(to_table(r).find("unhit obstacle 2 (gate)"), std::string::npos) << to_table(r);
+
+  // With the vehicle track: the nearest of the obstacle's cells (truth x 40, y 7: northing 1008.1,
+  // easting 2001.5) lies 8.1 m from the vehicle's one position.
+  std::ofstream(root_ / "sim" / "ground_truth" / "vehicle.csv")
+      << "t_us,northing_m,easting_m,down_m,roll_rad,pitch_rad,yaw_rad,speed_mps\n0,1000.0,2001.5,0,0,0,0,0\n"
+         "20000,990.0,2001.5,0,0,0,0,0\n";
+  const EvalResult with_track = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  ASSERT_EQ(with_track.unhit_obstacles.size(), 1U);
+  EXPECT_NEAR(with_track.unhit_obstacles[0].closest_m, 8.1, 1e-9);
 }
 
 TEST_F(EvalFixture, ToleranceChangesTheMatch) {

@@ -52,6 +52,7 @@ output::NpyArray read_masses(const std::filesystem::path& file, const RasterGeom
 }
 
 struct ObstacleInfo {
+  std::string cls;
   bool dynamic = false;
   std::int64_t laser_hits = 0;
 };
@@ -74,6 +75,7 @@ std::map<int, ObstacleInfo> read_obstacles(const std::filesystem::path& file) {
     throw std::runtime_error(file.string() + ":1: header has no column '" + name + "'");
   };
   const int c_id = col("id");
+  const int c_class = col("class");
   const int c_dyn = col("dynamic");
   const int c_hits = col("laser_hits");
   std::map<int, ObstacleInfo> out;
@@ -88,6 +90,7 @@ std::map<int, ObstacleInfo> read_obstacles(const std::filesystem::path& file) {
     try {
       if (f.size() != cols.size()) throw std::invalid_argument("column count");
       ObstacleInfo info;
+      info.cls = f[static_cast<std::size_t>(c_class)];
       info.dynamic = std::stoi(f[static_cast<std::size_t>(c_dyn)]) != 0;
       info.laser_hits = std::stoll(f[static_cast<std::size_t>(c_hits)]);
       out[std::stoi(f[static_cast<std::size_t>(c_id)])] = info;
@@ -96,6 +99,31 @@ std::map<int, ObstacleInfo> read_obstacles(const std::filesystem::path& file) {
     }
   }
   return out;
+}
+
+/// The vehicle track (northing, easting) of vehicle.csv; empty when the file is absent.
+std::vector<std::pair<double, double>> read_vehicle_track(const std::filesystem::path& file) {
+  std::vector<std::pair<double, double>> track;
+  std::ifstream in(file);
+  if (!in) return track;
+  std::string line;
+  std::getline(in, line);  // header: t_us,northing_m,easting_m,...
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    std::stringstream ss(line);
+    std::string t, n, e;
+    if (!std::getline(ss, t, ',') || !std::getline(ss, n, ',') || !std::getline(ss, e, ',')) {
+      throw std::runtime_error(fmt::format("{}:{}: malformed row", file.string(), line_no));
+    }
+    try {
+      track.emplace_back(std::stod(n), std::stod(e));
+    } catch (const std::exception&) {
+      throw std::runtime_error(fmt::format("{}:{}: malformed row", file.string(), line_no));
+    }
+  }
+  return track;
 }
 
 /// For every truth cell, the index of the map cell holding its centre, or -1 outside the map.
@@ -131,6 +159,8 @@ struct TruthLayers {
   cv::Mat unhit_surface;
   cv::Mat dist_static;   // to label 2
   cv::Mat dist_dynamic;  // to label 3
+  std::map<int, ObstacleInfo> obstacles;
+  std::vector<std::pair<double, double>> vehicle;  // northing, easting
 };
 
 TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) {
@@ -140,7 +170,9 @@ TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) 
   t.ids = read_png(dir / "truth_obstacle_ids.png", CV_16U, t.geometry);
   t.seen = read_png(dir / "truth_seen_frames.png", CV_16U, t.geometry);
   if (read_seen_moving) t.seen_moving_ms = read_png(dir / "truth_seen_moving_ms.png", CV_16U, t.geometry);
-  const auto obstacles = read_obstacles(dir / "obstacles.csv");
+  t.obstacles = read_obstacles(dir / "obstacles.csv");
+  const auto& obstacles = t.obstacles;
+  t.vehicle = read_vehicle_track(dir / "vehicle.csv");
   cv::Mat free_mask = t.labels == kTruthFree;
   cv::Mat near_free;
   cv::dilate(free_mask, near_free, cv::Mat::ones(3, 3, CV_8U));
@@ -160,8 +192,10 @@ TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) 
   return t;
 }
 
+/// `unhit_recalled` (optional): per obstacle id, its unhit surface cells recalled.
 DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses, const std::vector<std::int64_t>& map_of,
-                           const cv::Mat& region, const EvalParams& p) {
+                           const cv::Mat& region, const EvalParams& p,
+                           std::map<int, std::uint64_t>* unhit_recalled = nullptr) {
   const int rows = t.labels.rows;
   const int cols = t.labels.cols;
   cv::Mat predicted = cv::Mat::zeros(rows, cols, CV_8U);
@@ -186,6 +220,7 @@ DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses,
         if (t.unhit_surface.at<std::uint8_t>(r, c)) {
           ++s.unhit_surface_cells;
           s.unhit_recalled += hit ? 1 : 0;
+          if (unhit_recalled != nullptr) (*unhit_recalled)[t.ids.at<std::uint16_t>(r, c)] += hit ? 1 : 0;
         }
       }
       if (predicted.at<std::uint8_t>(r, c)) {
@@ -232,9 +267,35 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
       }
     }
   }
-  r.laser = score_layer(t, laser, map_of, region, p);
-  r.stereo = score_layer(t, stereo, map_of, region, p);
-  r.fused = score_layer(t, fused, map_of, region, p);
+  std::map<int, std::uint64_t> laser_unhit, stereo_unhit, fused_unhit;
+  r.laser = score_layer(t, laser, map_of, region, p, &laser_unhit);
+  r.stereo = score_layer(t, stereo, map_of, region, p, &stereo_unhit);
+  r.fused = score_layer(t, fused, map_of, region, p, &fused_unhit);
+  {
+    std::map<int, UnhitObstacleScore> per;
+    for (int y = 0; y < rows; ++y) {
+      for (int x = 0; x < cols; ++x) {
+        if (!region.at<std::uint8_t>(y, x) || !t.unhit_surface.at<std::uint8_t>(y, x)) continue;
+        const int id = t.ids.at<std::uint16_t>(y, x);
+        UnhitObstacleScore& o = per[id];
+        o.id = id;
+        ++o.surface_cells;
+        const double n = t.geometry.centre_northing(x), e = t.geometry.centre_easting(y);
+        for (const auto& [vn, ve] : t.vehicle) {
+          const double d = std::hypot(vn - n, ve - e);
+          if (o.closest_m < 0.0 || d < o.closest_m) o.closest_m = d;
+        }
+      }
+    }
+    for (auto& [id, o] : per) {
+      const auto it = t.obstacles.find(id);
+      o.cls = it != t.obstacles.end() ? it->second.cls : "";
+      o.laser_recalled = laser_unhit[id];
+      o.stereo_recalled = stereo_unhit[id];
+      o.fused_recalled = fused_unhit[id];
+      r.unhit_obstacles.push_back(o);
+    }
+  }
 
   LifelongScore& l = r.lifelong;
   const double tol = p.tolerance_m / t.geometry.resolution_m;  // in truth cells
@@ -283,6 +344,19 @@ std::string detection_json(const DetectionScore& s) {
 }
 }  // namespace
 
+namespace {
+std::string unhit_json(const std::vector<UnhitObstacleScore>& v) {
+  std::string out;
+  for (const UnhitObstacleScore& o : v) {
+    out += fmt::format("{}\n    {{\"id\": {}, \"class\": \"{}\", \"surface_cells\": {}, \"laser_recalled\": {}, "
+                       "\"stereo_recalled\": {}, \"fused_recalled\": {}, \"closest_m\": {:.2f}}}",
+                       out.empty() ? "" : ",", o.id, o.cls, o.surface_cells, o.laser_recalled, o.stereo_recalled,
+                       o.fused_recalled, o.closest_m);
+  }
+  return out.empty() ? out : out + "\n  ";
+}
+}  // namespace
+
 std::string to_json(const EvalResult& r, const EvalParams& p) {
   const LifelongScore& l = r.lifelong;
   return fmt::format(
@@ -292,12 +366,13 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
       "  \"lifelong\": {{\"sa\": {:.6f}, \"da\": {:.6f}, \"aa\": {:.6f}, \"static_cells\": {}, \"static_fo\": {}, "
       "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_near_static\": {}, "
-      "\"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}}\n}}\n",
+      "\"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}},\n"
+      "  \"unhit_obstacles\": [{}]\n}}\n",
       p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, r.truth_resolution_m,
       r.map_resolution_m, r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
       l.sa, l.da, l.aa, l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
       l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
-      l.state_counts[2], l.state_counts[3], l.state_counts[4]);
+      l.state_counts[2], l.state_counts[3], l.state_counts[4], unhit_json(r.unhit_obstacles));
 }
 
 std::string to_table(const EvalResult& r) {
@@ -312,6 +387,10 @@ std::string to_table(const EvalResult& r) {
   row("laser", r.laser);
   row("stereo", r.stereo);
   row("fused", r.fused);
+  for (const UnhitObstacleScore& o : r.unhit_obstacles) {
+    t += fmt::format("  unhit obstacle {} ({}): {} surface cells, recalled laser {} stereo {} fused {}; vehicle came within {:.1f} m\n",
+                     o.id, o.cls, o.surface_cells, o.laser_recalled, o.stereo_recalled, o.fused_recalled, o.closest_m);
+  }
   const LifelongScore& l = r.lifelong;
   t += fmt::format("life-long: SA {:.1f}% ({} of {} static cells seen long enough FO)  DA {:.1f}% ({} of {} moving-object cells FO)  AA {:.1f}%\n",
                    100 * l.sa, l.static_fo, l.static_cells, 100 * l.da, l.dynamic_fo, l.dynamic_cells, 100 * l.aa);

@@ -9,7 +9,9 @@
 //   the same region for the three grids so that they compare on equal ground;
 // - truth surface: static-occupied cells (label 2) 8-adjacent to a free cell (label 1): what a
 //   sensor can see of an obstacle;
-// - recall: surface cells in the region with a predicted-occupied cell within tolerance_m;
+// - recall: surface cells in the region with a predicted-occupied cell within tolerance_m; the
+//   unhit recall counts the same over the obstacles no laser point hit, and unhit_obstacles lists
+//   them one by one with the closest distance of the vehicle (vehicle.csv) to their cells;
 // - precision: predicted-occupied cells in the region within tolerance_m of a static-occupied cell,
 //   over those plus the ones near no occupied truth at all (false positives). Predicted-occupied
 //   cells near only moving-object cells (label 3) are counted apart as trail cells;
@@ -34,6 +36,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace evigrid::eval {
 
@@ -73,6 +76,19 @@ struct LifelongScore {
   std::uint64_t state_counts[5] = {0, 0, 0, 0, 0};  // U, CF, CU, CO, FO over the region
 };
 
+/// One obstacle no laser point hit (obstacles.csv laser_hits 0) with surface cells in the region:
+/// how much of it each grid recalls, and how close the vehicle came (so a miss can be told from an
+/// obstacle only ever seen from afar).
+struct UnhitObstacleScore {
+  int id = 0;
+  std::string cls;                   // obstacles.csv class
+  std::uint64_t surface_cells = 0;   // its truth surface cells in the evaluated region
+  std::uint64_t laser_recalled = 0;
+  std::uint64_t stereo_recalled = 0;
+  std::uint64_t fused_recalled = 0;
+  double closest_m = -1.0;           // nearest the vehicle origin came to those cells; −1 without vehicle.csv
+};
+
 struct EvalResult {
   std::uint64_t region_cells = 0;
   double truth_resolution_m = 0.0;
@@ -81,6 +97,7 @@ struct EvalResult {
   DetectionScore stereo;
   DetectionScore fused;
   LifelongScore lifelong;
+  std::vector<UnhitObstacleScore> unhit_obstacles;  // by id
 };
 
 /// Scores OUT (a run's output folder holding map/) against TRUTH (the simulator's folder, or its

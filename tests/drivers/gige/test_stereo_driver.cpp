@@ -212,20 +212,25 @@ TEST(StereoDriver, TwoCamerasDeliverIntactPairedImages) {
   EXPECT_GE((t1 - t0) / (msgs.size() - 1), 70'000'000U);
 }
 
-TEST(StereoDriver, ZeroToleranceLeavesFramesUnpaired) {
+TEST(StereoDriver, ZeroTolerancePairsOnlyIdenticalStampsAndCountsTheRest) {
+  // Two fake cameras fill on their own threads: their device stamps sometimes agree to the
+  // nanosecond (both wake on the same frame tick) and often do not. With zero tolerance every
+  // published pair has skew 0, and every frame left without such a partner is dropped and counted.
   EVIGRID_RUN_IN_NETNS();
   FakeCamera cam_l("127.0.0.1", "GVL", random_texture(512, 512, 1));
   FakeCamera cam_r("127.0.0.2", "GVR", random_texture(512, 512, 2));
   RecordingPublisher<StereoPair> pub;
   CameraConfig cfg = two_camera_config();
-  cfg.pair_tolerance_us = 0;  // two cameras never fill at the same microsecond
+  cfg.pair_tolerance_us = 0;
   StereoDriver driver(cfg, pub);
   driver.start();
-  ASSERT_TRUE(wait_for([&] { return driver.counters().dropped_unpaired >= 20; }, seconds(30)));
+  ASSERT_TRUE(wait_for([&] { return driver.counters().dropped_unpaired >= 20; }, seconds(60)));
   driver.stop();
   const StereoDriverCounters c = driver.counters();
-  EXPECT_LT(c.pairs, c.dropped_unpaired / 2) << c.pairs << " pairs";
-  EXPECT_GE(c.frames_left + c.frames_right, c.dropped_unpaired);
+  for (const auto& p : pub.messages()) EXPECT_EQ(p->pair_skew_us, 0);
+  EXPECT_EQ(c.pairs, pub.size());
+  // Each pair took one frame of each camera; each unpaired drop one frame of one camera.
+  EXPECT_GE(c.frames_left + c.frames_right, 2 * c.pairs + c.dropped_unpaired);
 }
 
 TEST(StereoDriver, SideBySideFrameIsSplitIntoLeftAndRight) {
