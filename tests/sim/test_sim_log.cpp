@@ -269,6 +269,26 @@ TEST(SimTruth, UrbanDoorAndGateArmAreNeverHitBicyclesRarely) {
     }
   }
   EXPECT_EQ(bikes, 2);
+  // The laser's rays pass under the door while the car drives past: its cells are crossed (seen
+  // in frames) but no sensor saw the door, so no speed-scaled time in view; a parked car the laser
+  // hit has some.
+  int door_crossed = 0;
+  double door_moving = 0.0, hit_car_moving = 0.0;
+  for (std::size_t i = 0; i < truth.static_ids().size(); ++i) {
+    const int id = truth.static_ids()[i];
+    if (id == 0) continue;
+    const SceneObject& o = scene.objects[static_cast<std::size_t>(id - 1)];
+    if (o.cls == ObjectClass::kDoor) {
+      door_crossed += truth.seen_frames()[i] > 0 ? 1 : 0;
+      door_moving = std::max(door_moving, static_cast<double>(truth.seen_moving_s()[i]));
+    }
+    if (o.cls == ObjectClass::kParkedCar && truth.obstacles()[static_cast<std::size_t>(id - 1)].laser_hits > 0) {
+      hit_car_moving = std::max(hit_car_moving, static_cast<double>(truth.seen_moving_s()[i]));
+    }
+  }
+  EXPECT_GT(door_crossed, 0);
+  EXPECT_EQ(door_moving, 0.0);
+  EXPECT_GT(hit_car_moving, 0.5);
 }
 
 }  // namespace

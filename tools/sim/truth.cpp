@@ -114,12 +114,13 @@ double TruthAccumulator::speed_factor_at(Timestamp t) const {
   return std::min(1.0, std::abs(ego_at(scene_, t).speed_mps) / kTruthReferenceSpeedMps);
 }
 
-void TruthAccumulator::mark_seen(long cell, std::uint32_t frame, double t_s, double speed_factor) {
+void TruthAccumulator::mark_seen(long cell, std::uint32_t frame, double t_s, double speed_factor, int seen_id) {
   if (cell < 0) return;
   const auto i = static_cast<std::size_t>(cell);
   if (last_frame_[i] == frame) return;
   last_frame_[i] = frame;
   if (seen_[i] < 65535) ++seen_[i];
+  if (seen_id != kSeesAll && static_id_[i] != 0 && seen_id != static_id_[i]) return;
   const double gap = std::clamp(t_s - last_seen_s_[i], 0.0, kTruthMaxCellGapS);
   last_seen_s_[i] = t_s;
   seen_moving_s_[i] += static_cast<float>(gap * speed_factor);
@@ -146,11 +147,11 @@ void TruthAccumulator::add_scan(Timestamp t, const LaserScan& scan, const LaserT
     const int n = static_cast<int>(len / (r * 0.5));
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(k) / std::max(1, n));
-      mark_seen(cell_of(q.x(), q.y()), frame, now_s, speed);
+      mark_seen(cell_of(q.x(), q.y()), frame, now_s, speed, /*seen_id=*/0);
     }
     const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d((b - a) / len) : Eigen::Vector2d::Zero();
     const Eigen::Vector2d in = b + dir * 0.03;
-    mark_seen(cell_of(in.x(), in.y()), frame, now_s, speed);
+    mark_seen(cell_of(in.x(), in.y()), frame, now_s, speed, std::max(0, id));
   }
   // Height band of each obstacle whose reference point lies in the fan (within its reach).
   const LdmrsModel& m = scene_.calib.ldmrs_model;
@@ -291,7 +292,9 @@ void TruthAccumulator::write(const std::filesystem::path& dir) const {
             "  truth_seen_moving_ms.png uint16: milliseconds the cell was in view, counted as the life-long\n"
             "                       accumulator counts them at its defaults: each observing frame adds the time since\n"
             "                       the cell's previous observing frame (at most 250 ms) times min(1, ego speed / 3 m/s),\n"
-            "                       so standing still adds nothing (at most 65535).\n\n"
+            "                       so standing still adds nothing; a laser ray whose 2-D path crosses a static\n"
+            "                       obstacle's cell without hitting it (passing over or under) adds nothing there\n"
+            "                       (at most 65535).\n\n"
             "Tables (CSV with a header line):\n"
             "  obstacles.csv  id,class,dynamic,height_band,laser_hits — one row per obstacle. height_band is a\n"
             "                 bit mask relative to the LD-MRS planes at the obstacle's range whenever its reference\n"

@@ -33,7 +33,8 @@ inline constexpr std::uint8_t kBandAbove = 4;
 /// truth_seen_moving_ms.png counts the time a cell was in view as the life-long accumulator counts
 /// it at its defaults (config lifelong: reference_speed_mps 3, max_cell_gap_s 0.25): each observing
 /// frame adds the time since the cell's previous observing frame, at most kTruthMaxCellGapS, times
-/// min(1, ego speed / kTruthReferenceSpeedMps). Standing still adds nothing.
+/// min(1, ego speed / kTruthReferenceSpeedMps). Standing still adds nothing, and a laser ray whose
+/// 2-D path crosses a static obstacle's cell without hitting it (over or under it) adds nothing there.
 inline constexpr double kTruthReferenceSpeedMps = 3.0;
 inline constexpr double kTruthMaxCellGapS = 0.25;
 
@@ -52,6 +53,9 @@ class TruthAccumulator {
   /// Label per cell (row-major [iy][ix]) as it would be written now.
   [[nodiscard]] std::vector<std::uint8_t> labels() const;
   [[nodiscard]] const std::vector<std::uint16_t>& static_ids() const { return static_id_; }
+  /// Per cell, as truth_seen_frames.png and truth_seen_moving_ms.png (in seconds) would hold them now.
+  [[nodiscard]] const std::vector<std::uint16_t>& seen_frames() const { return seen_; }
+  [[nodiscard]] const std::vector<float>& seen_moving_s() const { return seen_moving_s_; }
   [[nodiscard]] std::vector<ObstacleTruth> obstacles() const { return obstacles_; }
 
   /// Writes every ground-truth file under `dir` (created). Throws std::runtime_error naming the file.
@@ -59,7 +63,13 @@ class TruthAccumulator {
 
  private:
   [[nodiscard]] long cell_of(double x_m, double y_m) const;  // -1 outside
-  void mark_seen(long cell, std::uint32_t frame, double t_s, double speed_factor);
+  /// `seen_id`: what the observation saw in the cell: kSeesAll (a camera pixel: whatever stands
+  /// there), 0 (a laser ray's 2-D path crossing it: free space, not an obstacle it passed over or
+  /// under) or the id of the object a laser point hit. Every observation counts in
+  /// truth_seen_frames; in truth_seen_moving_ms a static obstacle's cell counts only the ones that
+  /// saw that obstacle.
+  static constexpr int kSeesAll = -1;
+  void mark_seen(long cell, std::uint32_t frame, double t_s, double speed_factor, int seen_id = kSeesAll);
   /// min(1, ego speed / kTruthReferenceSpeedMps) at t.
   [[nodiscard]] double speed_factor_at(Timestamp t) const;
   void rasterise(const SceneObject& o, const Pose2& pose, const std::function<void(long)>& f) const;
