@@ -64,6 +64,20 @@ class EvalFixture : public ::testing::Test {
     }
     return m;
   }
+  /// The wall (truth x 30..31, y 5..14 = map x 15, rows 2..7) held occupied in the fused map, FO in
+  /// map rows 2..last_fo_row and CO below.
+  void hold_wall(int last_fo_row) {
+    for (int iy = 2; iy <= 7; ++iy) {
+      occupy(fused_, 15, iy);
+      states_.at<std::uint8_t>(iy, 15) = iy <= last_fo_row ? 4 : 3;
+    }
+  }
+  static void expect_sa(const EvalResult& r, std::uint64_t cells, std::uint64_t fo, std::uint64_t short_cells) {
+    EXPECT_EQ(r.lifelong.static_cells, cells);
+    EXPECT_EQ(r.lifelong.static_fo, fo);
+    EXPECT_EQ(r.lifelong.static_cells_short, short_cells);
+    EXPECT_DOUBLE_EQ(r.lifelong.sa, static_cast<double>(fo) / static_cast<double>(cells));
+  }
   static void occupy(std::vector<float>& m, int ix, int iy) {
     const std::size_t i = static_cast<std::size_t>(iy) * 25 + static_cast<std::size_t>(ix);
     m[4 * i + 1] = 0.0F;
@@ -168,25 +182,14 @@ TEST_F(EvalFixture, SaScoresOnlyStaticCellsSeenLongEnough) {
   // The wall (truth x 30..31, y 5..14) held occupied in the fused map; its rows y 5..7 end FO,
   // rows y 8..14 end CO. The truth saw rows y 8..14 in only 10 frames: with min_seen_frames 43
   // they are not scored and SA is 6/6; with min_seen_frames 0 every wall cell is and SA is 6/20.
-  for (int iy = 2; iy <= 7; ++iy) {
-    occupy(fused_, 15, iy);
-    states_.at<std::uint8_t>(iy, 15) = iy <= 3 ? 4 : 3;  // map rows 2..3 = truth y 4..7
-  }
+  hold_wall(3);  // map rows 2..3 = truth y 4..7
   seen_(cv::Rect(30, 8, 2, 7)) = 10;
   write_seen();
   write_map();
-  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
-  EXPECT_EQ(r.lifelong.static_cells, 6U);  // truth y 5..7, both columns
-  EXPECT_EQ(r.lifelong.static_fo, 6U);
-  EXPECT_EQ(r.lifelong.static_cells_short, 14U);
-  EXPECT_DOUBLE_EQ(r.lifelong.sa, 1.0);
+  expect_sa(evaluate(root_ / "out", root_ / "sim", EvalParams{}), 6, 6, 14);  // truth y 5..7, both columns
   EvalParams all;
   all.min_seen_frames = 0;
-  const EvalResult every = evaluate(root_ / "out", root_ / "sim", all);
-  EXPECT_EQ(every.lifelong.static_cells, 20U);
-  EXPECT_EQ(every.lifelong.static_fo, 6U);
-  EXPECT_EQ(every.lifelong.static_cells_short, 0U);
-  EXPECT_DOUBLE_EQ(every.lifelong.sa, 6.0 / 20.0);
+  expect_sa(evaluate(root_ / "out", root_ / "sim", all), 20, 6, 0);
 }
 
 TEST_F(EvalFixture, SaDoesNotScoreStaticCellsSeenOnlyFromAStandingCar) {
@@ -194,18 +197,11 @@ TEST_F(EvalFixture, SaDoesNotScoreStaticCellsSeenOnlyFromAStandingCar) {
   // rows y 10..14 CO. Rows y 10..14 were in view for 4 s but only 1.4 speed-scaled seconds (the car
   // stood still most of the time): below min_seen_moving_s 1.5 they are not scored, SA 10/10. With
   // 1.4 s in view they are (SA 10/20); with min_seen_moving_s 0 the raster is not even read.
-  for (int iy = 2; iy <= 7; ++iy) {
-    occupy(fused_, 15, iy);
-    states_.at<std::uint8_t>(iy, 15) = iy <= 4 ? 4 : 3;  // map rows 2..4 = truth y 4..9
-  }
+  hold_wall(4);  // map rows 2..4 = truth y 4..9
   seen_moving_ms_(cv::Rect(30, 10, 2, 5)) = 1400;
   write_seen();
   write_map();
-  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
-  EXPECT_EQ(r.lifelong.static_cells, 10U);
-  EXPECT_EQ(r.lifelong.static_fo, 10U);
-  EXPECT_EQ(r.lifelong.static_cells_short, 10U);
-  EXPECT_DOUBLE_EQ(r.lifelong.sa, 1.0);
+  expect_sa(evaluate(root_ / "out", root_ / "sim", EvalParams{}), 10, 10, 10);
   EvalParams shorter;
   shorter.min_seen_moving_s = 1.4;
   EXPECT_DOUBLE_EQ(evaluate(root_ / "out", root_ / "sim", shorter).lifelong.sa, 0.5);
