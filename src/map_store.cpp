@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstdio>
@@ -30,55 +31,98 @@ std::array<std::uint32_t, 256> make_crc_table() {
   return t;
 }
 
-/// Appends plain values to a byte buffer (this machine and the format are little-endian).
+/// Writes plain values (this machine and the format are little-endian) straight to a file through
+/// a fixed buffer, keeping the CRC-32 of the current chunk as it goes: a save never holds the whole
+/// file in memory (a map of a long drive is hundreds of MB). Write errors are thrown as MapFileError
+/// naming the file.
 class Writer {
  public:
+  Writer(int fd, std::string file) : fd_(fd), file_(std::move(file)) { buffer_.resize(kBufferBytes); }
   template <class T>
   void put(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
-    const auto* p = reinterpret_cast<const char*>(&v);
-    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+    put_raw(reinterpret_cast<const char*>(&v), sizeof(T));
   }
   template <class T>
   void put_span(std::span<const T> s) {
-    const auto* p = reinterpret_cast<const char*>(s.data());
-    bytes_.insert(bytes_.end(), p, p + s.size_bytes());
+    put_raw(reinterpret_cast<const char*>(s.data()), s.size_bytes());
   }
-  void put_raw(const char* p, std::size_t n) { bytes_.insert(bytes_.end(), p, p + n); }
-  /// Appends the CRC-32 of everything since `from`.
-  void seal(std::size_t from) { put(crc32(bytes_.data() + from, bytes_.size() - from)); }
-  [[nodiscard]] std::size_t size() const { return bytes_.size(); }
-  [[nodiscard]] const std::vector<char>& bytes() const { return bytes_; }
+  void put_raw(const char* p, std::size_t n) {
+    crc_ = crc32(p, n, crc_);
+    total_ += n;
+    while (n > 0) {
+      const std::size_t k = std::min(n, buffer_.size() - used_);
+      std::memcpy(buffer_.data() + used_, p, k);
+      used_ += k;
+      p += k;
+      n -= k;
+      if (used_ == buffer_.size()) flush();
+    }
+  }
+  /// Starts a checksummed chunk; seal() appends the CRC-32 of everything put since.
+  void begin_chunk() { crc_ = 0; }
+  void seal() {
+    const std::uint32_t c = crc_;
+    put(c);
+  }
+  [[nodiscard]] std::size_t size() const { return total_; }
+  void flush() {
+    std::size_t done = 0;
+    while (done < used_) {
+      const ssize_t n = ::write(fd_, buffer_.data() + done, used_ - done);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        throw MapFileError(file_ + ": write failed: " + std::strerror(errno));
+      }
+      done += static_cast<std::size_t>(n);
+    }
+    used_ = 0;
+  }
 
  private:
-  std::vector<char> bytes_;
+  static constexpr std::size_t kBufferBytes = 1U << 20;
+  int fd_;
+  std::string file_;
+  std::vector<char> buffer_;
+  std::size_t used_ = 0;
+  std::size_t total_ = 0;
+  std::uint32_t crc_ = 0;
 };
 
+/// Reads plain values from a file through a stream, keeping the CRC-32 of the current chunk: a load
+/// holds one tile at a time, not the whole file. A read past the end is "truncated" at its offset.
 class Reader {
  public:
-  Reader(std::vector<char> bytes, std::string file) : bytes_(std::move(bytes)), file_(std::move(file)) {}
+  Reader(const std::filesystem::path& file, std::string name) : in_(file, std::ios::binary), file_(std::move(name)) {
+    if (!in_) throw MapFileError(file_ + ": cannot open the map file");
+    std::error_code ec;
+    size_ = static_cast<std::size_t>(std::filesystem::file_size(file, ec));
+    if (ec) throw MapFileError(file_ + ": cannot read the file size: " + ec.message());
+  }
   template <class T>
   T get(const char* what) {
     T v;
-    need(sizeof(T), what);
-    std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
-    pos_ += sizeof(T);
+    get_raw(reinterpret_cast<char*>(&v), sizeof(T), what);
     return v;
   }
   template <class T>
   void get_span(std::span<T> out, const char* what) {
-    need(out.size_bytes(), what);
-    std::memcpy(out.data(), bytes_.data() + pos_, out.size_bytes());
-    pos_ += out.size_bytes();
+    get_raw(reinterpret_cast<char*>(out.data()), out.size_bytes(), what);
   }
   void get_raw(char* out, std::size_t n, const char* what) {
-    need(n, what);
-    std::memcpy(out, bytes_.data() + pos_, n);
+    if (pos_ + n > size_) {
+      fail(pos_, std::string("truncated: the file ends while reading ") + what + " (" + std::to_string(size_) +
+                     " bytes in the file)");
+    }
+    in_.read(out, static_cast<std::streamsize>(n));
+    if (static_cast<std::size_t>(in_.gcount()) != n) fail(pos_, std::string("read failed while reading ") + what);
+    crc_ = crc32(out, n, crc_);
     pos_ += n;
   }
-  /// Reads the CRC-32 that ends a chunk begun at `from` and checks it.
-  void check(std::size_t from, const std::string& chunk) {
-    const std::uint32_t computed = crc32(bytes_.data() + from, pos_ - from);
+  /// Starts a checksummed chunk; check() reads the CRC-32 that ends it and compares.
+  void begin_chunk() { crc_ = 0; }
+  void check(const std::string& chunk) {
+    const std::uint32_t computed = crc_;
     const std::size_t at = pos_;
     const auto stored = get<std::uint32_t>("a checksum");
     if (stored != computed) fail(at, "checksum mismatch in " + chunk + ": the file is corrupt");
@@ -87,18 +131,14 @@ class Reader {
     throw MapFileError(file_ + ": byte " + std::to_string(at) + ": " + what);
   }
   [[nodiscard]] std::size_t pos() const { return pos_; }
-  [[nodiscard]] std::size_t size() const { return bytes_.size(); }
+  [[nodiscard]] std::size_t size() const { return size_; }
 
  private:
-  void need(std::size_t n, const char* what) const {
-    if (pos_ + n > bytes_.size()) {
-      fail(pos_, std::string("truncated: the file ends while reading ") + what + " (" + std::to_string(bytes_.size()) +
-                     " bytes in the file)");
-    }
-  }
-  std::vector<char> bytes_;
+  std::ifstream in_;
   std::string file_;
+  std::size_t size_ = 0;
   std::size_t pos_ = 0;
+  std::uint32_t crc_ = 0;
 };
 
 void put_grid(Writer& w, const EvidenceGrid& g) {
@@ -119,21 +159,21 @@ std::string tile_name(const char* kind, std::int32_t tx, std::int32_t ty) {
   return std::string(kind) + " tile (" + std::to_string(tx) + ", " + std::to_string(ty) + ")";
 }
 
-void write_all_atomic(const std::filesystem::path& file, const std::vector<char>& bytes) {
+/// Writes the file through `write` into a temporary file in the same folder, fsyncs it and renames
+/// it over `file`: an interrupted save never damages the previous file.
+template <class WriteFn>
+void write_atomic(const std::filesystem::path& file, WriteFn&& write) {
   const std::filesystem::path tmp = file.string() + ".saving." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw MapFileError(tmp.string() + ": cannot create: " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw MapFileError(tmp.string() + ": write failed: " + std::strerror(err));
-    }
-    done += static_cast<std::size_t>(n);
+  try {
+    Writer w(fd, tmp.string());
+    write(w);
+    w.flush();
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     const int err = errno;
@@ -169,56 +209,55 @@ void save_map(const std::filesystem::path& file, const GlobalMap& map, const Lif
   if (!(map.params() == lifelong.tiling())) {
     throw MapFileError(file.string() + ": the global map and the life-long layer have different tilings");
   }
-  Writer w;
-  w.put_raw(kMagic, sizeof(kMagic));
-  w.put(kVersion);
-  w.put(map.params().resolution_m);
-  w.put(static_cast<std::int32_t>(map.params().tile_cells));
-  w.put(origin.northing_m);
-  w.put(origin.easting_m);
-  const LifelongClock& clock = lifelong.clock();
-  w.put(static_cast<std::uint8_t>(clock.started ? 1 : 0));
-  w.put(clock.last_update_us);
-  w.put(clock.timeout_clock_us);
-  w.put(static_cast<std::uint64_t>(map.tile_count()));
-  w.put(static_cast<std::uint64_t>(lifelong.tile_count()));
-  w.seal(0);
-  map.for_each_tile([&](const MapTile& t) {
-    const std::size_t from = w.size();
-    w.put(t.coord.tx);
-    w.put(t.coord.ty);
-    put_grid(w, t.fused);
-    put_grid(w, t.laser);
-    put_grid(w, t.stereo);
-    w.put_span(std::span<const float>(t.conflict_arrived));
-    w.put_span(std::span<const float>(t.conflict_left));
-    w.put_span(std::span<const float>(t.hidden));
-    w.seal(from);
+  write_atomic(file, [&](Writer& w) {
+    w.begin_chunk();
+    w.put_raw(kMagic, sizeof(kMagic));
+    w.put(kVersion);
+    w.put(map.params().resolution_m);
+    w.put(static_cast<std::int32_t>(map.params().tile_cells));
+    w.put(origin.northing_m);
+    w.put(origin.easting_m);
+    const LifelongClock& clock = lifelong.clock();
+    w.put(static_cast<std::uint8_t>(clock.started ? 1 : 0));
+    w.put(clock.last_update_us);
+    w.put(clock.timeout_clock_us);
+    w.put(static_cast<std::uint64_t>(map.tile_count()));
+    w.put(static_cast<std::uint64_t>(lifelong.tile_count()));
+    w.seal();
+    map.for_each_tile([&](const MapTile& t) {
+      w.begin_chunk();
+      w.put(t.coord.tx);
+      w.put(t.coord.ty);
+      put_grid(w, t.fused);
+      put_grid(w, t.laser);
+      put_grid(w, t.stereo);
+      w.put_span(std::span<const float>(t.conflict_arrived));
+      w.put_span(std::span<const float>(t.conflict_left));
+      w.put_span(std::span<const float>(t.hidden));
+      w.seal();
+    });
+    lifelong.for_each_tile([&](const LifelongTile& t) {
+      w.begin_chunk();
+      w.put(t.coord.tx);
+      w.put(t.coord.ty);
+      w.put_span(std::span<const std::uint8_t>(t.state));
+      w.put_span(std::span<const float>(t.accumulator_s));
+      w.put_span(std::span<const std::int64_t>(t.last_update_us));
+      w.put_span(std::span<const std::int64_t>(t.last_clock_us));
+      w.seal();
+    });
+    const auto total = static_cast<std::uint64_t>(w.size());
+    w.begin_chunk();
+    w.put_raw(kEndMagic, sizeof(kEndMagic));
+    w.put(total);
+    w.seal();
   });
-  lifelong.for_each_tile([&](const LifelongTile& t) {
-    const std::size_t from = w.size();
-    w.put(t.coord.tx);
-    w.put(t.coord.ty);
-    w.put_span(std::span<const std::uint8_t>(t.state));
-    w.put_span(std::span<const float>(t.accumulator_s));
-    w.put_span(std::span<const std::int64_t>(t.last_update_us));
-    w.put_span(std::span<const std::int64_t>(t.last_clock_us));
-    w.seal(from);
-  });
-  const std::size_t from = w.size();
-  const auto total = static_cast<std::uint64_t>(w.size());
-  w.put_raw(kEndMagic, sizeof(kEndMagic));
-  w.put(total);
-  w.seal(from);
-  write_all_atomic(file, w.bytes());
 }
 
 StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& expected) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw MapFileError(file.string() + ": cannot open the map file");
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  Reader r(std::move(bytes), file.string());
+  Reader r(file, file.string());
 
+  r.begin_chunk();
   char magic[8];
   r.get_raw(magic, sizeof(magic), "the header");
   if (std::memcmp(magic, kMagic, sizeof(magic)) != 0) r.fail(0, "not an evigrid map file (bad magic)");
@@ -238,7 +277,7 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
   clock.timeout_clock_us = r.get<std::int64_t>("the header");
   const auto map_tiles = r.get<std::uint64_t>("the header");
   const auto ll_tiles = r.get<std::uint64_t>("the header");
-  r.check(0, "the header");
+  r.check("the header");
   if (!(tiling.resolution_m > 0.0) || tiling.tile_cells <= 0 || tiling.tile_cells > 4096) {
     r.fail(12, "implausible tiling in the header");
   }
@@ -258,6 +297,7 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
   StoredMap out{origin, GlobalMap(tiling), LifelongLayer(tiling)};
   for (std::uint64_t i = 0; i < map_tiles; ++i) {
     const std::size_t from = r.pos();
+    r.begin_chunk();
     const TileCoord c{r.get<std::int32_t>("a map tile"), r.get<std::int32_t>("a map tile")};
     if (out.map.find_tile(c) != nullptr) r.fail(from, tile_name("map", c.tx, c.ty) + " appears twice");
     MapTile& t = out.map.insert_tile(c);
@@ -267,10 +307,11 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
     r.get_span(std::span<float>(t.conflict_arrived), "a map tile");
     r.get_span(std::span<float>(t.conflict_left), "a map tile");
     r.get_span(std::span<float>(t.hidden), "a map tile");
-    r.check(from, tile_name("map", c.tx, c.ty));
+    r.check(tile_name("map", c.tx, c.ty));
   }
   for (std::uint64_t i = 0; i < ll_tiles; ++i) {
     const std::size_t from = r.pos();
+    r.begin_chunk();
     const TileCoord c{r.get<std::int32_t>("a life-long tile"), r.get<std::int32_t>("a life-long tile")};
     if (out.lifelong.find_tile(c) != nullptr) r.fail(from, tile_name("life-long", c.tx, c.ty) + " appears twice");
     LifelongTile& t = out.lifelong.insert_tile(c);
@@ -278,17 +319,18 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
     r.get_span(std::span<float>(t.accumulator_s), "a life-long tile");
     r.get_span(std::span<std::int64_t>(t.last_update_us), "a life-long tile");
     r.get_span(std::span<std::int64_t>(t.last_clock_us), "a life-long tile");
-    r.check(from, tile_name("life-long", c.tx, c.ty));
+    r.check(tile_name("life-long", c.tx, c.ty));
     for (std::uint8_t s : t.state) {
       if (s > static_cast<std::uint8_t>(LifelongState::kFO)) r.fail(from, tile_name("life-long", c.tx, c.ty) + " holds an unknown state");
     }
   }
   const std::size_t trailer_at = r.pos();
+  r.begin_chunk();
   char end_magic[8];
   r.get_raw(end_magic, sizeof(end_magic), "the trailer");
   if (std::memcmp(end_magic, kEndMagic, sizeof(end_magic)) != 0) r.fail(trailer_at, "no trailer where one should be (corrupt)");
   const auto total = r.get<std::uint64_t>("the trailer");
-  r.check(trailer_at, "the trailer");
+  r.check("the trailer");
   if (total != trailer_at) r.fail(trailer_at, "the trailer's length does not match (corrupt)");
   if (r.pos() != r.size()) r.fail(r.pos(), "unexpected bytes after the trailer");
   out.lifelong.set_clock(clock);

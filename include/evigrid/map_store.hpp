@@ -13,7 +13,9 @@
 //             last_clock_us (i64 × T²), u32 CRC-32 of the tile
 //   trailer : "EVIGEND1", u64 total bytes before the trailer, u32 CRC-32 of the trailer fields
 // Saving writes a temporary file in the same folder, fsyncs it and renames it over the target, so
-// an interrupted save never damages the previous file. Loading refuses a file that is truncated,
+// an interrupted save never damages the previous file. Both directions stream through a 1 MiB
+// buffer (the save) or the file stream (the load), checksumming chunk by chunk: neither holds the
+// whole file in memory, so a periodic save of a long drive's map costs no second copy of it. Loading refuses a file that is truncated,
 // corrupt (a checksum), of another version, or whose tiling does not match what the caller expects,
 // with a message naming the file and the byte offset.
 #pragma once
