@@ -210,7 +210,8 @@ TEST_F(EvalFixture, SaDoesNotScoreStaticCellsSeenOnlyFromAStandingCar) {
     evaluate(root_ / "out", root_ / "sim", EvalParams{});
     FAIL() << "a missing truth_seen_moving_ms.png must be an error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("truth_seen_moving_ms.png"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("truth_seen_moving_ms.png: missing"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("eval.min_seen_moving_s: 0"), std::string::npos) << e.what();
   }
   EvalParams frames_only;
   frames_only.min_seen_moving_s = 0.0;

@@ -169,7 +169,14 @@ TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) 
   t.labels = read_png(dir / "truth_labels.png", CV_8U, t.geometry);
   t.ids = read_png(dir / "truth_obstacle_ids.png", CV_16U, t.geometry);
   t.seen = read_png(dir / "truth_seen_frames.png", CV_16U, t.geometry);
-  if (read_seen_moving) t.seen_moving_ms = read_png(dir / "truth_seen_moving_ms.png", CV_16U, t.geometry);
+  if (read_seen_moving) {
+    const std::filesystem::path f = dir / "truth_seen_moving_ms.png";
+    if (!std::filesystem::exists(f)) {
+      throw std::runtime_error(f.string() + ": missing (a simulated drive written before evigrid sim wrote it: "
+                               "regenerate it, or set eval.min_seen_moving_s: 0 to score SA by frames alone)");
+    }
+    t.seen_moving_ms = read_png(f, CV_16U, t.geometry);
+  }
   t.obstacles = read_obstacles(dir / "obstacles.csv");
   const auto& obstacles = t.obstacles;
   t.vehicle = read_vehicle_track(dir / "vehicle.csv");
