@@ -227,9 +227,17 @@ TEST(FrameImages, CameraPanelShowsTheRawBayerImageInItsColours) {
   ASSERT_FALSE(fast.empty());
   EXPECT_EQ(count_colour(fast(cv::Rect(0, 0, 320, 120)), orange), 320U * 120U);
   EXPECT_EQ(count_colour(fast(cv::Rect(0, 120, 320, 120)), teal), 320U * 120U);
-  // 1000 × 750: no integer factor, so OpenCV's demosaic and area resize; colours near the truth
-  // away from the border between the halves and the image edges.
-  const cv::Mat slow = camera_panel_of("camera_fallback", two_colour_bayer(1000, 750, orange, teal));
+  // 1000 × 750 and 1920 × 1200: no integer factor, blocks of 3-4 (6 × 5) samples, still exact
+  // colours away from the border between the halves (a block straddling it mixes them).
+  for (const auto& [w, hgt] : {std::pair{1000, 750}, std::pair{1920, 1200}}) {
+    const cv::Mat odd = camera_panel_of("camera_" + std::to_string(w), two_colour_bayer(w, hgt, orange, teal));
+    ASSERT_FALSE(odd.empty());
+    EXPECT_EQ(count_colour(odd(cv::Rect(0, 0, 320, 119)), orange), 320U * 119U) << w;
+    EXPECT_EQ(count_colour(odd(cv::Rect(0, 121, 320, 119)), teal), 320U * 119U) << w;
+  }
+  // 400 × 300: smaller than twice the panel, so OpenCV's demosaic and an enlarging resize; colours
+  // near the truth away from the border between the halves and the image edges.
+  const cv::Mat slow = camera_panel_of("camera_fallback", two_colour_bayer(400, 300, orange, teal));
   ASSERT_FALSE(slow.empty());
   for (const auto& [row, colour] : {std::pair{40, orange}, std::pair{200, teal}}) {
     const cv::Vec3b p = slow.at<cv::Vec3b>(row, 160);

@@ -45,15 +45,19 @@ void fill_bgr(cv::Mat& m, std::uint8_t b, std::uint8_t g, std::uint8_t r) {
   }
 }
 
-// The camera panel straight from the raw image when it is k×k times the panel (k even for Bayer):
-// each panel pixel is the mean of each colour's samples in its k×k block (a 2×2-cell demosaic, as
-// the stereo preparation's half-size path). False: another size, the caller demosaics and shrinks.
+// The camera panel straight from the raw image: panel pixel (x, y) is the mean of each colour's
+// samples in its source block, columns [x·W/w, (x+1)·W/w) and rows [y·H/h, (y+1)·H/h) (integer
+// bounds; exactly k×k blocks when the image is k times the panel, as RobotCar's 1280×960 is).
+// Any image at least the panel's size (twice it for Bayer, so that every block holds all three
+// colours) takes it: 1280×960, 640×480, 1920×1200, 2048×1536, the fake camera's 512×512. False for
+// smaller images; the caller then demosaics and enlarges (that path allocates).
 // Cheaper than a full-resolution cv::cvtColor, which also takes OpenCV thread-local memory the
-// first time each worker thread runs it.
+// first time each worker thread runs it, and allocation-free.
 bool camera_panel_from_raw(const cv::Mat& raw, PixelFormat format, cv::Mat& dst) {
-  const int k = dst.cols > 0 ? raw.cols / dst.cols : 0;
   const bool mono = format == PixelFormat::kMono8;
-  if (raw.type() != CV_8UC1 || k < 1 || raw.cols != k * dst.cols || raw.rows != k * dst.rows || (!mono && k % 2 != 0)) {
+  const int min_factor = mono ? 1 : 2;
+  if (raw.type() != CV_8UC1 || dst.cols <= 0 || dst.rows <= 0 || raw.cols < min_factor * dst.cols ||
+      raw.rows < min_factor * dst.rows) {
     return false;
   }
   // Channel (0 B, 1 G, 2 R) of the sample at (row & 1, column & 1).
@@ -65,17 +69,23 @@ bool camera_panel_from_raw(const cv::Mat& raw, PixelFormat format, cv::Mat& dst)
     case PixelFormat::kBayerRG8: channel = {2, 1, 1, 0}; break;
     case PixelFormat::kBayerBG8: channel = {0, 1, 1, 2}; break;
   }
-  std::array<unsigned, 3> count{0, 0, 0};
-  for (int dy = 0; dy < k; ++dy) {
-    for (int dx = 0; dx < k; ++dx) ++count[static_cast<std::size_t>(channel[static_cast<std::size_t>((dy & 1) * 2 + (dx & 1))])];
-  }
+  const auto bound = [](int i, int src, int n) {
+    return static_cast<int>(static_cast<std::int64_t>(i) * src / n);
+  };
   for (int y = 0; y < dst.rows; ++y) {
     std::uint8_t* out = dst.ptr<std::uint8_t>(y);
+    const int y0 = bound(y, raw.rows, dst.rows), y1 = bound(y + 1, raw.rows, dst.rows);
     for (int x = 0; x < dst.cols; ++x) {
+      const int x0 = bound(x, raw.cols, dst.cols), x1 = bound(x + 1, raw.cols, dst.cols);
       std::array<unsigned, 3> sum{0, 0, 0};
-      for (int dy = 0; dy < k; ++dy) {
-        const std::uint8_t* in = raw.ptr<std::uint8_t>(y * k + dy) + x * k;
-        for (int dx = 0; dx < k; ++dx) sum[static_cast<std::size_t>(channel[static_cast<std::size_t>((dy & 1) * 2 + (dx & 1))])] += in[dx];
+      std::array<unsigned, 3> count{0, 0, 0};
+      for (int sy = y0; sy < y1; ++sy) {
+        const std::uint8_t* in = raw.ptr<std::uint8_t>(sy);
+        for (int sx = x0; sx < x1; ++sx) {
+          const auto ch = static_cast<std::size_t>(channel[static_cast<std::size_t>((sy & 1) * 2 + (sx & 1))]);
+          sum[ch] += in[sx];
+          ++count[ch];
+        }
       }
       if (mono) {
         const auto v = static_cast<std::uint8_t>((sum[1] + count[1] / 2) / count[1]);
@@ -164,7 +174,7 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
       if (!camera_panel_from_raw(left, unit.stereo->format, cam)) {
         if (unit.stereo->format == PixelFormat::kMono8) cv::cvtColor(left, camera_bgr_, cv::COLOR_GRAY2BGR);
         else cv::cvtColor(left, camera_bgr_, bayer_to_bgr_code(unit.stereo->format));
-        cv::resize(camera_bgr_, cam, cam.size(), 0, 0, cv::INTER_AREA);  // allocates: other sizes only
+        cv::resize(camera_bgr_, cam, cam.size(), 0, 0, cv::INTER_LINEAR);  // allocates: images smaller than the panel only
       }
     } else {
       fill_bgr(cam, 0, 0, 0);
