@@ -39,7 +39,9 @@ void register_eval(CLI::App& app, Context& ctx) {
       eval::EvalParams p = cfg.eval;
       if (opts->tolerance_m >= 0) p.tolerance_m = opts->tolerance_m;
       if (opts->occupied_threshold >= 0) p.occupied_threshold = opts->occupied_threshold;
-      const eval::EvalResult r = eval::evaluate(opts->out, opts->truth, p);
+      const std::filesystem::path errors = std::filesystem::path(opts->out) / "eval_fused_errors.png";
+      const eval::EvalResult r = eval::evaluate(opts->out, opts->truth, p, errors);
+      spdlog::info("wrote {}", errors.string());
       std::cout << eval::to_table(r);
       const std::filesystem::path json = opts->json.empty() ? std::filesystem::path(opts->out) / "eval.json"
                                                             : std::filesystem::path(opts->json);

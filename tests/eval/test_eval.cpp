@@ -117,8 +117,21 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
   states_.at<std::uint8_t>(5, 6) = 4;
   write_map();
 
-  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  const fs::path errors = root_ / "out" / "errors.png";
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{}, errors);
   EXPECT_EQ(r.region_cells, 1000U);
+  // The error picture: north up (truth x 49 at the top row), east right; truth (y, x) at
+  // pixel (49 − x, y). The wall green (true positive), the false positive red, the trail in the
+  // moving object's footprint orange-blue, free region dark grey.
+  const cv::Mat pic = cv::imread(errors.string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(pic.rows, 50);
+  ASSERT_EQ(pic.cols, 20);
+  const auto colour = [&](int x, int y) { return pic.at<cv::Vec3b>(49 - x, y); };
+  const auto as_vec = [](ErrorColour k) { return cv::Vec3b(k.b, k.g, k.r); };
+  EXPECT_EQ(colour(30, 5), as_vec(kErrorTruePositive));
+  EXPECT_EQ(colour(10, 16), as_vec(kErrorFalsePositive));
+  EXPECT_EQ(colour(12, 10), as_vec(kErrorTrail));
+  EXPECT_EQ(colour(45, 2), as_vec(kErrorRegion));
   EXPECT_EQ(r.fused.surface_cells, 30U);
   EXPECT_EQ(r.fused.recalled, 30U);
   EXPECT_EQ(r.fused.predicted, 44U);
@@ -172,7 +185,12 @@ TEST_F(EvalFixture, ToleranceChangesTheMatch) {
   write_map();
   EvalParams tight;
   tight.tolerance_m = 0.2;
-  EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", tight).fused.true_positive, 0U);
+  const fs::path errors = root_ / "out" / "errors.png";
+  EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", tight, errors).fused.true_positive, 0U);
+  // The wall's surface is then recalled nowhere: magenta in the error picture (truth y 5, x 30).
+  const cv::Mat pic = cv::imread(errors.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(pic.empty());
+  EXPECT_EQ(pic.at<cv::Vec3b>(49 - 30, 5), cv::Vec3b(kErrorMissed.b, kErrorMissed.g, kErrorMissed.r));
   EvalParams loose;
   loose.tolerance_m = 1.5;
   EXPECT_GT(evaluate(root_ / "out", root_ / "sim", loose).fused.true_positive, 0U);

@@ -43,6 +43,7 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   ASSERT_EQ(run(cli + " sim" + cfg + " --out " + sim.string() + " --duration 5"), 0);
   ASSERT_EQ(run(cli + " replay" + cfg + " " + sim.string() + " --out " + out.string()), 0);
   ASSERT_EQ(run(cli + " eval" + cfg + " " + out.string() + " --truth " + sim.string()), 0);
+  EXPECT_TRUE(fs::exists(out / "eval_fused_errors.png")) << "the error picture";
   std::ifstream in(out / "eval.json");
   ASSERT_TRUE(in) << "no eval.json";
   std::stringstream ss;

@@ -199,10 +199,13 @@ TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) 
   return t;
 }
 
-/// `unhit_recalled` (optional): per obstacle id, its unhit surface cells recalled.
+void paint(cv::Mat& img, int r, int c, ErrorColour k) { img.at<cv::Vec3b>(r, c) = cv::Vec3b(k.b, k.g, k.r); }
+
+/// `unhit_recalled` (optional): per obstacle id, its unhit surface cells recalled. `picture`
+/// (optional, CV_8UC3 of the truth's size): the errors painted (kError* colours).
 DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses, const std::vector<std::int64_t>& map_of,
                            const cv::Mat& region, const EvalParams& p,
-                           std::map<int, std::uint64_t>* unhit_recalled = nullptr) {
+                           std::map<int, std::uint64_t>* unhit_recalled = nullptr, cv::Mat* picture = nullptr) {
   const int rows = t.labels.rows;
   const int cols = t.labels.cols;
   cv::Mat predicted = cv::Mat::zeros(rows, cols, CV_8U);
@@ -220,8 +223,12 @@ DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses,
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       if (!region.at<std::uint8_t>(r, c)) continue;
+      if (picture != nullptr) {
+        paint(*picture, r, c, t.labels.at<std::uint8_t>(r, c) == kTruthStatic ? kErrorStatic : kErrorRegion);
+      }
       if (t.surface.at<std::uint8_t>(r, c)) {
         const bool hit = dist_pred.at<float>(r, c) <= tol;
+        if (picture != nullptr && !hit) paint(*picture, r, c, kErrorMissed);
         ++s.surface_cells;
         s.recalled += hit ? 1 : 0;
         if (t.unhit_surface.at<std::uint8_t>(r, c)) {
@@ -232,9 +239,17 @@ DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses,
       }
       if (predicted.at<std::uint8_t>(r, c)) {
         ++s.predicted;
-        if (t.dist_static.at<float>(r, c) <= tol) ++s.true_positive;
-        else if (t.dist_dynamic.at<float>(r, c) <= tol) ++s.trail;
-        else ++s.false_positive;
+        ErrorColour k = kErrorTruePositive;
+        if (t.dist_static.at<float>(r, c) <= tol) {
+          ++s.true_positive;
+        } else if (t.dist_dynamic.at<float>(r, c) <= tol) {
+          ++s.trail;
+          k = kErrorTrail;
+        } else {
+          ++s.false_positive;
+          k = kErrorFalsePositive;
+        }
+        if (picture != nullptr) paint(*picture, r, c, k);
       }
     }
   }
@@ -246,7 +261,8 @@ DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses,
 
 }  // namespace
 
-EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::path& truth_arg, const EvalParams& p) {
+EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::path& truth_arg, const EvalParams& p,
+                    const std::filesystem::path& errors_png) {
   const std::filesystem::path truth_dir =
       std::filesystem::exists(truth_arg / "ground_truth" / "truth_geometry.json") ? truth_arg / "ground_truth" : truth_arg;
   const std::filesystem::path map_dir = out / "map";
@@ -277,7 +293,16 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   std::map<int, std::uint64_t> laser_unhit, stereo_unhit, fused_unhit;
   r.laser = score_layer(t, laser, map_of, region, p, &laser_unhit);
   r.stereo = score_layer(t, stereo, map_of, region, p, &stereo_unhit);
-  r.fused = score_layer(t, fused, map_of, region, p, &fused_unhit);
+  cv::Mat picture;
+  if (!errors_png.empty()) picture = cv::Mat(rows, cols, CV_8UC3, cv::Scalar(kErrorOutside.b, kErrorOutside.g, kErrorOutside.r));
+  r.fused = score_layer(t, fused, map_of, region, p, &fused_unhit, errors_png.empty() ? nullptr : &picture);
+  if (!errors_png.empty()) {
+    cv::Mat north_up;  // as map_lifelong.png: north up, east right
+    cv::rotate(picture, north_up, cv::ROTATE_90_COUNTERCLOCKWISE);
+    if (!cv::imwrite(errors_png.string(), north_up)) {
+      throw std::runtime_error(errors_png.string() + ": cannot write the error picture");
+    }
+  }
   {
     std::map<int, UnhitObstacleScore> per;
     for (int y = 0; y < rows; ++y) {

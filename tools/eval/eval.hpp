@@ -102,7 +102,25 @@ struct EvalResult {
 
 /// Scores OUT (a run's output folder holding map/) against TRUTH (the simulator's folder, or its
 /// ground_truth/ subfolder). Throws std::runtime_error naming the file for missing or bad input.
-EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::path& truth, const EvalParams& params);
+/// With `errors_png`, also writes where the fused grid is right and wrong: one pixel per truth cell,
+/// north up and east right as map_lifelong.png (truth cell (iy, ix) at pixel row W−1−ix, column
+/// iy), colours kError* below.
+EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::path& truth, const EvalParams& params,
+                    const std::filesystem::path& errors_png = {});
+
+/// Colours (B, G, R) of the error picture: outside the evaluated region, region (free truth),
+/// static structure in the region, a true positive, a false positive, a trail (occupied where
+/// only moving objects were), a truth surface cell no prediction recalled.
+struct ErrorColour {
+  std::uint8_t b, g, r;
+};
+inline constexpr ErrorColour kErrorOutside{0, 0, 0};
+inline constexpr ErrorColour kErrorRegion{40, 40, 40};
+inline constexpr ErrorColour kErrorStatic{130, 130, 130};
+inline constexpr ErrorColour kErrorTruePositive{0, 200, 0};
+inline constexpr ErrorColour kErrorFalsePositive{0, 0, 255};
+inline constexpr ErrorColour kErrorTrail{255, 128, 0};
+inline constexpr ErrorColour kErrorMissed{255, 0, 255};
 
 /// JSON with the documented field names.
 std::string to_json(const EvalResult& r, const EvalParams& params);
