@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the main job on the built-in default:
 # a simulated drive (sim/) mapped end to end (out/), then scored against its ground truth
-# (out/eval.json and a table).
+# (out/eval.json, out/eval_fused_errors.png and a table).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
