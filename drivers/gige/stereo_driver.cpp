@@ -176,6 +176,7 @@ struct StereoDriver::Impl {
   std::atomic<std::uint64_t> resend_requests{0};
   std::atomic<std::uint64_t> reopens{0};
   std::atomic<std::uint64_t> stream_buffers{0};
+  std::atomic<std::uint64_t> socket_buffers_short{0};
   RateLimitedCounter incomplete;
   RateLimitedCounter unpaired;
   RateLimitedCounter bad_frame;
@@ -305,6 +306,7 @@ struct StereoDriver::Impl {
         const std::optional<std::size_t> rmem_max = read_rmem_max();
         const std::size_t socket_bytes = stream_socket_buffer_bytes(payload, rmem_max, short_of_three_frames);
         if (short_of_three_frames) {
+          socket_buffers_short.fetch_add(1, std::memory_order_relaxed);
           spdlog::warn("{}: {}: net.core.rmem_max is {} bytes, less than three frames ({} bytes): the stream "
                        "will lose packets under load; raise it (sysctl -w net.core.rmem_max={})",
                        kSource, c.label(), rmem_max.value_or(0), 3 * static_cast<std::size_t>(payload),
@@ -656,6 +658,7 @@ StereoDriverCounters StereoDriver::counters() const {
   c.reopens = d.reopens.load(std::memory_order_relaxed);
   c.reopen_failures = d.reopen_failures.count();
   c.stream_buffers = d.stream_buffers.load(std::memory_order_relaxed);
+  c.socket_buffers_short = d.socket_buffers_short.load(std::memory_order_relaxed);
   return c;
 }
 

@@ -59,6 +59,7 @@ struct StereoDriverCounters {
   std::uint64_t reopens = 0;             // successful reopens after a loss
   std::uint64_t reopen_failures = 0;     // failed reopen attempts
   std::uint64_t stream_buffers = 0;      // buffers allocated for the streams (all opens)
+  std::uint64_t socket_buffers_short = 0;  // stream opens whose UDP buffer holds < 3 frames (rmem_max)
 };
 
 class StereoDriver {

@@ -86,6 +86,27 @@ TEST(GigeSocketBuffer, ThreeFramesAtLeastFourMiBCappedByRmemMax) {
   EXPECT_GT(*rmem, 0U);
 }
 
+TEST(StereoDriver, SocketBufferShortOfThreeFramesIsCountedPerStream) {
+  // 1400 x 1200 Mono8: three frames are 4.8 MiB. Where net.core.rmem_max is below that (4 MiB on
+  // this machine) each of the two streams opens short of three frames and is counted (and warned
+  // about); where it is not, none is. Frames flow either way.
+  EVIGRID_RUN_IN_NETNS();
+  const cv::Mat texture = random_texture(1400, 1200, 9);
+  FakeCamera cam_l("127.0.0.1", "GVL", texture);
+  FakeCamera cam_r("127.0.0.2", "GVR", texture);
+  RecordingPublisher<StereoPair> pub;
+  CameraConfig cfg = two_camera_config();
+  cfg.region = Region{0, 0, 1400, 1200};
+  cfg.frame_rate_hz = 10.0;
+  StereoDriver driver(cfg, pub);
+  driver.start();
+  ASSERT_TRUE(wait_for([&] { return driver.counters().frames_left >= 3; }, seconds(30)));
+  driver.stop();
+  const std::optional<std::size_t> rmem = read_rmem_max();
+  const bool expect_short = rmem && *rmem > 0 && *rmem < 3U * 1400U * 1200U;
+  EXPECT_EQ(driver.counters().socket_buffers_short, expect_short ? 2U : 0U) << "rmem_max " << rmem.value_or(0);
+}
+
 TEST(PairDecision, PairsWithinToleranceAndDropsTheOlderOtherwise) {
   EXPECT_EQ(decide_pair(1000, 1400, 500), PairDecision::kPair);
   EXPECT_EQ(decide_pair(1400, 1000, 500), PairDecision::kPair);
