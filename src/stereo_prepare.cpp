@@ -217,6 +217,17 @@ int bayer_to_bgr_code(PixelFormat format) {
   return cv::COLOR_GRAY2BGR;
 }
 
+bool bayer_red_site(PixelFormat format, int& r_row, int& r_col) {
+  switch (format) {
+    case PixelFormat::kMono8: return false;
+    case PixelFormat::kBayerGB8: r_row = 1; r_col = 0; return true;  // G B / R G
+    case PixelFormat::kBayerGR8: r_row = 0; r_col = 1; return true;  // G R / B G
+    case PixelFormat::kBayerRG8: r_row = 0; r_col = 0; return true;  // R G / G B
+    case PixelFormat::kBayerBG8: r_row = 1; r_col = 1; return true;  // B G / G R
+  }
+  return false;
+}
+
 PixelFormat resolve_pattern(BayerPattern pattern, PixelFormat message_format) {
   switch (pattern) {
     case BayerPattern::kFromMessage: return message_format;
@@ -263,17 +274,6 @@ void bayer_cells_to_grey(const cv::Mat& src, cv::Mat& dst, int r_row, int r_col)
   }
 }
 
-/// Row and column of the red site in a 2×2 cell of `format`; false for mono.
-bool red_site(PixelFormat format, int& r_row, int& r_col) {
-  switch (format) {
-    case PixelFormat::kMono8: return false;
-    case PixelFormat::kBayerGB8: r_row = 1; r_col = 0; return true;  // G B / R G
-    case PixelFormat::kBayerGR8: r_row = 0; r_col = 1; return true;  // G R / B G
-    case PixelFormat::kBayerRG8: r_row = 0; r_col = 0; return true;  // R G / G B
-    case PixelFormat::kBayerBG8: r_row = 1; r_col = 1; return true;  // B G / G R
-  }
-  return false;
-}
 }  // namespace
 
 bool ImagePreparer::uses_cell_demosaic() const {
@@ -310,7 +310,7 @@ PrepStatus ImagePreparer::demosaic(const cv::Mat& left_raw, const cv::Mat& right
   const PixelFormat pattern = resolve_pattern(params_.pattern, format);
   int r_row = 0;
   int r_col = 0;
-  if (uses_cell_demosaic() && red_site(pattern, r_row, r_col)) {
+  if (uses_cell_demosaic() && bayer_red_site(pattern, r_row, r_col)) {
     // Straight to the processing resolution: no full-size demosaic, no downscale.
     bayer_cells_to_grey(left_raw, small_left_, r_row, r_col);
     bayer_cells_to_grey(right_raw, small_right_, r_row, r_col);

@@ -56,6 +56,9 @@ StereoCalibration load_stereo_calibration(const std::filesystem::path& file);
 int bayer_to_gray_code(PixelFormat format);
 /// The same pattern to BGR (for debug images and the demosaic test).
 int bayer_to_bgr_code(PixelFormat format);
+/// Row and column (0 or 1) of the red site in a 2×2 Bayer cell of `format`; blue sits diagonally
+/// opposite, green on the other two. False for mono.
+bool bayer_red_site(PixelFormat format, int& r_row, int& r_col);
 /// The pixel format a configured pattern means for a frame of `message_format`.
 PixelFormat resolve_pattern(BayerPattern pattern, PixelFormat message_format);
 

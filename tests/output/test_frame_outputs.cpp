@@ -245,6 +245,25 @@ TEST(FrameImages, CameraPanelShowsTheRawBayerImageInItsColours) {
   }
 }
 
+TEST(FrameImages, CameraPanelFromRawTakesAnyImageAtLeastThePanelsSize) {
+  const cv::Vec3b orange(50, 100, 200), teal(180, 140, 20);  // BGR
+  cv::Mat panel(240, 320, CV_8UC3);
+  // Bayer at 1920 × 1200 (blocks of 6 × 5 samples): exact colours in each half.
+  ASSERT_TRUE(camera_panel_from_raw(two_colour_bayer(1920, 1200, orange, teal), PixelFormat::kBayerGB8, panel));
+  EXPECT_EQ(count_colour(panel(cv::Rect(0, 0, 320, 120)), orange), 320U * 120U);
+  EXPECT_EQ(count_colour(panel(cv::Rect(0, 120, 320, 120)), teal), 320U * 120U);
+  // The same GBRG samples read as GRBG (red and blue sites exchanged) swap red and blue.
+  ASSERT_TRUE(camera_panel_from_raw(two_colour_bayer(1920, 1200, orange, teal), PixelFormat::kBayerGR8, panel));
+  EXPECT_EQ(panel.at<cv::Vec3b>(10, 10), cv::Vec3b(orange[2], orange[1], orange[0]));
+  // Mono 512 × 512 (the fake camera): grey means, from the panel's size up.
+  cv::Mat mono(512, 512, CV_8UC1, cv::Scalar(77));
+  ASSERT_TRUE(camera_panel_from_raw(mono, PixelFormat::kMono8, panel));
+  EXPECT_EQ(count_colour(panel, cv::Vec3b(77, 77, 77)), 320U * 240U);
+  // Smaller than twice the panel for Bayer, smaller than it for mono: not this path.
+  EXPECT_FALSE(camera_panel_from_raw(two_colour_bayer(400, 300, orange, teal), PixelFormat::kBayerGB8, panel));
+  EXPECT_FALSE(camera_panel_from_raw(cv::Mat(200, 300, CV_8UC1, cv::Scalar(0)), PixelFormat::kMono8, panel));
+}
+
 TEST(FrameImages, FinalLifelongMapShowsTheWallBlueWhereItIsAndTheTrajectoryYellow) {
   Drive d("final", test_config());
   const WorldWindow w = window_of_map(d.map.map());

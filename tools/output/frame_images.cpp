@@ -45,14 +45,9 @@ void fill_bgr(cv::Mat& m, std::uint8_t b, std::uint8_t g, std::uint8_t r) {
   }
 }
 
-// The camera panel straight from the raw image: panel pixel (x, y) is the mean of each colour's
-// samples in its source block, columns [x·W/w, (x+1)·W/w) and rows [y·H/h, (y+1)·H/h) (integer
-// bounds; exactly k×k blocks when the image is k times the panel, as RobotCar's 1280×960 is).
-// Any image at least the panel's size (twice it for Bayer, so that every block holds all three
-// colours) takes it: 1280×960, 640×480, 1920×1200, 2048×1536, the fake camera's 512×512. False for
-// smaller images; the caller then demosaics and enlarges (that path allocates).
-// Cheaper than a full-resolution cv::cvtColor, which also takes OpenCV thread-local memory the
-// first time each worker thread runs it, and allocation-free.
+
+}  // namespace
+
 bool camera_panel_from_raw(const cv::Mat& raw, PixelFormat format, cv::Mat& dst) {
   const bool mono = format == PixelFormat::kMono8;
   const int min_factor = mono ? 1 : 2;
@@ -60,14 +55,12 @@ bool camera_panel_from_raw(const cv::Mat& raw, PixelFormat format, cv::Mat& dst)
       raw.rows < min_factor * dst.rows) {
     return false;
   }
-  // Channel (0 B, 1 G, 2 R) of the sample at (row & 1, column & 1).
+  // Channel (0 B, 1 G, 2 R) of the sample at (row & 1, column & 1): all green for mono.
   std::array<int, 4> channel{1, 1, 1, 1};
-  switch (format) {
-    case PixelFormat::kMono8: break;
-    case PixelFormat::kBayerGB8: channel = {1, 0, 2, 1}; break;
-    case PixelFormat::kBayerGR8: channel = {1, 2, 0, 1}; break;
-    case PixelFormat::kBayerRG8: channel = {2, 1, 1, 0}; break;
-    case PixelFormat::kBayerBG8: channel = {0, 1, 1, 2}; break;
+  int r_row = 0, r_col = 0;
+  if (bayer_red_site(format, r_row, r_col)) {
+    channel[static_cast<std::size_t>(r_row * 2 + r_col)] = 2;
+    channel[static_cast<std::size_t>((1 - r_row) * 2 + (1 - r_col))] = 0;
   }
   const auto bound = [](int i, int src, int n) {
     return static_cast<int>(static_cast<std::int64_t>(i) * src / n);
@@ -97,8 +90,6 @@ bool camera_panel_from_raw(const cv::Mat& raw, PixelFormat format, cv::Mat& dst)
   }
   return true;
 }
-
-}  // namespace
 
 FrameImageSink::FrameImageSink(const pipeline::CoreMapStage& map, const OutputConfig& config,
                                const std::filesystem::path& out_dir)

@@ -11,7 +11,7 @@
 // cell (gx0 + H − 1 − r, gy0 + c), gx0/gy0 those of OUT/map/geometry.json's origin.
 // Cheap at the serial end: only every Nth unit is drawn, into cv::Mat buffers reused across frames;
 // after the first image nothing is allocated per image (`evigrid bench` counts it; captions drawn
-// once per layout, the camera panel made from the raw image by k×k block means, PNGs encoded with
+// once per layout, the camera panel made from the raw image by block means, PNGs encoded with
 // libpng into a reused buffer).
 #pragma once
 
@@ -24,11 +24,22 @@
 #include <opencv2/videoio.hpp>
 
 #include "evigrid/geometry.hpp"
+#include "evigrid/messages.hpp"
 #include "pipeline/core_stages.hpp"
 #include "pipeline/sink.hpp"
 #include "tools/output/output_config.hpp"
 
 namespace evigrid::output {
+
+/// The camera panel straight from the raw image, into `dst` (CV_8UC3, its size the panel's): panel
+/// pixel (x, y) is the mean of each colour's samples in its source block, columns
+/// [x·W/w, (x+1)·W/w) and rows [y·H/h, (y+1)·H/h) (integer bounds; exactly k×k blocks when the
+/// image is k times the panel, as RobotCar's 1280×960 is). Any image at least the panel's size
+/// (twice it for Bayer, so that every block holds all three colours) takes it: 1280×960, 640×480,
+/// 1920×1200, the fake camera's 512×512. False for smaller images; the sink then demosaics and
+/// enlarges with OpenCV (which allocates). Allocation-free, and cheaper than a full-resolution
+/// cv::cvtColor, which also takes OpenCV thread-local memory the first time each worker runs it.
+bool camera_panel_from_raw(const cv::Mat& raw, PixelFormat format, cv::Mat& dst);
 
 class FrameImageSink final : public pipeline::FrameSink {
  public:
