@@ -38,12 +38,9 @@ constexpr std::size_t kMinSocketBufferBytes = std::size_t{4} << 20;
 
 }  // namespace
 
-std::size_t stream_socket_buffer_bytes(std::size_t payload_bytes, std::optional<std::size_t> rmem_max_bytes,
-                                       bool& short_of_three_frames) {
+std::size_t stream_socket_buffer_bytes(std::size_t payload_bytes, std::optional<std::size_t> rmem_max_bytes) {
   const std::size_t want = std::max(kMinSocketBufferBytes, 3 * payload_bytes);
-  const std::size_t got = rmem_max_bytes && *rmem_max_bytes > 0 ? std::min(want, *rmem_max_bytes) : want;
-  short_of_three_frames = got < 3 * payload_bytes;
-  return got;
+  return rmem_max_bytes && *rmem_max_bytes > 0 ? std::min(want, *rmem_max_bytes) : want;
 }
 
 std::optional<std::size_t> read_rmem_max() {
@@ -302,10 +299,9 @@ struct StereoDriver::Impl {
         // The UDP socket must hold a few whole frames of bursts: the packet-socket ring it
         // replaces held 32 MiB; Aravis' automatic size (one payload) drops packets on a loaded
         // machine. The kernel caps it at net.core.rmem_max, so ask for no more than that.
-        bool short_of_three_frames = false;
         const std::optional<std::size_t> rmem_max = read_rmem_max();
-        const std::size_t socket_bytes = stream_socket_buffer_bytes(payload, rmem_max, short_of_three_frames);
-        if (short_of_three_frames) {
+        const std::size_t socket_bytes = stream_socket_buffer_bytes(payload, rmem_max);
+        if (socket_bytes < 3 * static_cast<std::size_t>(payload)) {
           socket_buffers_short.fetch_add(1, std::memory_order_relaxed);
           spdlog::warn("{}: {}: net.core.rmem_max is {} bytes, less than three frames ({} bytes): the stream "
                        "will lose packets under load; raise it (sysctl -w net.core.rmem_max={})",

@@ -38,9 +38,8 @@ std::optional<PixelFormat> pixel_format_from_name(std::string_view genicam_name)
 /// Receive buffer for one GigE Vision stream's UDP socket [bytes]: three frames of `payload_bytes`,
 /// at least 4 MiB, at most `rmem_max_bytes` (the kernel's net.core.rmem_max, when known: it caps the
 /// socket buffer anyway, and asking Aravis for more lost every packet of a camera in another process
-/// here). `short_of_three_frames` is set when the cap leaves less than three frames.
-std::size_t stream_socket_buffer_bytes(std::size_t payload_bytes, std::optional<std::size_t> rmem_max_bytes,
-                                       bool& short_of_three_frames);
+/// here). Below 3 · payload_bytes when the cap leaves less than three frames.
+std::size_t stream_socket_buffer_bytes(std::size_t payload_bytes, std::optional<std::size_t> rmem_max_bytes);
 
 /// net.core.rmem_max from /proc/sys/net/core/rmem_max; nullopt when it cannot be read.
 std::optional<std::size_t> read_rmem_max();

@@ -63,23 +63,19 @@ std::uint64_t min_step_ns(const RecordingPublisher<StereoPair>& pub) {
 
 
 TEST(GigeSocketBuffer, ThreeFramesAtLeastFourMiBCappedByRmemMax) {
-  bool short_of_three = true;
   constexpr std::size_t kMiB = std::size_t{1} << 20;
   const std::size_t xb3 = 1280 * 960;  // one Bayer frame
   // Small frames: the 4 MiB floor; a large rmem_max does not raise it.
-  EXPECT_EQ(stream_socket_buffer_bytes(512 * 512, 64 * kMiB, short_of_three), 4 * kMiB);
-  EXPECT_FALSE(short_of_three);
+  EXPECT_EQ(stream_socket_buffer_bytes(512 * 512, 64 * kMiB), 4 * kMiB);
   // Big frames with room: three of them.
-  EXPECT_EQ(stream_socket_buffer_bytes(4 * xb3, 64 * kMiB, short_of_three), 12 * xb3);
-  EXPECT_FALSE(short_of_three);
-  // This machine's 4 MiB cap: three 1280x960 frames (3.5 MiB) still fit, four times that does not.
-  EXPECT_EQ(stream_socket_buffer_bytes(xb3, 4 * kMiB, short_of_three), 4 * kMiB);
-  EXPECT_FALSE(short_of_three);
-  EXPECT_EQ(stream_socket_buffer_bytes(4 * xb3, 4 * kMiB, short_of_three), 4 * kMiB);
-  EXPECT_TRUE(short_of_three) << "the driver warns: raise net.core.rmem_max";
+  EXPECT_EQ(stream_socket_buffer_bytes(4 * xb3, 64 * kMiB), 12 * xb3);
+  // This machine's 4 MiB cap: three 1280x960 frames (3.5 MiB) still fit, four times that does not
+  // (less than three frames: the driver warns and counts it).
+  EXPECT_EQ(stream_socket_buffer_bytes(xb3, 4 * kMiB), 4 * kMiB);
+  EXPECT_EQ(stream_socket_buffer_bytes(4 * xb3, 4 * kMiB), 4 * kMiB);
   // rmem_max unknown (or 0): what is wanted.
-  EXPECT_EQ(stream_socket_buffer_bytes(4 * xb3, std::nullopt, short_of_three), 12 * xb3);
-  EXPECT_EQ(stream_socket_buffer_bytes(4 * xb3, 0, short_of_three), 12 * xb3);
+  EXPECT_EQ(stream_socket_buffer_bytes(4 * xb3, std::nullopt), 12 * xb3);
+  EXPECT_EQ(stream_socket_buffer_bytes(4 * xb3, 0), 12 * xb3);
   // On Linux the file is there and holds a positive number.
   const std::optional<std::size_t> rmem = read_rmem_max();
   ASSERT_TRUE(rmem.has_value());
