@@ -27,7 +27,7 @@ function(evigrid_add_test name)
 endfunction()
 
 # Each area keeps its own tests/<area>/CMakeLists.txt.
-foreach(area core stereo config drivers/ldmrs drivers/can drivers/gige drivers/replay drivers/record
+foreach(area core stereo config drivers/common drivers/ldmrs drivers/can drivers/gige drivers/replay drivers/record
              pipeline tools sim output eval bench fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})

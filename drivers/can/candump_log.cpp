@@ -7,6 +7,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "drivers/common/text_fields.hpp"
+
 namespace evigrid::drivers::can {
 
 namespace {
@@ -91,22 +93,10 @@ bool parse_frame(std::string_view s, CanFrame& f, std::string* error) {
   return true;
 }
 
-std::vector<std::string_view> split_ws(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > start) out.push_back(line.substr(start, i - start));
-  }
-  return out;
-}
-
 }  // namespace
 
 std::optional<CanFrame> parse_candump_line(std::string_view line, std::string* error) {
-  const auto fields = split_ws(line);
+  const auto fields = split_blank(line);
   // Some candump versions append a trailing flag field (e.g. " T" / " R"); accept and ignore it.
   if (fields.size() < 3 || fields.size() > 4) {
     fail(error, "expected '(seconds.micros) interface id#data'");
@@ -151,7 +141,7 @@ CandumpStats read_candump_log(const std::filesystem::path& file, const std::stri
       continue;
     }
     if (!interface.empty()) {
-      const auto fields = split_ws(line);
+      const auto fields = split_blank(line);
       if (fields[1] != interface) {
         ++stats.other_interface;
         continue;

@@ -22,6 +22,7 @@
 #include <png.h>
 #include <spdlog/spdlog.h>
 
+#include "drivers/common/text_fields.hpp"
 #include "evigrid/ldmrs_geometry.hpp"
 
 namespace evigrid::drivers::replay {
@@ -65,19 +66,6 @@ std::size_t split(std::string_view line, char sep, std::string_view* fields, std
     line.remove_prefix(pos + 1);
   }
   return n;
-}
-
-/// Splits on runs of blanks.
-std::vector<std::string_view> split_blank(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > start) out.push_back(line.substr(start, i - start));
-  }
-  return out;
 }
 
 double f64_le(const unsigned char* p) {

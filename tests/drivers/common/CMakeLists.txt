@@ -1,0 +1,1 @@
+evigrid_add_test(test_text_fields SOURCES test_text_fields.cpp LIBS evigrid_drivers)
