@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,11 +20,13 @@
 #include "tools/output/plot.hpp"
 #include "tools/output/render.hpp"
 #include "tools/output/run_outputs.hpp"
+#include "tests/support/files.hpp"
 
 namespace evigrid::output {
 namespace {
 
 namespace fs = std::filesystem;
+using test::read_csv;
 
 constexpr int kFrames = 40;
 constexpr double kSpeedMps = 5.0;
@@ -120,20 +121,6 @@ std::size_t count_colour(const cv::Mat& image, const cv::Vec3b& colour) {
     for (int c = 0; c < image.cols; ++c) n += image.at<cv::Vec3b>(r, c) == colour ? 1U : 0U;
   }
   return n;
-}
-
-std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
-  std::ifstream in(file);
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    std::string f;
-    while (std::getline(ss, f, ',')) fields.push_back(f);
-    rows.push_back(fields);
-  }
-  return rows;
 }
 
 TEST(FrameImages, FrameImagesHavePanelsOfTheRightSizeAndTheWallInTheLifelongPanel) {

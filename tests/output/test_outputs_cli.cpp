@@ -3,14 +3,11 @@
 // trajectory (yellow) where ground_truth/vehicle.csv drove; frame images and plots decode with the
 // configured sizes; metrics.csv has one row per frame with sane values. Map persistence through the
 // command line: --map continues a saved map, a truncated map file is refused naming the file.
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
-#include <iterator>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,11 +16,16 @@
 
 #include "tools/output/raster_geometry.hpp"
 #include "tools/output/render.hpp"
+#include "tests/support/cli_process.hpp"
+#include "tests/support/files.hpp"
 
 namespace evigrid::output {
 namespace {
 
 namespace fs = std::filesystem;
+using test::file_bytes;
+using test::read_csv;
+using test::run_cli;
 
 // Small images keep the simulation and the stereo stage quick; the drive covers the start, the
 // acceleration and the cruise past facades and parked cars (urban scenario, 0–10 s).
@@ -43,42 +45,6 @@ output:
   map_save_interval_s: 2.0
 )";
 constexpr double kDurationS = 10.0;
-
-std::string bytes(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-int run_cli(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (std::freopen(log.c_str(), "w", stderr) == nullptr) _exit(126);
-    if (std::freopen("/dev/null", "w", stdout) == nullptr) _exit(126);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(EVIGRID_CLI));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(EVIGRID_CLI, argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
-  std::ifstream in(file);
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    std::string f;
-    while (std::getline(ss, f, ',')) fields.push_back(f);
-    rows.push_back(fields);
-  }
-  return rows;
-}
 
 std::size_t column(const std::vector<std::string>& header, const std::string& name) {
   const auto it = std::find(header.begin(), header.end(), name);
@@ -103,8 +69,8 @@ class OutputsCli : public ::testing::Test {
     }
   }
   void SetUp() override {
-    ASSERT_TRUE(sim_ok_) << bytes(dir_ / "sim.log");
-    ASSERT_TRUE(replay_ok_) << bytes(dir_ / "full.log");
+    ASSERT_TRUE(sim_ok_) << file_bytes(dir_ / "sim.log");
+    ASSERT_TRUE(replay_ok_) << file_bytes(dir_ / "full.log");
   }
   static fs::path dir_;
   static bool sim_ok_;
@@ -220,7 +186,7 @@ TEST_F(OutputsCli, MetricsHaveOneRowPerFrameAndFrameImagesEveryTenth) {
 
 TEST_F(OutputsCli, TruncatedMapFileIsRefusedNamingTheFile) {
   const fs::path bad = dir_ / "truncated.evigmap";
-  const std::string all = bytes(dir_ / "full" / "map.evigmap");
+  const std::string all = file_bytes(dir_ / "full" / "map.evigmap");
   ASSERT_GT(all.size(), 1000U);
   std::ofstream(bad, std::ios::binary) << all.substr(0, all.size() / 2);
   const fs::path log = dir_ / "truncated.log";
@@ -228,7 +194,7 @@ TEST_F(OutputsCli, TruncatedMapFileIsRefusedNamingTheFile) {
                      (dir_ / "small.yaml").string(), "--map", bad.string()},
                     log),
             0);
-  const std::string err = bytes(log);
+  const std::string err = file_bytes(log);
   EXPECT_NE(err.find("evigrid: error:"), std::string::npos) << err;
   EXPECT_NE(err.find(bad.string()), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir_ / "trunc_out" / "map.evigmap"));
@@ -241,14 +207,14 @@ TEST_F(OutputsCli, ContinuingTheSavedMapOnTheSameDriveKeepsItsOriginAndGrowsNoNe
                      (dir_ / "small.yaml").string(), "--map", (dir_ / "full" / "map.evigmap").string()},
                     log),
             0)
-      << bytes(log);
+      << file_bytes(log);
   const RasterGeometry a = read_geometry_json(dir_ / "full" / "map" / "geometry.json");
   const RasterGeometry b = read_geometry_json(dir_ / "again" / "map" / "geometry.json");
   EXPECT_EQ(a.origin_northing_m, b.origin_northing_m);
   EXPECT_EQ(a.origin_easting_m, b.origin_easting_m);
   EXPECT_EQ(a.width, b.width);
   EXPECT_EQ(a.height, b.height);
-  EXPECT_NE(bytes(dir_ / "full" / "map" / "fused.npy"), bytes(dir_ / "again" / "map" / "fused.npy"))
+  EXPECT_NE(file_bytes(dir_ / "full" / "map" / "fused.npy"), file_bytes(dir_ / "again" / "map" / "fused.npy"))
       << "the second drive adds evidence";
 }
 
@@ -264,7 +230,7 @@ TEST_F(OutputsCli, DebugStereoWritesTheFigure3ImagesOfEveryNthStereoFrame) {
                      (dir_ / "small.yaml").string(), "--debug-stereo=4"},
                     dir_ / "debug.log"),
             0)
-      << bytes(dir_ / "debug.log");
+      << file_bytes(dir_ / "debug.log");
   int figures = 0;
   for (const auto& e : fs::directory_iterator(out / "debug_stereo")) {
     const std::string name = e.path().filename().string();

@@ -17,11 +17,13 @@
 #include "pipeline/core_stages.hpp"
 #include "small_log.hpp"
 #include "tools/run/replay_mapping.hpp"
+#include "tests/support/files.hpp"
 
 namespace evigrid::cli {
 namespace {
 
 using namespace test;
+using ::evigrid::test::file_bytes;
 
 InsPose fix_at(std::int64_t t_us, double north_m) {
   InsPose p;
@@ -139,11 +141,6 @@ std::map<std::pair<std::int64_t, std::string>, double> trajectory(const fs::path
   return rows;
 }
 
-std::string bytes(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
 class OdometryReplay : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -198,7 +195,7 @@ TEST_F(OdometryReplay, OutputIsBitIdenticalForOneAndTwoThreads) {
   replay(log_, one, true, 1);
   replay(log_, two, true, 2);
   for (const char* f : {"map/fused.npy", "map/laser.npy", "map/stereo.npy", "map/lifelong.png", "trajectory.csv"}) {
-    const std::string x = bytes(one.out / f), y = bytes(two.out / f);
+    const std::string x = file_bytes(one.out / f), y = file_bytes(two.out / f);
     EXPECT_FALSE(x.empty()) << f;
     EXPECT_TRUE(x == y) << f << " differs between --threads 1 and 2";
   }

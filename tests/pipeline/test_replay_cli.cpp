@@ -1,12 +1,10 @@
 // `evigrid replay` as a user runs it: bit-identical outputs for --threads 1 and 2, and SIGINT
 // mid-run finishes the frames in flight, writes the outputs and exits 0.
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -14,11 +12,16 @@
 #include <gtest/gtest.h>
 
 #include "small_log.hpp"
+#include "tests/support/cli_process.hpp"
+#include "tests/support/files.hpp"
 
 namespace evigrid::cli {
 namespace {
 
 using namespace test;
+using ::evigrid::test::file_bytes;
+using ::evigrid::test::spawn_cli;
+using ::evigrid::test::wait_exit;
 
 const char* kConfig = R"(
 pipeline:
@@ -31,33 +34,6 @@ stereo:
 replay:
   stereo_format: mono
 )";
-
-std::string bytes(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-/// Starts the CLI with args; returns its pid (stdout/stderr to `log`).
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    FILE* f = std::freopen(log.c_str(), "w", stderr);
-    (void)f;
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(EVIGRID_CLI));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(EVIGRID_CLI, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
 
 class ReplayCli : public ::testing::Test {
  protected:
@@ -75,14 +51,14 @@ fs::path ReplayCli::dir_;
 
 TEST_F(ReplayCli, ThreadCountDoesNotChangeAByteOfTheOutput) {
   for (const char* t : {"1", "2"}) {
-    const pid_t pid = spawn({"replay", (dir_ / "log").string(), "--out", (dir_ / (std::string("t") + t)).string(),
+    const pid_t pid = spawn_cli({"replay", (dir_ / "log").string(), "--out", (dir_ / (std::string("t") + t)).string(),
                              "--threads", t, "--config", (dir_ / "small.yaml").string()},
                             dir_ / (std::string("t") + t + ".log"));
-    ASSERT_EQ(wait_exit(pid), 0) << bytes(dir_ / (std::string("t") + t + ".log"));
+    ASSERT_EQ(wait_exit(pid), 0) << file_bytes(dir_ / (std::string("t") + t + ".log"));
   }
   for (const char* f : {"map/geometry.json", "map/fused.npy", "map/laser.npy", "map/stereo.npy", "map/lifelong.png",
                         "trajectory.csv"}) {
-    const std::string a = bytes(dir_ / "t1" / f), b = bytes(dir_ / "t2" / f);
+    const std::string a = file_bytes(dir_ / "t1" / f), b = file_bytes(dir_ / "t2" / f);
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == b) << f << " differs between --threads 1 and --threads 2";
   }
@@ -90,12 +66,12 @@ TEST_F(ReplayCli, ThreadCountDoesNotChangeAByteOfTheOutput) {
 
 TEST_F(ReplayCli, SigintFinishesFramesInFlightWritesOutputsAndExitsZero) {
   // Paced at half speed the 2 s log takes 4 s; interrupt it after about one second of log.
-  const pid_t pid = spawn({"replay", (dir_ / "log").string(), "--out", (dir_ / "int").string(), "--realtime",
+  const pid_t pid = spawn_cli({"replay", (dir_ / "log").string(), "--out", (dir_ / "int").string(), "--realtime",
                            "--speed", "0.5", "--config", (dir_ / "small.yaml").string()},
                           dir_ / "int.log");
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   kill(pid, SIGINT);
-  ASSERT_EQ(wait_exit(pid), 0) << bytes(dir_ / "int.log");
+  ASSERT_EQ(wait_exit(pid), 0) << file_bytes(dir_ / "int.log");
   EXPECT_TRUE(fs::exists(dir_ / "int" / "map" / "fused.npy"));
   EXPECT_TRUE(fs::exists(dir_ / "int" / "map" / "lifelong.png"));
   std::ifstream traj(dir_ / "int" / "trajectory.csv");

@@ -19,16 +19,13 @@
 #include "small_log.hpp"
 #include "tools/output/npy.hpp"
 #include "tools/output/raster_geometry.hpp"
+#include "tests/support/files.hpp"
 
 namespace evigrid::cli {
 namespace {
 
 using namespace test;
-
-std::string bytes(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using ::evigrid::test::file_bytes;
 
 fs::path run(const fs::path& log, const fs::path& out, int threads) {
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
@@ -109,7 +106,7 @@ TEST_F(ReplayMapping, OutputIsBitIdenticalForOneAndTwoThreads) {
   const fs::path b = run(log_, (fs::temp_directory_path() / ("evigrid_test_replay_mapping_t2_" + std::to_string(::getpid()))), 2);
   for (const char* f : {"map/geometry.json", "map/fused.npy", "map/laser.npy", "map/stereo.npy", "map/lifelong.png",
                         "trajectory.csv"}) {
-    const std::string x = bytes(a / f), y = bytes(b / f);
+    const std::string x = file_bytes(a / f), y = file_bytes(b / f);
     EXPECT_FALSE(x.empty()) << f;
     EXPECT_TRUE(x == y) << f << " differs between --threads 1 and 2";
   }

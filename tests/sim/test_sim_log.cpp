@@ -20,23 +20,19 @@
 #include "tools/output/raster_geometry.hpp"
 #include "tools/sim/simulate.hpp"
 #include "tools/sim/truth.hpp"
+#include "tests/support/files.hpp"
 
 namespace evigrid::sim {
 namespace {
 
 namespace fs = std::filesystem;
+using test::file_bytes;
+using test::read_csv;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("evigrid_sim_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 /// FNV-1a over every file's relative path and bytes, in path order.
@@ -52,7 +48,7 @@ std::uint64_t hash_tree(const fs::path& root) {
   };
   for (const fs::path& f : files) {
     mix(f.string());
-    mix(slurp(root / f));
+    mix(file_bytes(root / f));
   }
   return h;
 }
@@ -65,20 +61,6 @@ SimOptions small(const std::string& scenario, std::uint64_t seed, double duratio
   o.image_width = 320;
   o.image_height = 240;
   return o;
-}
-
-std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(slurp(p));
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cols;
-    std::stringstream ls(line);
-    std::string c;
-    while (std::getline(ls, c, ',')) cols.push_back(c);
-    rows.push_back(cols);
-  }
-  return rows;
 }
 
 TEST(SimLog, SameSeedGivesIdenticalFilesOtherSeedDiffers) {

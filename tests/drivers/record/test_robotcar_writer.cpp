@@ -7,22 +7,17 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "drivers/record/robotcar_writer.hpp"
+#include "tests/support/files.hpp"
 
 namespace evigrid::drivers::record {
 namespace {
 namespace fs = std::filesystem;
+using test::file_bytes;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("evigrid_writer_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 bool has_tmp_files(const fs::path& dir) {
@@ -41,7 +36,7 @@ TEST(RobotcarWriter, WritesLdmrsAsFloat64TriplesAndTimestampLines) {
     w.write_ldmrs(from_micros(1400000000080001), std::span<const Eigen::Vector3d>{});
     w.close();
   }
-  const std::string bin = slurp(dir / "ldmrs/1400000000000001.bin");
+  const std::string bin = file_bytes(dir / "ldmrs/1400000000000001.bin");
   ASSERT_EQ(bin.size(), 48U);
   double v[6];
   std::memcpy(v, bin.data(), 48);
@@ -51,7 +46,7 @@ TEST(RobotcarWriter, WritesLdmrsAsFloat64TriplesAndTimestampLines) {
   EXPECT_EQ(v[3], 10.0);
   EXPECT_EQ(v[5], -0.5);
   EXPECT_EQ(fs::file_size(dir / "ldmrs/1400000000080001.bin"), 0U);
-  EXPECT_EQ(slurp(dir / "ldmrs.timestamps"), "1400000000000001 1\n1400000000080001 1\n");
+  EXPECT_EQ(file_bytes(dir / "ldmrs.timestamps"), "1400000000000001 1\n1400000000080001 1\n");
   EXPECT_FALSE(has_tmp_files(dir));
   fs::remove_all(dir);
 }
@@ -72,7 +67,7 @@ TEST(RobotcarWriter, WritesStereoPngsThatDecodeToTheSamePixels) {
   ASSERT_EQ(l.type(), CV_8UC1);
   EXPECT_EQ(cv::countNonZero(l != left), 0);
   EXPECT_EQ(cv::countNonZero(r != right), 0);
-  EXPECT_EQ(slurp(dir / "stereo.timestamps"), "1400000000062500 1\n");
+  EXPECT_EQ(file_bytes(dir / "stereo.timestamps"), "1400000000062500 1\n");
   fs::remove_all(dir);
 }
 
@@ -91,7 +86,7 @@ TEST(RobotcarWriter, WritesInsCsvWithTheExactHeaderAndFifteenColumns) {
     p.yaw_rad = -0.579098;
     w.write_ins(p);
   }
-  const std::string text = slurp(dir / "gps/ins.csv");
+  const std::string text = file_bytes(dir / "gps/ins.csv");
   std::istringstream in(text);
   std::string header, row;
   std::getline(in, header);
@@ -150,12 +145,12 @@ TEST(WriteFileAtomic, ErrorNamesTheFile) {
 TEST(WriteCalibration, WritesSdkFilesReadableAsText) {
   const fs::path dir = fresh_dir("calib");
   write_robotcar_calibration(dir);
-  std::istringstream ldmrs(slurp(dir / "extrinsics/ldmrs.txt"));
+  std::istringstream ldmrs(file_bytes(dir / "extrinsics/ldmrs.txt"));
   double v[6];
   for (double& x : v) ldmrs >> x;
   EXPECT_DOUBLE_EQ(v[0], 1.5349);
   EXPECT_DOUBLE_EQ(v[4], 0.0767);
-  std::istringstream right(slurp(dir / "models/stereo_wide_right.txt"));
+  std::istringstream right(file_bytes(dir / "models/stereo_wide_right.txt"));
   double m[20];
   for (double& x : m) right >> x;
   EXPECT_DOUBLE_EQ(m[0], 983.044006);
