@@ -53,16 +53,6 @@ StereoParams input_params(const benchmark::State& state) {
   return p;
 }
 
-GridGeometry local_geometry() {
-  GridGeometry g;
-  g.resolution_m = 0.4;
-  g.origin_x_m = -10.0;
-  g.origin_y_m = -25.0;
-  g.width = 150;
-  g.height = 125;
-  return g;
-}
-
 /// One-thread TBB arena for the stages (the block matcher runs its stripes with tbb::parallel_for).
 tbb::task_arena& one_thread() {
   static tbb::task_arena a(1);
@@ -244,7 +234,7 @@ void BM_ObstaclesUDisparity(benchmark::State& state) {
 
 void BM_Projection(benchmark::State& state) {
   StereoProcessor proc(params_for(state));
-  EvidenceGrid sg(local_geometry());
+  EvidenceGrid sg(test::test_local_geometry());
   const StereoPair& in = input_pair();
   proc.prepare(in.left, in.right, in.format);
   proc.compute_disparity();
@@ -259,7 +249,7 @@ void BM_Projection(benchmark::State& state) {
 
 void BM_WholeChain(benchmark::State& state) {
   StereoProcessor proc(params_for(state));
-  EvidenceGrid sg(local_geometry());
+  EvidenceGrid sg(test::test_local_geometry());
   const StereoPair& in = input_pair();
   one_thread().execute([&] {
     proc.process(in, sg);  // warm-up
