@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "evigrid/map_store.hpp"
@@ -18,6 +19,7 @@ namespace evigrid {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::HasSubstr;
 
 /// A folder of its own per test, removed at the end.
 struct TempDir {
@@ -68,6 +70,24 @@ void drive(GlobalMap& map, LifelongLayer& ll, int first, int last) {
   }
 }
 
+/// A map and its life-long layer after frames [first, last) of the seeded drive.
+struct DrivenMap {
+  DrivenMap(int first, int last) { drive(map, ll, first, last); }
+  void save(const fs::path& file, MapOrigin origin = {}) const { save_map(file, map, ll, origin); }
+  GlobalMap map{tiling()};
+  LifelongLayer ll{tiling()};
+};
+
+/// What load_map says when it refuses `file` under `tiling`; empty when it loads.
+std::string load_error(const fs::path& file, const GlobalMapParams& t = tiling()) {
+  try {
+    (void)load_map(file, t);
+  } catch (const MapFileError& e) {
+    return e.what();
+  }
+  return {};
+}
+
 template <class T>
 bool same(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
@@ -106,13 +126,11 @@ TEST(MapStore, SaveLoadContinueEqualsUninterruptedRun) {
   LifelongLayer whole_ll(tiling());
   drive(whole, whole_ll, 0, 40);
 
-  GlobalMap first(tiling());
-  LifelongLayer first_ll(tiling());
-  drive(first, first_ll, 0, 25);
-  save_map(file, first, first_ll, MapOrigin{5734000.0, 620000.0});
+  const DrivenMap first(0, 25);
+  first.save(file, MapOrigin{5734000.0, 620000.0});
   StoredMap loaded = load_map(file, tiling());
   EXPECT_EQ(loaded.origin, (MapOrigin{5734000.0, 620000.0}));
-  expect_identical(first, first_ll, loaded.map, loaded.lifelong);
+  expect_identical(first.map, first.ll, loaded.map, loaded.lifelong);
   drive(loaded.map, loaded.lifelong, 25, 40);
   ASSERT_GT(whole.tile_count(), 1U);
   expect_identical(whole, whole_ll, loaded.map, loaded.lifelong);
@@ -121,66 +139,41 @@ TEST(MapStore, SaveLoadContinueEqualsUninterruptedRun) {
 TEST(MapStore, TruncatedFileIsRefusedNamingIt) {
   const TempDir dir;
   const fs::path file = dir / "short.evigmap";
-  GlobalMap map(tiling());
-  LifelongLayer ll(tiling());
-  drive(map, ll, 0, 5);
-  save_map(file, map, ll, {});
+  const DrivenMap m(0, 5);
+  m.save(file);
   const auto full = fs::file_size(file);
   for (const auto cut : {full - 1, full / 2, std::uintmax_t{20}, std::uintmax_t{0}}) {
     fs::resize_file(file, cut);
-    try {
-      load_map(file, tiling());
-      FAIL() << "loaded a map truncated to " << cut << " bytes";
-    } catch (const MapFileError& e) {
-      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
-    }
-    save_map(file, map, ll, {});
+    EXPECT_THAT(load_error(file), HasSubstr(file.string())) << "truncated to " << cut << " bytes";
+    m.save(file);
   }
 }
 
 TEST(MapStore, CorruptByteIsRefused) {
   const TempDir dir;
   const fs::path file = dir / "corrupt.evigmap";
-  GlobalMap map(tiling());
-  LifelongLayer ll(tiling());
-  drive(map, ll, 0, 5);
-  save_map(file, map, ll, {});
+  DrivenMap(0, 5).save(file);
   std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
   f.seekp(static_cast<std::streamoff>(fs::file_size(file) / 3));
   f.put('\x5A');
   f.close();
-  try {
-    load_map(file, tiling());
-    FAIL();
-  } catch (const MapFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(load_error(file), HasSubstr("checksum"));
 }
 
 TEST(MapStore, MismatchedTilingAndForeignFilesAreRefused) {
   const TempDir dir;
-  GlobalMap map(tiling());
-  LifelongLayer ll(tiling());
-  drive(map, ll, 0, 3);
-  save_map(dir / "a.evigmap", map, ll, {});
-  try {
-    load_map(dir / "a.evigmap", GlobalMapParams{0.2, 32});
-    FAIL();
-  } catch (const MapFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("mismatched"), std::string::npos) << e.what();
-  }
+  DrivenMap(0, 3).save(dir / "a.evigmap");
+  EXPECT_THAT(load_error(dir / "a.evigmap", GlobalMapParams{0.2, 32}), HasSubstr("mismatched"));
   std::ofstream(dir / "b.evigmap") << "P6 this is a picture, not a map";
-  EXPECT_THROW(load_map(dir / "b.evigmap", tiling()), MapFileError);
-  EXPECT_THROW(load_map(dir / "missing.evigmap", tiling()), MapFileError);
+  EXPECT_THAT(load_error(dir / "b.evigmap"), HasSubstr((dir / "b.evigmap").string()));
+  EXPECT_THAT(load_error(dir / "missing.evigmap"), HasSubstr((dir / "missing.evigmap").string()));
 }
 
 TEST(MapStore, KillDuringSaveLeavesThePreviousMapLoadable) {
   const TempDir dir;
   const fs::path file = dir / "killed.evigmap";
-  GlobalMap small(tiling());
-  LifelongLayer small_ll(tiling());
-  drive(small, small_ll, 0, 3);
-  save_map(file, small, small_ll, {});
+  const DrivenMap small(0, 3);
+  small.save(file);
   for (int attempt = 0; attempt < 3; ++attempt) {
     int pipefd[2];
     ASSERT_EQ(::pipe(pipefd), 0);
@@ -191,7 +184,7 @@ TEST(MapStore, KillDuringSaveLeavesThePreviousMapLoadable) {
       (void)!::write(pipefd[1], "x", 1);
       for (;;) {
         try {
-          save_map(file, small, small_ll, {});  // each save writes, fsyncs and renames
+          small.save(file);  // each save writes, fsyncs and renames
         } catch (...) {
         }
       }
