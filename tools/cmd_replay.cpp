@@ -1,11 +1,14 @@
-// `evigrid replay LOG --out DIR [--realtime] [--speed X] [--map FILE]`: maps a recorded log
+// `evigrid replay LOG --out DIR [--realtime] [--speed X] [--start S] [--end S] [--map FILE]`: maps a recorded log
 // (RobotCar format) end to end through the pipeline and writes OUT/map/ and OUT/trajectory.csv,
 // with a progress display on stderr. `--read-only` runs helper B's reading pass instead (every
 // message read and counted, nothing mapped). SIGINT/SIGTERM: the frames in flight finish, the
 // outputs are written, exit 0.
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "drivers/replay/replay_config.hpp"
 #include "tools/cli_common.hpp"
@@ -24,6 +27,8 @@ void register_replay(CLI::App& app, Context& ctx) {
     bool realtime = false;
     double speed = 0.0;
     std::string map;
+    double start_s = -1.0;  // < 0: replay.start_s of the config
+    double end_s = -1.0;    // < 0: replay.end_s of the config
     bool read_only = false;
     int debug_stereo = 0;
   };
@@ -33,6 +38,13 @@ void register_replay(CLI::App& app, Context& ctx) {
   sub->add_flag("--realtime", args->realtime, "pace by the recorded timestamps (x --speed)");
   sub->add_option("--speed", args->speed, "with --realtime: recorded seconds per wall second")
       ->check(CLI::Range(0.001, 1000.0));
+  sub->add_option("--start", args->start_s,
+                  "replay from this many seconds after the log's first stamp (overrides replay.start_s)")
+      ->check(CLI::Range(0.0, 1e7));
+  sub->add_option("--end", args->end_s,
+                  "replay up to this many seconds after the log's first stamp; 0: to the end (overrides "
+                  "replay.end_s)")
+      ->check(CLI::Range(0.0, 1e7));
   sub->add_option("--map", args->map, "continue a saved map (map persistence, issue 7)");
   sub->add_flag("--read-only", args->read_only, "only read and count every message (no mapping)");
   sub->add_option("--debug-stereo", args->debug_stereo,
@@ -43,7 +55,15 @@ void register_replay(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(1, 100000));
   sub->callback([&ctx, args] {
     if (!args->read_only && args->out.empty()) throw CLI::RequiredError("--out");
-    ctx.run = [args](const config::Config& cfg) {
+    ctx.run = [args](const config::Config& file_cfg) {
+      config::Config cfg = file_cfg;
+      if (args->start_s >= 0.0) cfg.replay.start_s = args->start_s;
+      if (args->end_s >= 0.0) cfg.replay.end_s = args->end_s;
+      if (cfg.replay.end_s > 0.0 && cfg.replay.end_s <= cfg.replay.start_s) {
+        throw std::runtime_error(fmt::format("replay window: the end ({} s, --end or replay.end_s) must be after "
+                                             "the start ({} s, --start or replay.start_s), or 0 for the log's end",
+                                             cfg.replay.end_s, cfg.replay.start_s));
+      }
       const bool tty = stderr_is_tty();
       if (args->read_only) {
         namespace rp = drivers::replay;

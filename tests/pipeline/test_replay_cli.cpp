@@ -1,5 +1,5 @@
 // `evigrid replay` as a user runs it: bit-identical outputs for --threads 1 and 2, and SIGINT
-// mid-run finishes the frames in flight, writes the outputs and exits 0.
+// mid-run finishes the frames in flight, writes the outputs and exits 0; --start/--end replay a window.
 #include <signal.h>
 #include <unistd.h>
 
@@ -79,6 +79,37 @@ TEST_F(ReplayCli, SigintFinishesFramesInFlightWritesOutputsAndExitsZero) {
   for (std::string line; std::getline(traj, line);) ++rows;
   EXPECT_GE(rows, 1U) << "the trajectory file is written (with its header) even when interrupted";
   EXPECT_LT(rows, 1U + 57U) << "the replay stopped early";
+}
+
+TEST_F(ReplayCli, StartAndEndReplayOnlyThatWindowOfTheLog) {
+  const fs::path out = dir_ / "window";
+  const pid_t pid = spawn_cli({"replay", (dir_ / "log").string(), "--out", out.string(), "--start", "0.5", "--end",
+                               "1.5", "--config", (dir_ / "small.yaml").string()},
+                              dir_ / "window.log");
+  ASSERT_EQ(wait_exit(pid), 0) << file_bytes(dir_ / "window.log");
+  const auto rows = ::evigrid::test::read_csv(out / "trajectory.csv");
+  ASSERT_GT(rows.size(), 10U) << "header and the units of one second of log";
+  const std::int64_t start = kT0 + 500'000, end = kT0 + 1'500'000;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::int64_t t = std::stoll(rows[i].at(0));
+    EXPECT_GE(t, start) << "row " << i;
+    EXPECT_LE(t, end) << "row " << i;
+  }
+  // Nothing inside the window is lost at its edges: the first and last units lie within one
+  // laser period (80 ms) of them.
+  EXPECT_LT(std::stoll(rows[1].at(0)) - start, 80'000);
+  EXPECT_LT(end - std::stoll(rows.back().at(0)), 80'000);
+}
+
+TEST_F(ReplayCli, EndBeforeStartIsRefusedSayingWhichFlags) {
+  const pid_t pid = spawn_cli({"replay", (dir_ / "log").string(), "--out", (dir_ / "bad_window").string(), "--start",
+                               "1.5", "--end", "0.5", "--config", (dir_ / "small.yaml").string()},
+                              dir_ / "bad_window.log");
+  EXPECT_EQ(wait_exit(pid), 1);
+  const std::string log = file_bytes(dir_ / "bad_window.log");
+  EXPECT_NE(log.find("--end"), std::string::npos) << log;
+  EXPECT_NE(log.find("--start"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir_ / "bad_window" / "trajectory.csv"));
 }
 
 }  // namespace
