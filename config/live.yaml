@@ -353,3 +353,7 @@ record:
   duration_s: 0
   # Record the LD-MRS configured in section ldmrs. --ldmrs HOST[:PORT] overrides the address.
   ldmrs: true
+  # Record every frame of the CAN bus of section can (can.interface) to can/candump.log in the log
+  # folder, which `evigrid replay` decodes into odometry (replay.odometry_from_can). --can IFACE
+  # overrides the interface.
+  can: false

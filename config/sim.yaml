@@ -81,6 +81,10 @@ replay:
   # source time, fed to the poses (dead reckoning across INS gaps) and the life-long layer's speed
   # like CAN odometry on the vehicle (drivers/replay/vo_odometry.hpp).
   odometry_from_vo: true
+  # Replay can/candump.log (when the log has it: `evigrid record --can`, or a `candump -l` file put
+  # there) as odometry instead of vo/vo.csv, decoded with the can section's signals (can.odometry;
+  # default: the LD-MRS ego-motion frames 0x303/0x306), as `evigrid run` decodes the live bus.
+  odometry_from_can: true
 
 poses:
   # Two INS fixes further apart than this bound a gap: a frame inside it has no pose and is skipped

@@ -1,8 +1,10 @@
-// `evigrid record --out DIR [--ldmrs HOST[:PORT]] [--duration S]`: writes live sensors as a
-// RobotCar-format log (ldmrs/<ts>.bin + ldmrs.timestamps, extrinsics/ and models/) that
-// `evigrid replay` reads back. Each live stream is a driver thread publishing into a sink that
-// writes to one shared RobotcarWriter; new streams (camera, CAN) add a sink and a driver here.
+// `evigrid record --out DIR [--ldmrs HOST[:PORT]] [--camera LEFT,RIGHT] [--can IFACE] [--duration S]`:
+// writes live sensors as a RobotCar-format log (ldmrs/<ts>.bin + ldmrs.timestamps, stereo/ +
+// stereo.timestamps, extrinsics/ and models/; the CAN bus as can/candump.log) that `evigrid replay`
+// reads back. Each live stream is a driver thread publishing into a sink that writes to one shared
+// RobotcarWriter; the CAN thread writes its own candump log.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -12,6 +14,8 @@
 #include <Eigen/Core>
 #include <spdlog/spdlog.h>
 
+#include "drivers/can/candump_log.hpp"
+#include "drivers/can/socketcan_driver.hpp"
 #include "drivers/gige/stereo_driver.hpp"
 #include "drivers/ldmrs/client.hpp"
 #include "drivers/record/robotcar_writer.hpp"
@@ -28,6 +32,7 @@ struct RecordArgs {
   std::string out;
   std::string ldmrs;          // HOST[:PORT]; empty: from the config
   std::string camera;         // LEFT,RIGHT (or one device for side_by_side); empty: section camera
+  std::string can;            // SocketCAN interface; empty: record.can with can.interface
   double duration_s = -1.0;   // < 0: from the config
 };
 
@@ -145,11 +150,19 @@ int run_record(const config::Config& cfg, const RecordArgs& a) {
     parse_camera_devices(a.camera, cc);
     record_camera = true;
   }
+  drivers::can::CanConfig canc = cfg.can;
+  bool record_can = rc.can;
+  if (!a.can.empty()) canc.interface = a.can;
   // Sensors named on the command line are exactly the ones recorded.
-  if (!a.camera.empty() && a.ldmrs.empty()) rc.ldmrs = false;
-  if (!a.ldmrs.empty() && a.camera.empty()) record_camera = false;
-  if (!rc.ldmrs && !record_camera) {
-    std::fprintf(stderr, "evigrid record: nothing to record (give --ldmrs HOST[:PORT], --camera LEFT,RIGHT or set record.ldmrs)\n");
+  if (!a.ldmrs.empty() || !a.camera.empty() || !a.can.empty()) {
+    rc.ldmrs = !a.ldmrs.empty();
+    record_camera = !a.camera.empty();
+    record_can = !a.can.empty();
+  }
+  if (!rc.ldmrs && !record_camera && !record_can) {
+    std::fprintf(stderr,
+                 "evigrid record: nothing to record (give --ldmrs HOST[:PORT], --camera LEFT,RIGHT, --can IFACE or "
+                 "set record.ldmrs / record.can)\n");
     return 2;
   }
   block_stop_signals();
@@ -163,6 +176,16 @@ int run_record(const config::Config& cfg, const RecordArgs& a) {
   }
   drivers::record::write_robotcar_calibration(a.out, ldmrs_extrinsics);
 
+  // The CAN bus first: a missing interface stops the recording before any other sensor starts.
+  std::optional<drivers::can::CandumpWriter> can_log;
+  std::optional<drivers::can::SocketCanDriver> can_bus;
+  if (record_can) {
+    can_bus.emplace(canc, nullptr);
+    can_log.emplace(std::filesystem::path(a.out) / drivers::can::kLogCandumpFile, canc.interface);
+    can_bus->set_frame_tap([&can_log](const drivers::can::CanFrame& f) { can_log->write(f); });
+    can_bus->start();  // throws naming the interface when it does not exist
+    spdlog::info("record: CAN {} -> {}", canc.interface, can_log->file().string());
+  }
   LdmrsSink ldmrs_sink(writer);
   std::optional<drivers::ldmrs::LdmrsClient> ldmrs;
   if (rc.ldmrs) {
@@ -183,7 +206,18 @@ int run_record(const config::Config& cfg, const RecordArgs& a) {
   wait_for_stop_signal(std::chrono::duration<double>(rc.duration_s), [&] { return writer.error().has_value(); });
   if (ldmrs) ldmrs->stop();
   if (camera) camera->stop();
+  if (can_bus) can_bus->stop();
+  if (can_log) can_log->close();
   writer.close();
+
+  if (can_log) {
+    const drivers::can::CanCounters c = can_bus->counters();
+    std::printf("recorded %llu CAN frames to %s (%llu lost; %llu read errors, %llu bus error frames, %llu LD-MRS "
+                "status frames)\n",
+                static_cast<unsigned long long>(can_log->written()), can_log->file().c_str(),
+                static_cast<unsigned long long>(can_log->lost()), static_cast<unsigned long long>(can_bus->read_errors()),
+                static_cast<unsigned long long>(c.error_frames), static_cast<unsigned long long>(c.ldmrs_status_frames));
+  }
 
   if (camera) {
     const drivers::gige::StereoDriverCounters s = camera->counters();
@@ -208,6 +242,10 @@ int run_record(const config::Config& cfg, const RecordArgs& a) {
     std::fprintf(stderr, "evigrid record: %s\n", e->c_str());
     return 1;
   }
+  if (can_log && can_log->error()) {
+    std::fprintf(stderr, "evigrid record: %s\n", can_log->error()->c_str());
+    return 1;
+  }
   if (camera && stereo_sink.written() == 0) {
     std::fprintf(stderr, "evigrid record: no stereo pair was recorded (do both cameras deliver frames?)\n");
     return 1;
@@ -226,6 +264,8 @@ void register_record(CLI::App& app, Context& ctx) {
   sub->add_option("--camera", args->camera,
                   "record the GigE Vision stereo camera LEFT,RIGHT (device ids, serials or addresses; overrides "
                   "camera.left/right). Sensors named on the command line are the ones recorded");
+  sub->add_option("--can", args->can,
+                  "record the SocketCAN interface IFACE to can/candump.log (overrides can.interface and record.can)");
   sub->add_option("--duration", args->duration_s, "stop after S seconds (0: until SIGINT/SIGTERM; overrides record.duration_s)")
       ->check(CLI::Range(0.0, 1e7));
   sub->callback([&ctx, args] {

@@ -68,7 +68,7 @@ void register_replay(CLI::App& app, Context& ctx) {
       if (args->read_only) {
         namespace rp = drivers::replay;
         rp::RobotcarLog log = rp::RobotcarLog::open(args->log, rp::log_options(cfg.replay));
-        rp::ReplayOptions ro = rp::replay_options(cfg.replay, log);
+        rp::ReplayOptions ro = rp::replay_options(cfg.replay, log, &cfg.can);
         if (args->realtime) ro.paced = true;
         if (args->speed > 0.0) ro.speed = args->speed;
         const ReplayPassResult r = run_reading_pass(log, ro, stderr, tty);

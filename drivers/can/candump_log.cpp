@@ -1,13 +1,18 @@
 // candump -l log parsing.
 #include "drivers/can/candump_log.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
 
+#include "drivers/can/frame_handler.hpp"
 #include "drivers/common/text_fields.hpp"
+#include "evigrid/publisher.hpp"
 
 namespace evigrid::drivers::can {
 
@@ -157,6 +162,55 @@ CandumpStats read_candump_log(const std::filesystem::path& file, const std::stri
   }
   if (in.bad()) throw std::runtime_error(file.string() + ": read error after line " + std::to_string(stats.lines));
   return stats;
+}
+
+CandumpWriter::CandumpWriter(const std::filesystem::path& file, std::string interface, std::uint32_t flush_every)
+    : file_(file), interface_(std::move(interface)), flush_every_(std::max<std::uint32_t>(1, flush_every)) {
+  std::error_code ec;
+  if (file_.has_parent_path()) std::filesystem::create_directories(file_.parent_path(), ec);
+  out_.open(file_, std::ios::out | std::ios::trunc);
+  if (!out_) {
+    throw std::runtime_error(file_.string() + ": cannot create the candump log (" + std::strerror(errno) + ")");
+  }
+}
+
+void CandumpWriter::fail(const char* what) {
+  if (!error_) error_ = file_.string() + ": " + what + " (" + std::strerror(errno) + ")";
+}
+
+bool CandumpWriter::write(const CanFrame& frame) {
+  if (error_) {
+    ++lost_;
+    return false;
+  }
+  out_ << format_candump_line(frame, interface_) << '\n';
+  ++written_;
+  if (written_ % flush_every_ == 0) out_.flush();
+  if (!out_) {
+    fail("write failed");
+    ++lost_;
+    return false;
+  }
+  return true;
+}
+
+bool CandumpWriter::close() {
+  if (!out_.is_open()) return !error_;
+  out_.flush();
+  if (!out_) fail("write failed");
+  out_.close();
+  if (out_.fail() && !error_) fail("close failed");
+  return !error_;
+}
+
+CandumpOdometry odometry_from_candump(const std::filesystem::path& file, const CanConfig& config) {
+  RecordingPublisher<Odometry> pub;
+  CanFrameHandler handler(config, &pub, "candump:" + file.filename().string());
+  CandumpOdometry out;
+  out.stats = read_candump_log(file, "", [&](const CanFrame& f) { handler.handle(f); });
+  out.odometry.reserve(pub.size());
+  for (const auto& m : pub.messages()) out.odometry.push_back(*m);
+  return out;
 }
 
 }  // namespace evigrid::drivers::can

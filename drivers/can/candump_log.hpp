@@ -5,12 +5,16 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "drivers/can/can_config.hpp"
 #include "drivers/can/can_frame.hpp"
+#include "evigrid/messages.hpp"
 
 namespace evigrid::drivers::can {
 
@@ -32,5 +36,46 @@ struct CandumpStats {
 /// interface name (empty: all). Throws std::runtime_error naming the file when it cannot be read.
 CandumpStats read_candump_log(const std::filesystem::path& file, const std::string& interface,
                               const std::function<void(const CanFrame&)>& on_frame);
+
+/// Where a recorded log keeps its CAN bus (`evigrid record --can`, or a `candump -l` file put
+/// there), relative to the log folder. An evigrid addition to the RobotCar layout.
+inline constexpr std::string_view kLogCandumpFile = "can/candump.log";
+
+/// Appends frames to a `candump -l` log as the driver thread reads them. The file and its folder
+/// are created (an existing file is replaced); lines are flushed every `flush_every` frames and at
+/// close(). One thread writes; read the counts after it has stopped.
+class CandumpWriter {
+ public:
+  /// Throws std::runtime_error naming the file when it cannot be created.
+  CandumpWriter(const std::filesystem::path& file, std::string interface, std::uint32_t flush_every = 64);
+  /// Appends one line; false when the file can no longer be written (error() says why, the frame
+  /// is counted in lost()).
+  bool write(const CanFrame& frame);
+  /// Flushes and closes; false (error() set) when the data did not reach the file.
+  bool close();
+  [[nodiscard]] std::uint64_t written() const { return written_; }
+  [[nodiscard]] std::uint64_t lost() const { return lost_; }
+  [[nodiscard]] const std::optional<std::string>& error() const { return error_; }
+  [[nodiscard]] const std::filesystem::path& file() const { return file_; }
+
+ private:
+  void fail(const char* what);
+  std::filesystem::path file_;
+  std::string interface_;
+  std::uint32_t flush_every_;
+  std::ofstream out_;
+  std::uint64_t written_ = 0;
+  std::uint64_t lost_ = 0;
+  std::optional<std::string> error_;
+};
+
+/// The odometry a SocketCanDriver with `config` publishes for the frames of a candump log (every
+/// interface in the file), in file order, seq from 0; and the reader's counts.
+struct CandumpOdometry {
+  std::vector<Odometry> odometry;
+  CandumpStats stats;
+};
+/// Throws std::runtime_error naming the file when it cannot be read.
+CandumpOdometry odometry_from_candump(const std::filesystem::path& file, const CanConfig& config);
 
 }  // namespace evigrid::drivers::can

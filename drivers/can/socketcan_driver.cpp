@@ -112,7 +112,10 @@ void SocketCanDriver::run(const std::stop_token& stop) {
   CanFrame frame;
   while (!stop.stop_requested()) {
     try {
-      if (socket_->read(frame, 100)) handler_.handle(frame);
+      if (socket_->read(frame, 100)) {
+        if (tap_) tap_(frame);
+        handler_.handle(frame);
+      }
     } catch (const std::exception& e) {
       read_errors_.fetch_add(1);
       spdlog::error("{} (retrying in 1 s)", e.what());

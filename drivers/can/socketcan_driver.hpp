@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <stop_token>
 #include <string>
@@ -37,6 +38,9 @@ class SocketCanDriver {
  public:
   SocketCanDriver(CanConfig config, Publisher<Odometry>* odometry);
   ~SocketCanDriver();
+  /// Called on the driver thread with every frame read, before it is decoded (evigrid record's
+  /// candump log). Set before start().
+  void set_frame_tap(std::function<void(const CanFrame&)> tap) { tap_ = std::move(tap); }
   /// Opens the interface (throws naming it when it does not exist) and starts the thread.
   void start();
   void stop();
@@ -47,6 +51,7 @@ class SocketCanDriver {
   void run(const std::stop_token& stop);
   CanConfig config_;
   CanFrameHandler handler_;
+  std::function<void(const CanFrame&)> tap_;
   std::unique_ptr<SocketCan> socket_;
   std::atomic<std::uint64_t> read_errors_{0};
   std::jthread thread_;

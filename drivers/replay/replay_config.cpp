@@ -1,6 +1,13 @@
 // Config section `replay` to reader and driver options.
 #include "drivers/replay/replay_config.hpp"
 
+#include <filesystem>
+#include <utility>
+
+#include <spdlog/spdlog.h>
+
+#include "drivers/can/candump_log.hpp"
+
 namespace evigrid::drivers::replay {
 
 RobotcarLog::Options log_options(const ReplayConfig& c) {
@@ -11,7 +18,7 @@ RobotcarLog::Options log_options(const ReplayConfig& c) {
   return o;
 }
 
-ReplayOptions replay_options(const ReplayConfig& c, const RobotcarLog& log) {
+ReplayOptions replay_options(const ReplayConfig& c, const RobotcarLog& log, const can::CanConfig* can) {
   ReplayOptions o;
   o.paced = c.realtime;
   o.speed = c.speed;
@@ -19,6 +26,16 @@ ReplayOptions replay_options(const ReplayConfig& c, const RobotcarLog& log) {
   if (const std::optional<Timestamp> first = log.first_stamp()) {
     if (c.start_s > 0.0) o.start = *first + seconds_to_micros(c.start_s);
     if (c.end_s > 0.0) o.end = *first + seconds_to_micros(c.end_s);
+  }
+  const std::filesystem::path candump = log.folder() / can::kLogCandumpFile;
+  if (can != nullptr && c.odometry_from_can && std::filesystem::exists(candump)) {
+    can::CandumpOdometry d = can::odometry_from_candump(candump, *can);
+    spdlog::info("{}: {} CAN frames ({} malformed, skipped) -> {} odometry samples, replayed instead of vo/vo.csv",
+                 candump.string(), d.stats.frames, d.stats.malformed, d.odometry.size());
+    if (d.odometry.empty()) {
+      spdlog::warn("{}: no odometry decoded: do can.odometry's signal ids match the recorded bus?", candump.string());
+    }
+    o.can_odometry = std::move(d.odometry);
   }
   return o;
 }

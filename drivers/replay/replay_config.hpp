@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "drivers/can/can_config.hpp"
 #include "drivers/replay/replay_driver.hpp"
 #include "drivers/replay/robotcar_reader.hpp"
 #include "evigrid/messages.hpp"
@@ -21,11 +22,15 @@ struct ReplayConfig {
   PixelFormat stereo_format = PixelFormat::kBayerGB8;  // what the stereo PNGs hold
   double ins_gap_warn_s = 0.1;  // INS rows further apart are reported as a gap
   bool odometry_from_vo = true; // vo/vo.csv (when present) replayed as odometry (vo_odometry.hpp)
+  bool odometry_from_can = true; // can/candump.log (when present) replayed as odometry instead of vo.csv
 };
 
 /// The reader options the section gives.
 RobotcarLog::Options log_options(const ReplayConfig& c);
-/// The driver options the section gives, the window placed relative to log.first_stamp().
-ReplayOptions replay_options(const ReplayConfig& c, const RobotcarLog& log);
+/// The driver options the section gives, the window placed relative to log.first_stamp(). With
+/// `can` (the config's `can` section) and odometry_from_can, a can/candump.log in the log folder is
+/// decoded with its signals into ReplayOptions::can_odometry (malformed lines counted and logged
+/// with file:line; a file that cannot be read throws naming it).
+ReplayOptions replay_options(const ReplayConfig& c, const RobotcarLog& log, const can::CanConfig* can = nullptr);
 
 }  // namespace evigrid::drivers::replay

@@ -57,8 +57,12 @@ ReplayDriver::ReplayDriver(RobotcarLog& log, SensorPublishers publishers, Replay
   if (options_.start && options_.end && *options_.end < *options_.start) {
     throw std::invalid_argument("replay: the end of the window is before its start");
   }
-  const bool odo = pubs_.odometry != nullptr && options_.odometry_from_vo;
-  if (odo) odometry_ = odometry_from_vo(log_.vo(), options_.yaw_rate_left_positive);
+  const bool odo = pubs_.odometry != nullptr && (options_.can_odometry || options_.odometry_from_vo);
+  if (odo && options_.can_odometry) {
+    odometry_.odometry = *options_.can_odometry;
+  } else if (odo) {
+    odometry_ = odometry_from_vo(log_.vo(), options_.yaw_rate_left_positive);
+  }
   if (odometry_.skipped > 0) {
     spdlog::warn("vo/vo.csv: {} rows with a non-increasing time span or a non-finite value not used as odometry",
                  odometry_.skipped);

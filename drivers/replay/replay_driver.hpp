@@ -4,8 +4,10 @@
 // Order: by timestamp; equal timestamps by the fixed stream order odometry, INS, LD-MRS, stereo (the
 // motion at a sensor's time is known before the frame that needs it), then by index within the
 // stream. The order depends on the log alone, so two replays publish identical sequences.
-// Odometry: the rows of vo/vo.csv turned into speed and yaw rate (vo_odometry.hpp), published
-// through the odometry publisher like CAN odometry on the vehicle (ReplayOptions::odometry_from_vo).
+// Odometry: the log's CAN recording (can/candump.log) decoded as the live CAN driver decodes the bus
+// (ReplayOptions::can_odometry), or else the rows of vo/vo.csv turned into speed and yaw rate
+// (vo_odometry.hpp, ReplayOptions::odometry_from_vo), published through the odometry publisher like
+// CAN odometry on the vehicle. One source, never both: their samples would interleave.
 // Unpaced: as fast as the consumer takes it — acquire() blocks in replay mode, nothing is dropped.
 // Paced: a message is released at its recorded time offset from the first released one, divided by
 // the speed factor (the slot is filled first, then published at its release time).
@@ -54,6 +56,10 @@ struct ReplayOptions {
   bool odometry_from_vo = true;
   /// The yaw-rate sign the odometry consumer expects (config poses.yaw_rate_left_positive).
   bool yaw_rate_left_positive = true;
+  /// Odometry decoded from the log's CAN recording (replay_options(): can/candump.log with the
+  /// `can` section's signals). When set it is replayed instead of vo/vo.csv: the vehicle's own
+  /// odometry, as `evigrid run` gets it live.
+  std::optional<std::vector<Odometry>> can_odometry;
 };
 
 /// Per-stream counts.
@@ -116,8 +122,8 @@ class ReplayDriver {
   /// Stamp of the last handled item (for progress displays); the schedule's first before that.
   [[nodiscard]] Timestamp current_stamp() const { return from_micros(current_us_.load(std::memory_order_relaxed)); }
   [[nodiscard]] const std::vector<ReplayItem>& schedule() const { return schedule_; }
-  /// The odometry replayed (from vo/vo.csv; empty without it or with odometry_from_vo off) and the
-  /// vo.csv rows refused by the conversion.
+  /// The odometry replayed (ReplayOptions::can_odometry, else vo/vo.csv; empty without either or
+  /// with odometry_from_vo off) and the vo.csv rows refused by the conversion.
   [[nodiscard]] const std::vector<Odometry>& odometry() const { return odometry_.odometry; }
   [[nodiscard]] std::uint64_t vo_rows_skipped() const { return odometry_.skipped; }
 

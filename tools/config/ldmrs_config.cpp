@@ -47,6 +47,7 @@ void read_ldmrs(ConfigNode node, drivers::ldmrs::LdmrsConfig& c) {
 void read_record(ConfigNode node, record::RecordConfig& c) {
   node.get("duration_s", c.duration_s, 0.0, 1e7);
   node.get("ldmrs", c.ldmrs);
+  node.get("can", c.can);
   node.finish();
 }
 

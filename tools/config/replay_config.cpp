@@ -28,6 +28,7 @@ void read_replay(ConfigNode node, drivers::replay::ReplayConfig& out) {
   }
   node.get("ins_gap_warn_s", out.ins_gap_warn_s, 0.001, 3600.0);
   node.get("odometry_from_vo", out.odometry_from_vo);
+  node.get("odometry_from_can", out.odometry_from_can);
   node.finish();
 }
 

@@ -44,7 +44,7 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
   });
 
   rp::RobotcarLog log = rp::RobotcarLog::open(o.log_dir, rp::log_options(cfg.replay));
-  rp::ReplayOptions ro = rp::replay_options(cfg.replay, log);
+  rp::ReplayOptions ro = rp::replay_options(cfg.replay, log, &cfg.can);
   if (o.realtime) ro.paced = *o.realtime;
   if (o.speed) ro.speed = *o.speed;
   ro.yaw_rate_left_positive = cfg.poses.yaw_rate_left_positive;  // VO odometry in the track's convention

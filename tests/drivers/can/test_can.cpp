@@ -1,7 +1,11 @@
 // CAN decoding: signals in both byte orders and signedness, candump logs, LD-MRS frames, the
 // frame handler's odometry, and the error for a missing interface.
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
+#include <vector>
 
 #include <net/if.h>
 
@@ -224,6 +228,84 @@ TEST_F(CandumpLog, MissingFileIsAnErrorNamingIt) {
   }
 }
 
+CanFrame stamped(CanFrame f, std::int64_t us) {
+  f.stamp = from_micros(us);
+  return f;
+}
+
+TEST_F(CandumpLog, WriterLinesReadBackAsTheSameFrames) {
+  const auto file = write("");
+  std::vector<CanFrame> frames;
+  frames.push_back(stamped(encode_ego_velocity(3.21), 1'436'509'052'249'713));
+  CanFrame ext;
+  ext.id = 0x18FEF100U;
+  ext.extended = true;
+  ext.len = 2;
+  ext.data[0] = 0x01;
+  ext.data[1] = 0xA2;
+  frames.push_back(stamped(ext, 1'436'509'052'250'000));
+  CanFrame rtr;
+  rtr.id = 0x321;
+  rtr.remote = true;
+  frames.push_back(stamped(rtr, 1'436'509'052'250'001));
+  CanFrame fd;
+  fd.id = 0x7FF;
+  fd.fd = true;
+  fd.len = 12;
+  for (std::uint8_t i = 0; i < 12; ++i) fd.data[i] = static_cast<std::uint8_t>(0xF0 + i);
+  frames.push_back(stamped(fd, 1'436'509'053'000'000));
+  {
+    CandumpWriter w(file, "can0", 2);
+    for (const CanFrame& f : frames) ASSERT_TRUE(w.write(f));
+    ASSERT_TRUE(w.close());
+    EXPECT_EQ(w.written(), frames.size());
+    EXPECT_EQ(w.lost(), 0U);
+  }
+  std::vector<CanFrame> back;
+  const CandumpStats stats = read_candump_log(file, "can0", [&](const CanFrame& f) { back.push_back(f); });
+  EXPECT_EQ(stats.malformed, 0U);
+  ASSERT_EQ(back.size(), frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    EXPECT_EQ(back[i].stamp, frames[i].stamp) << i;
+    EXPECT_EQ(back[i].id, frames[i].id) << i;
+    EXPECT_EQ(back[i].extended, frames[i].extended) << i;
+    EXPECT_EQ(back[i].remote, frames[i].remote) << i;
+    EXPECT_EQ(back[i].fd, frames[i].fd) << i;
+    ASSERT_EQ(back[i].len, frames[i].len) << i;
+    for (std::size_t k = 0; k < frames[i].len; ++k) EXPECT_EQ(back[i].data[k], frames[i].data[k]) << i << " byte " << k;
+  }
+}
+
+TEST_F(CandumpLog, WriterThatCannotCreateItsFileSaysWhichFile) {
+  const auto not_a_folder = write("a plain file");
+  const auto file = not_a_folder / "can" / "candump.log";
+  try {
+    CandumpWriter w(file, "can0");
+    FAIL() << "created " << file;
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(CandumpLog, OdometryFromCandumpIsWhatTheLiveDriverPublishes) {
+  const auto file = write(
+      "(5.000000) can0 303#02012C0000000000\n"   // 300 · 0.01 = 3 m/s (no yaw rate yet: nothing)
+      "(5.010000) can0 306#02FC180000000000\n"   // -0.1 rad/s -> (3, -0.1) at 5.01 s
+      "(5.020000) can0 303#zz\n"                 // malformed: counted and skipped
+      "(5.030000) can1 303#0201F40000000000\n"); // 500 · 0.01 = 5 m/s, any interface -> (5, -0.1)
+  const CandumpOdometry o = odometry_from_candump(file, CanConfig{});
+  EXPECT_EQ(o.stats.frames, 3U);
+  EXPECT_EQ(o.stats.malformed, 1U);
+  ASSERT_EQ(o.odometry.size(), 2U);
+  EXPECT_EQ(to_micros(o.odometry[0].stamp), 5'010'000);
+  EXPECT_DOUBLE_EQ(o.odometry[0].speed_mps, 3.0);
+  EXPECT_DOUBLE_EQ(o.odometry[0].yaw_rate_radps, -0.1);
+  EXPECT_EQ(to_micros(o.odometry[1].stamp), 5'030'000);
+  EXPECT_DOUBLE_EQ(o.odometry[1].speed_mps, 5.0);
+  EXPECT_EQ(o.odometry[1].seq, 1U);
+  EXPECT_THROW(odometry_from_candump("/nonexistent/candump.log", CanConfig{}), std::runtime_error);
+}
+
 TEST(SocketCan, MissingInterfaceIsAnErrorNamingIt) {
   try {
     SocketCan s("evicannope0");
@@ -248,6 +330,22 @@ TEST(SocketCan, LiveVirtualBusRoundTrip) {
   EgoMotionInput in;
   ASSERT_TRUE(decode_ego_motion(got, in));
   EXPECT_NEAR(*in.velocity_mps, 1.5, 1e-9);
+  // The driver thread hands every frame to its tap (evigrid record's candump log) and decodes it.
+  CanConfig cfg;
+  cfg.interface = "vcan0";
+  RecordingPublisher<Odometry> odo;
+  SocketCanDriver driver(cfg, &odo);
+  std::atomic<int> tapped{0};
+  driver.set_frame_tap([&](const CanFrame&) { tapped.fetch_add(1); });
+  driver.start();
+  for (int i = 0; i < 20 && tapped.load() < 2; ++i) {
+    tx.write(encode_ego_velocity(2.0));
+    tx.write(encode_ego_yaw_rate(0.05));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  driver.stop();
+  EXPECT_GE(tapped.load(), 2);
+  EXPECT_GE(odo.size(), 1U);
 }
 
 }  // namespace

@@ -17,7 +17,7 @@ TEST(LdmrsConfig, ValuesAreRead) {
       "ldmrs:\n  host: 10.0.0.2\n  port: 12003\n  scan_frequency_hz: 25\n  start_angle_deg: 30\n"
       "  end_angle_deg: -30\n  error_output: false\n  sync_clock: false\n  read_beam_tilt: false\n"
       "  data_timeout_s: 0\n  time_window_scans: 7\n  mounting:\n    enabled: true\n    x_m: 1.5\n"
-      "record:\n  duration_s: 12\n  ldmrs: false\n");
+      "record:\n  duration_s: 12\n  ldmrs: false\n  can: true\n");
   EXPECT_EQ(c.ldmrs.host, "10.0.0.2");
   EXPECT_EQ(c.ldmrs.port, 12003);
   EXPECT_EQ(c.ldmrs.scan_frequency_hz, 25.0);
@@ -32,6 +32,8 @@ TEST(LdmrsConfig, ValuesAreRead) {
   EXPECT_EQ(c.ldmrs.mounting.x_m, 1.5);
   EXPECT_EQ(c.record.duration_s, 12.0);
   EXPECT_FALSE(c.record.ldmrs);
+  EXPECT_TRUE(c.record.can);
+  EXPECT_FALSE(default_config().record.can);
 }
 
 TEST(LdmrsConfig, BadValuesNameFileLineAndKey) {

@@ -2,6 +2,8 @@
 // replay reader reads back with the points the emulator sent, within the 1 cm wire resolution.
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -78,6 +80,22 @@ TEST(LdmrsRecord, NothingToRecordIsAnError) {
     std::fclose(f);
   }
   EXPECT_EQ(run_cli("record --config " + cfg.string() + " --out " + (dir / "out").string() + " --duration 1 2>/dev/null"), 2);
+  fs::remove_all(dir);
+}
+
+TEST(CanRecord, MissingInterfaceStopsTheRecordingNamingIt) {
+  // No vcan here: the CAN path of `record` can only be shown to refuse what it cannot open, and
+  // to do so before any other sensor starts (the LD-MRS address below is never contacted).
+  const fs::path dir = fresh_dir("record_can");
+  fs::create_directories(dir);
+  const fs::path err = dir / "err.txt";
+  EXPECT_EQ(run_cli("record --out " + (dir / "out").string() + " --can evicannope0 --ldmrs 127.0.0.1:9 --duration 1 2>" +
+                    err.string()),
+            1);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("'evicannope0' does not exist"), std::string::npos) << text;
+  EXPECT_EQ(text.find("LD-MRS"), std::string::npos) << "the LD-MRS was started: " << text;
   fs::remove_all(dir);
 }
 

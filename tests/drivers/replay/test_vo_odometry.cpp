@@ -1,8 +1,12 @@
 // vo/vo.csv to odometry: hand-computed speed and yaw rate per row, the sign convention, skipped rows;
 // the replay driver publishes it through the odometry publisher in the merged order (odometry first
-// at equal stamps), and not at all with odometry_from_vo off.
+// at equal stamps), and not at all with odometry_from_vo off; a log's can/candump.log replayed as the
+// odometry instead (replay.odometry_from_can).
 #include <gtest/gtest.h>
 
+#include "drivers/can/candump_log.hpp"
+#include "drivers/can/ldmrs_can.hpp"
+#include "drivers/replay/replay_config.hpp"
 #include "drivers/replay/replay_driver.hpp"
 #include "drivers/replay/vo_odometry.hpp"
 #include "tests/drivers/replay/log_fixture.hpp"
@@ -136,6 +140,66 @@ TEST(VoOdometry, OffByOptionOrWithoutAnOdometryPublisher) {
   ReplayDriver d_none(log, SensorPublishers{nullptr, nullptr, &ins, nullptr}, {});
   EXPECT_EQ(d_none.counts()[ReplayStream::kOdometry].scheduled, 0U);
   EXPECT_TRUE(d_none.odometry().empty());
+}
+
+/// can/candump.log of the small log: the LD-MRS ego-motion frames (the `can` section's default
+/// signals) giving 3 m/s, 0.2 rad/s at 30 ms and 4 m/s at 50 ms.
+void write_candump(const fs::path& dir) {
+  std::string text;
+  const auto line = [&](can::CanFrame f, std::int64_t offset_us) {
+    f.stamp = from_micros(kT0us + offset_us);
+    text += can::format_candump_line(f, "can0") + "\n";
+  };
+  line(can::encode_ego_velocity(3.0), 25'000);
+  line(can::encode_ego_yaw_rate(0.2), 30'000);
+  line(can::encode_ego_velocity(4.0), 50'000);
+  fs::create_directories(dir / "can");
+  testing::write_text(dir / can::kLogCandumpFile, text);
+}
+
+TEST(CanOdometry, ALogsCandumpIsReplayedAsTheOdometryInsteadOfVo) {
+  TempDir dir("can_odo_replay");
+  write_small_log(dir.path);
+  write_candump(dir.path);
+  RobotcarLog log = RobotcarLog::open(dir.path);
+  const can::CanConfig can_cfg;
+  const ReplayOptions ro = replay_options(ReplayConfig{}, log, &can_cfg);
+  ASSERT_TRUE(ro.can_odometry.has_value());
+  std::vector<Item> order;
+  OrderPublisher<Odometry> odo(order, ReplayStream::kOdometry);
+  ReplayDriver driver(log, SensorPublishers{nullptr, nullptr, nullptr, &odo}, ro);
+  while (driver.step()) {
+  }
+  const std::vector<Item> expected = {{ReplayStream::kOdometry, 30'000}, {ReplayStream::kOdometry, 50'000}};
+  EXPECT_EQ(order, expected) << "the CAN samples only, none of vo.csv's";
+  ASSERT_EQ(odo.inner().messages().size(), 2U);
+  EXPECT_NEAR(odo.inner().messages()[0]->speed_mps, 3.0, 1e-9);
+  EXPECT_NEAR(odo.inner().messages()[0]->yaw_rate_radps, 0.2, 1e-9);
+  EXPECT_NEAR(odo.inner().messages()[1]->speed_mps, 4.0, 1e-9);
+  EXPECT_EQ(driver.vo_rows_skipped(), 0U);
+}
+
+TEST(CanOdometry, OffByOptionOrWithoutTheCanSectionVoIsUsed) {
+  TempDir dir("can_odo_off");
+  write_small_log(dir.path);
+  write_candump(dir.path);
+  RobotcarLog log = RobotcarLog::open(dir.path);
+  ReplayConfig off;
+  off.odometry_from_can = false;
+  const can::CanConfig can_cfg;
+  EXPECT_FALSE(replay_options(off, log, &can_cfg).can_odometry.has_value());
+  EXPECT_FALSE(replay_options(ReplayConfig{}, log).can_odometry.has_value());
+  std::vector<Item> order;
+  OrderPublisher<Odometry> odo(order, ReplayStream::kOdometry);
+  ReplayDriver driver(log, SensorPublishers{nullptr, nullptr, nullptr, &odo}, replay_options(off, log, &can_cfg));
+  while (driver.step()) {
+  }
+  EXPECT_EQ(odo.inner().messages().size(), 3U) << "vo.csv's three rows";
+  // A log without can/candump.log: nothing to decode, vo.csv as before.
+  TempDir plain("can_odo_none");
+  write_small_log(plain.path);
+  RobotcarLog plain_log = RobotcarLog::open(plain.path);
+  EXPECT_FALSE(replay_options(ReplayConfig{}, plain_log, &can_cfg).can_odometry.has_value());
 }
 
 }  // namespace
