@@ -36,10 +36,8 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   if (o.can) cfg.can.interface = *o.can;
   if (!o.ldmrs && !o.camera) throw std::invalid_argument("evigrid run: give at least --ldmrs HOST or --camera LEFT,RIGHT");
 
-  std::atomic<MappingSession*> session_for_signal{nullptr};
-  SignalWatcher signals([&session_for_signal] {
-    if (MappingSession* s = session_for_signal.load()) s->request_stop();
-  });
+  StopTarget stop_target;
+  SignalWatcher signals([&stop_target] { stop_target.request_stop(); });
 
   SensorSetup sensors;
   // With the driver's mounting on, scans arrive in the vehicle frame; otherwise in the scanner
@@ -56,7 +54,7 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   MappingSession session(cfg, pipeline::Mode::kLive, sensors, o.out_dir);
   if (o.map_file) session.continue_from(*o.map_file);
   session.start();
-  session_for_signal.store(&session);
+  StopTarget::Attachment attached = stop_target.attach(session);
   pipeline::Pipeline& p = session.pipeline();
 
   std::unique_ptr<drivers::ldmrs::LdmrsClient> ldmrs;
@@ -88,7 +86,7 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   });
   p.wait();
   stopper.join();
-  session_for_signal.store(nullptr);
+  attached.release();
   session.finish();
   return 0;
 }

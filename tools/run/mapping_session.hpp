@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <thread>
 
@@ -95,6 +96,45 @@ class SignalWatcher {
   std::atomic<bool> done_{false};
   std::atomic<bool> signalled_{false};
   std::thread thread_;
+};
+
+/// The session a SignalWatcher stops. attach() points it at a running session until the returned
+/// guard is released or destroyed (declare the guard after the session, so it goes first). A mutex,
+/// not an atomic pointer: a stop request already running on the watcher thread completes before
+/// the target can be cleared, and so before the session is destroyed.
+class StopTarget {
+ public:
+  class Attachment {
+   public:
+    explicit Attachment(StopTarget& t) : target_(&t) {}
+    Attachment(const Attachment&) = delete;
+    Attachment& operator=(const Attachment&) = delete;
+    ~Attachment() { release(); }
+    void release() {
+      if (target_ != nullptr) target_->set(nullptr);
+      target_ = nullptr;
+    }
+
+   private:
+    StopTarget* target_;
+  };
+  /// From the watcher thread: stops the attached session, if any.
+  void request_stop() {
+    std::lock_guard lock(mutex_);
+    if (session_ != nullptr) session_->request_stop();
+  }
+  [[nodiscard]] Attachment attach(MappingSession& s) {
+    set(&s);
+    return Attachment(*this);
+  }
+
+ private:
+  void set(MappingSession* s) {
+    std::lock_guard lock(mutex_);
+    session_ = s;
+  }
+  std::mutex mutex_;
+  MappingSession* session_ = nullptr;
 };
 
 }  // namespace evigrid::cli

@@ -38,10 +38,8 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
                ReplayRunStats* stats) {
   namespace rp = drivers::replay;
   // Signals are blocked in every thread from here on and taken by the watcher.
-  std::atomic<MappingSession*> session_for_signal{nullptr};
-  SignalWatcher signals([&session_for_signal] {
-    if (MappingSession* s = session_for_signal.load()) s->request_stop();
-  });
+  StopTarget stop_target;
+  SignalWatcher signals([&stop_target] { stop_target.request_stop(); });
 
   rp::RobotcarLog log = rp::RobotcarLog::open(o.log_dir, rp::log_options(cfg.replay));
   rp::ReplayOptions ro = rp::replay_options(cfg.replay, log, &cfg.can);
@@ -59,7 +57,7 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
     session.add_sink(debug_stereo.get());
   }
   session.start();
-  session_for_signal.store(&session);
+  StopTarget::Attachment attached = stop_target.attach(session);
   if (signals.signalled()) session.request_stop();
 
   // Odometry: vo/vo.csv when the log has it (replay.odometry_from_vo), as CAN feeds it on the vehicle.
@@ -89,7 +87,7 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
           to_seconds(driver.schedule().back().stamp - driver.schedule().front().stamp);
     }
   }
-  session_for_signal.store(nullptr);
+  attached.release();
   if (progress_out != nullptr) print_replay_counts(progress_out, log, driver.counts());
   session.finish();
   if (signals.signalled()) spdlog::info("stopped by signal after {} of {} log items", driver.processed(), driver.total());
