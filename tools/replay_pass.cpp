@@ -76,9 +76,15 @@ void print_replay_counts(std::FILE* out, const rp::RobotcarLog& log, const rp::R
   row(rp::ReplayStream::kIns, log.ins_stats());
   row(rp::ReplayStream::kLdmrs, log.ldmrs_stats());
   row(rp::ReplayStream::kStereo, log.stereo_stats());
-  if (counts[rp::ReplayStream::kOdometry].scheduled > 0) row(rp::ReplayStream::kOdometry, log.vo_stats());
-  std::fprintf(out, "ins gaps (> replay.ins_gap_warn_s): %llu; vo rows: %zu%s\n",
+  // CAN odometry: its malformed candump lines were counted and logged when the file was decoded.
+  if (counts[rp::ReplayStream::kOdometry].scheduled > 0) {
+    row(rp::ReplayStream::kOdometry, counts.odometry_from_can ? rp::StreamStats{} : log.vo_stats());
+  }
+  std::fprintf(out, "ins gaps (> replay.ins_gap_warn_s): %llu; vo rows: %zu; odometry from %s%s\n",
                static_cast<unsigned long long>(log.ins_gaps()), log.vo().size(),
+               counts.odometry_from_can                              ? "can/candump.log"
+               : counts[rp::ReplayStream::kOdometry].scheduled > 0 ? "vo/vo.csv"
+                                                                     : "nowhere (none replayed)",
                counts.stopped_early ? "; stopped before the end" : "");
 }
 

@@ -195,6 +195,7 @@ ReplayCounts ReplayDriver::counts() const {
   }
   out.processed = processed_.load(std::memory_order_relaxed);
   out.stopped_early = stopped_early_.load(std::memory_order_relaxed);
+  out.odometry_from_can = options_.can_odometry.has_value();
   return out;
 }
 

@@ -73,6 +73,7 @@ struct ReplayCounts {
   std::array<ReplayStreamCounts, kReplayStreamCount> streams{};
   std::uint64_t processed = 0;  // items handled (published or skipped)
   bool stopped_early = false;   // stop requested or a publisher shut down
+  bool odometry_from_can = false;  // the odometry stream is ReplayOptions::can_odometry, not vo.csv
   [[nodiscard]] const ReplayStreamCounts& operator[](ReplayStream s) const {
     return streams[static_cast<std::size_t>(s)];
   }
