@@ -5,10 +5,7 @@
 // outputs are written, exit 0.
 #include <cstdio>
 #include <memory>
-#include <stdexcept>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "drivers/replay/replay_config.hpp"
 #include "tools/cli_common.hpp"
@@ -59,11 +56,7 @@ void register_replay(CLI::App& app, Context& ctx) {
       config::Config cfg = file_cfg;
       if (args->start_s >= 0.0) cfg.replay.start_s = args->start_s;
       if (args->end_s >= 0.0) cfg.replay.end_s = args->end_s;
-      if (cfg.replay.end_s > 0.0 && cfg.replay.end_s <= cfg.replay.start_s) {
-        throw std::runtime_error(fmt::format("replay window: the end ({} s, --end or replay.end_s) must be after "
-                                             "the start ({} s, --start or replay.start_s), or 0 for the log's end",
-                                             cfg.replay.end_s, cfg.replay.start_s));
-      }
+      // replay_options() refuses a window whose end is not after its start.
       const bool tty = stderr_is_tty();
       if (args->read_only) {
         namespace rp = drivers::replay;

@@ -2,8 +2,10 @@
 #include "drivers/replay/replay_config.hpp"
 
 #include <filesystem>
+#include <stdexcept>
 #include <utility>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "drivers/can/candump_log.hpp"
@@ -19,6 +21,12 @@ RobotcarLog::Options log_options(const ReplayConfig& c) {
 }
 
 ReplayOptions replay_options(const ReplayConfig& c, const RobotcarLog& log, const can::CanConfig* can) {
+  // The config reader refuses this with file and line; flags (--start/--end) bypass it.
+  if (c.end_s > 0.0 && c.end_s <= c.start_s) {
+    throw std::invalid_argument(fmt::format("replay window: the end ({} s, --end or replay.end_s) must be after the "
+                                            "start ({} s, --start or replay.start_s), or 0 for the log's end",
+                                            c.end_s, c.start_s));
+  }
   ReplayOptions o;
   o.paced = c.realtime;
   o.speed = c.speed;

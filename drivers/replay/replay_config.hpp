@@ -27,7 +27,8 @@ struct ReplayConfig {
 
 /// The reader options the section gives.
 RobotcarLog::Options log_options(const ReplayConfig& c);
-/// The driver options the section gives, the window placed relative to log.first_stamp(). With
+/// The driver options the section gives, the window placed relative to log.first_stamp() (an end_s
+/// not after start_s throws std::invalid_argument naming both keys and flags). With
 /// `can` (the config's `can` section) and odometry_from_can, a can/candump.log in the log folder is
 /// decoded with its signals into ReplayOptions::can_odometry (malformed lines counted and logged
 /// with file:line; a file that cannot be read throws naming it).

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -58,8 +59,10 @@ ReplayDriver::ReplayDriver(RobotcarLog& log, SensorPublishers publishers, Replay
     throw std::invalid_argument("replay: the end of the window is before its start");
   }
   const bool odo = pubs_.odometry != nullptr && (options_.can_odometry || options_.odometry_from_vo);
-  if (odo && options_.can_odometry) {
-    odometry_.odometry = *options_.can_odometry;
+  odometry_from_can_ = odo && options_.can_odometry.has_value();
+  if (odometry_from_can_) {
+    odometry_.odometry = std::move(*options_.can_odometry);  // one copy of a long drive's samples
+    options_.can_odometry.reset();
   } else if (odo) {
     odometry_ = odometry_from_vo(log_.vo(), options_.yaw_rate_left_positive);
   }
@@ -195,7 +198,7 @@ ReplayCounts ReplayDriver::counts() const {
   }
   out.processed = processed_.load(std::memory_order_relaxed);
   out.stopped_early = stopped_early_.load(std::memory_order_relaxed);
-  out.odometry_from_can = options_.can_odometry.has_value();
+  out.odometry_from_can = odometry_from_can_;
   return out;
 }
 

@@ -142,8 +142,9 @@ class ReplayDriver {
 
   RobotcarLog& log_;
   SensorPublishers pubs_;
-  ReplayOptions options_;
+  ReplayOptions options_;  // can_odometry moved into odometry_
   VoOdometry odometry_;
+  bool odometry_from_can_ = false;
   std::vector<ReplayItem> schedule_;
   std::array<std::uint64_t, kReplayStreamCount> scheduled_{};
   std::size_t next_ = 0;

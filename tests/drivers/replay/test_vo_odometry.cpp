@@ -177,6 +177,8 @@ TEST(CanOdometry, ALogsCandumpIsReplayedAsTheOdometryInsteadOfVo) {
   EXPECT_NEAR(odo.inner().messages()[0]->yaw_rate_radps, 0.2, 1e-9);
   EXPECT_NEAR(odo.inner().messages()[1]->speed_mps, 4.0, 1e-9);
   EXPECT_EQ(driver.vo_rows_skipped(), 0U);
+  EXPECT_TRUE(driver.counts().odometry_from_can);
+  ASSERT_EQ(driver.odometry().size(), 2U);
 }
 
 TEST(CanOdometry, OffByOptionOrWithoutTheCanSectionVoIsUsed) {
@@ -195,6 +197,17 @@ TEST(CanOdometry, OffByOptionOrWithoutTheCanSectionVoIsUsed) {
   while (driver.step()) {
   }
   EXPECT_EQ(odo.inner().messages().size(), 3U) << "vo.csv's three rows";
+  EXPECT_FALSE(driver.counts().odometry_from_can);
+  // A window whose end is not after its start (as --start/--end can set it) is refused by name.
+  ReplayConfig bad;
+  bad.start_s = 2.0;
+  bad.end_s = 1.0;
+  try {
+    (void)replay_options(bad, log);
+    FAIL() << "an end before the start was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("replay.end_s"), std::string::npos) << e.what();
+  }
   // A log without can/candump.log: nothing to decode, vo.csv as before.
   TempDir plain("can_odo_none");
   write_small_log(plain.path);
