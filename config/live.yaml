@@ -263,6 +263,12 @@ temporal:
   # in which the camera looked at the cell and saw nothing there; while it lasts, laser free
   # evidence in the cell is discounted by it (global_map.hpp). In [0, 1].
   hidden_decay: 0.5
+  # How much each further camera frame's occupied evidence counts as new, gamma in [0, 1]: 1 is
+  # Dempster's rule over frames (the seed's GG = GG (+) FG: a small mass the matcher puts in the
+  # same wrong cell frame after frame becomes certain), 0 the cautious rule (a cell holds what the
+  # strongest single frame said; laser scans still accumulate). README "Camera frames are not
+  # independent" measures the trade-off on the default drive.
+  stereo_independence: 1.0
 
 lifelong:
   # Speed-scaled seconds a cell must be seen occupied (CO) before it is fixed (FO); each occupied

@@ -74,6 +74,7 @@ MapTile& GlobalMap::insert_tile(TileCoord c) {
     t->conflict_arrived.assign(g.cells(), 0.0F);
     t->conflict_left.assign(g.cells(), 0.0F);
     t->hidden.assign(g.cells(), 0.0F);
+    t->camera.assign(g.cells(), 1.0F);
     slot = std::move(t);
   }
   return *slot;
@@ -138,6 +139,45 @@ bool merge_cell(const Bba& prior, const Bba& evidence, const TemporalParams& par
   return false;
 }
 
+bool merge_cell(const Bba& prior, const Bba& evidence, float stereo_occ, float& camera_weight,
+                const TemporalParams& params, Bba& out, float& arrived, float& left) {
+  const float gamma = params.stereo_independence;
+  // Weights need m(Ω) > 0 on both sides (a dogmatic BBA has no simple-support decomposition) and a
+  // camera mass below 1; anything else, and γ = 1, is Dempster's rule.
+  if (!(gamma < 1.0F) || !(stereo_occ > 0.0F) || !(stereo_occ < 1.0F) || !(prior.omega > 0.0F) ||
+      !(evidence.omega > 0.0F)) {
+    const bool changed = merge_cell(prior, evidence, params, out, arrived, left);
+    if (changed && gamma < 1.0F) camera_weight = stereo_occ > 0.0F && stereo_occ < 1.0F ? 1.0F - stereo_occ : 1.0F;
+    return changed;
+  }
+  const float w_stereo = 1.0F - stereo_occ;
+  arrived = conflict_free_occ(prior, evidence);
+  left = conflict_occ_free(prior, evidence);
+  const Combination d = dempster(prior, evidence);
+  if (d.conflict > params.conflict_threshold || d.conflict >= 1.0F) {
+    out = saturate(evidence, params.mass_cap);
+    camera_weight = w_stereo;  // the cell starts again from this frame's camera evidence
+    return true;
+  }
+  const auto free_weight = [](const Bba& m) { return m.omega / (m.free + m.omega); };
+  const auto occ_weight = [](const Bba& m) { return m.omega / (m.occ + m.omega); };
+  // The evidence's occupied weight is the laser's times the camera's (Dempster in weights).
+  const float w_laser = std::min(1.0F, occ_weight(evidence) / w_stereo);
+  // The camera's weight in the cell: the strongest frame's (γ = 0) up to the product of all (γ = 1).
+  const float c = std::max(camera_weight, kMinCameraWeight);
+  const float lo = std::min(c, w_stereo);
+  const float c_new = std::max(gamma > 0.0F ? lo * std::pow(std::max(c, w_stereo), gamma) : lo, kMinCameraWeight);
+  camera_weight = c_new;
+  const float w_occ = occ_weight(prior) * w_laser * (c_new / c);
+  const float w_free = free_weight(prior) * free_weight(evidence);
+  // F^w_free ⊕ O^w_occ.
+  const float kept = 1.0F - (1.0F - w_free) * (1.0F - w_occ);
+  if (!(kept > 0.0F)) return merge_cell(prior, evidence, params, out, arrived, left);
+  out = saturate(Bba{0.0F, (1.0F - w_free) * w_occ / kept, w_free * (1.0F - w_occ) / kept, w_free * w_occ / kept},
+                 params.mass_cap);
+  return false;
+}
+
 namespace {
 
 // The local cells [ix0, ix1] × [iy0, iy1] that hold evidence (min_evidence), or false when none
@@ -187,9 +227,12 @@ void narrow(double a, double d, double b0, double b1, std::int64_t& lo, std::int
 
 void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& world_T_vehicle,
                        const TemporalParams& params, MapLayer layer, MergeReport& report,
-                       std::span<const float> hidden) {
+                       std::span<const float> hidden, std::span<const float> stereo_occ) {
   const bool with_hidden = layer == MapLayer::kFused;
   const bool hidden_given = with_hidden && hidden.size() == local.cells();
+  const bool camera_rule = params.stereo_independence < 1.0F;
+  const bool stereo_given = camera_rule && layer == MapLayer::kFused && stereo_occ.size() == local.cells();
+  const bool stereo_layer = camera_rule && layer == MapLayer::kStereo;
   report.clear();
   report.layer = layer;
   const GridGeometry& lg = local.geometry();
@@ -265,6 +308,8 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
           const std::size_t li = lg.index(*lc);
           if (!(local_omega[li] < omega_limit)) continue;
           Bba ev = local.at(li);
+          // The camera's occupied mass in this evidence (before the hidden rule touches its free mass).
+          const float camera_occ = stereo_given ? stereo_occ[li] : (stereo_layer ? ev.occ : 0.0F);
           if (tile == nullptr) {
             tile = &map.insert_tile(tc);
             ++report.tiles_created;
@@ -275,6 +320,7 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
           }
           const std::size_t ti = static_cast<std::size_t>((gy - std::int64_t{ty} * n) * n + (gx - std::int64_t{tx} * n));
           EvidenceGrid& g = tile->layer(layer);
+          const Bba prior = g.at(ti);
           MergeReport::Cell cell;
           cell.tile_slot = static_cast<std::uint32_t>(report.tiles.size() - 1);
           cell.index = static_cast<std::uint32_t>(ti);
@@ -288,7 +334,11 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
             ev = discount_free_by_hidden(ev, h);
           }
           cell.evidence = ev;
-          cell.changed = merge_cell(g.at(ti), ev, params, cell.combined, cell.arrived, cell.left);
+          // The camera's weight in the cell: a plane of the fused layer; the stereo-only layer holds
+          // nothing but camera evidence, so its own occupied weight is that.
+          float stereo_weight = stereo_layer ? prior.omega / (prior.occ + prior.omega) : 1.0F;
+          float& camera_weight = layer == MapLayer::kFused ? tile->camera[ti] : stereo_weight;
+          cell.changed = merge_cell(prior, ev, camera_occ, camera_weight, params, cell.combined, cell.arrived, cell.left);
           g.set(ti, cell.combined);
           if (with_hidden && cell.changed && !(ev.occ > 0.0F)) tile->hidden[ti] = 0.0F;
           if (layer == MapLayer::kFused) {

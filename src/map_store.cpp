@@ -19,7 +19,7 @@ namespace {
 
 constexpr char kMagic[8] = {'E', 'V', 'I', 'G', 'M', 'A', 'P', '1'};
 constexpr char kEndMagic[8] = {'E', 'V', 'I', 'G', 'E', 'N', 'D', '1'};
-constexpr std::uint32_t kVersion = 2;  // 2: the hidden plane of each map tile
+constexpr std::uint32_t kVersion = 3;  // 2: the hidden plane of each map tile; 3: its camera plane
 
 std::array<std::uint32_t, 256> make_crc_table() {
   std::array<std::uint32_t, 256> t{};
@@ -234,6 +234,7 @@ void save_map(const std::filesystem::path& file, const GlobalMap& map, const Lif
       w.put_span(std::span<const float>(t.conflict_arrived));
       w.put_span(std::span<const float>(t.conflict_left));
       w.put_span(std::span<const float>(t.hidden));
+      w.put_span(std::span<const float>(t.camera));
       w.seal();
     });
     lifelong.for_each_tile([&](const LifelongTile& t) {
@@ -288,7 +289,7 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
                    " (a mismatched map: use the config it was made with)");
   }
   const std::size_t cells = static_cast<std::size_t>(tiling.tile_cells) * static_cast<std::size_t>(tiling.tile_cells);
-  const std::size_t map_tile_bytes = 8 + cells * 4 * 14 + 4;
+  const std::size_t map_tile_bytes = 8 + cells * 4 * 15 + 4;
   const std::size_t ll_tile_bytes = 8 + cells * (1 + 4 + 8 + 8) + 4;
   if (map_tiles > r.size() / map_tile_bytes + 1 || ll_tiles > r.size() / ll_tile_bytes + 1) {
     r.fail(r.pos(), "the header promises more tiles than the file can hold (truncated)");
@@ -307,6 +308,7 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
     r.get_span(std::span<float>(t.conflict_arrived), "a map tile");
     r.get_span(std::span<float>(t.conflict_left), "a map tile");
     r.get_span(std::span<float>(t.hidden), "a map tile");
+    r.get_span(std::span<float>(t.camera), "a map tile");
     r.check(tile_name("map", c.tx, c.ty));
   }
   for (std::uint64_t i = 0; i < ll_tiles; ++i) {

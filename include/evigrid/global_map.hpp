@@ -31,6 +31,21 @@
 //   stereo saw, in this frame or a later one while the camera no longer sees it; and an obstacle
 //   that moves away is released once the camera sees its cell empty. A cell re-initialised to
 //   evidence without occupied mass (the obstacle left) sets h to 0.
+// - Camera frames are not independent evidence (stereo_independence, γ ∈ [0, 1]): consecutive
+//   frames of one camera see the same scene through the same matcher, so its errors repeat, and
+//   Dempster's rule turns a small occupied mass that a frame's error tail puts in front of a
+//   facade into certainty after a few hundred frames. On the binary frame {F, O} every
+//   non-dogmatic BBA is F^wF ⊕ O^wO (simple supports, wF = m(Ω)/(m(F)+m(Ω)), wO =
+//   m(Ω)/(m(O)+m(Ω))) and Dempster's rule multiplies the weights. With γ < 1 each fused cell
+//   keeps the camera's own occupied weight c (MapTile::camera); a frame whose stereo evidence has
+//   weight ws = 1 − m_SG'(O) makes it c' = min(c, ws)·max(c, ws)^γ, and the cell's occupied weight
+//   is multiplied by the laser's share of the evidence (wO(FG)/ws) and by c'/c. γ = 1 is Dempster's
+//   rule (the seed's GG_{t−1} ⊕ FG, taken on the exact Dempster path, c untouched), γ = 0 Denœux's
+//   cautious rule for the camera (idempotent: the camera's part of a cell is what its strongest
+//   single frame said). Free weights and the laser's occupied weight still multiply (laser scans,
+//   and laser against camera, are independent); the conflict test is unchanged, and a
+//   re-initialised cell starts c again from the frame's camera evidence (1 without). The
+//   stereo-only layer holds nothing but camera evidence: its cell's own occupied weight is c.
 // - Tiles are visited in order and cells within a tile row by row, so the result is the same for
 //   any thread count (the merge is serial).
 #pragma once
@@ -70,6 +85,7 @@ struct TemporalParams {
   float conflict_threshold = 0.5F;   // K above this re-initialises the cell from the new evidence, [0, 1]
   float min_evidence = 1e-3F;        // local cells with 1 − m(Ω) ≤ this are not merged
   float hidden_decay = 0.5F;         // hidden belief lost per frame that looks at the cell and sees nothing, [0, 1]
+  float stereo_independence = 1.0F;  // γ: 1 Dempster over camera frames, 0 the cautious rule, [0, 1]
   friend bool operator==(const TemporalParams&, const TemporalParams&) = default;
 };
 
@@ -105,6 +121,9 @@ struct MapTile {
   std::vector<float> conflict_left;     // m_prev(O)·m_new(F)
   // Belief that the cell holds structure outside the laser band (the hidden rule below), in [0, 1].
   std::vector<float> hidden;
+  // Fused layer: the camera's occupied weight in the cell (stereo_independence below), in (0, 1];
+  // 1 until a merge with γ < 1 gives it camera evidence.
+  std::vector<float> camera;
 
   [[nodiscard]] EvidenceGrid& layer(MapLayer l);
   [[nodiscard]] const EvidenceGrid& layer(MapLayer l) const;
@@ -167,15 +186,27 @@ class GlobalMap {
 /// the grid's time, by the rules at the top of this file. `report` is cleared and filled. The
 /// conflict planes of a tile are written only for the fused layer.
 /// `hidden` (empty, or local.cells() values) is the local hidden plane (sensor_fusion.hpp), used for
-/// the fused layer only.
+/// the fused layer only. `stereo_occ` (empty, or local.cells() values) is m(O) of the frame's SG'
+/// that went into the fused `local`, for stereo_independence < 1 in the fused layer (without it the
+/// fused layer combines by Dempster's rule); the stereo-only layer takes its evidence as the camera's.
 void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& world_T_vehicle,
                        const TemporalParams& params, MapLayer layer, MergeReport& report,
-                       std::span<const float> hidden = {});
+                       std::span<const float> hidden = {}, std::span<const float> stereo_occ = {});
 
 /// One cell of the temporal merge (exposed for tests and for the rules above): combines prior and
 /// evidence, writes the result into `out` and returns whether the cell was re-initialised.
 bool merge_cell(const Bba& prior, const Bba& evidence, const TemporalParams& params, Bba& out, float& arrived,
                 float& left);
+
+/// The same with the camera's part of the evidence: `stereo_occ` is m(O) of the stereo evidence
+/// combined into `evidence` (0: the camera said nothing) and `camera_weight` the cell's camera
+/// weight c, updated (rules above). With params.stereo_independence = 1 it is merge_cell() and c is
+/// left alone.
+bool merge_cell(const Bba& prior, const Bba& evidence, float stereo_occ, float& camera_weight,
+                const TemporalParams& params, Bba& out, float& arrived, float& left);
+
+/// The camera weight never goes below this (so that c'/c stays defined).
+inline constexpr float kMinCameraWeight = 1e-20F;
 
 /// Caps m(F) and m(O) at cap, moving the excess to m(Ω).
 [[nodiscard]] Bba saturate(const Bba& m, float cap);

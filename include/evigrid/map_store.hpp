@@ -1,13 +1,14 @@
 // The persistent map: the global map (fused, laser-only and stereo-only layers with the conflict
 // planes) and its life-long layer, saved so that the next drive over the same area continues it.
 //
-// File format (version 2, all little-endian), a sequence of checksummed chunks:
+// File format (version 3, all little-endian), a sequence of checksummed chunks:
 //   header  : "EVIGMAP1" (8 bytes), u32 version, f64 resolution_m, i32 tile_cells,
 //             f64 origin_northing_m, f64 origin_easting_m, u8 clock.started, i64 clock.last_update_us,
 //             i64 clock.timeout_clock_us, u64 map tiles, u64 life-long tiles, u32 CRC-32 of the above
 //   map tile: i32 tx, i32 ty, then for fused, laser, stereo the planes m(∅) m(F) m(O) m(Ω)
-//             (f32 × T² each), conflict_arrived, conflict_left, hidden (f32 × T² each; hidden is
-//             global_map.hpp's belief in structure outside the laser band, new in version 2),
+//             (f32 × T² each), conflict_arrived, conflict_left, hidden, camera (f32 × T² each;
+//             hidden is global_map.hpp's belief in structure outside the laser band, new in
+//             version 2; camera the fused cell's camera weight, new in version 3),
 //             u32 CRC-32 of the tile
 //   ll tile : i32 tx, i32 ty, state (u8 × T²), accumulator_s (f32 × T²), last_update_us (i64 × T²),
 //             last_clock_us (i64 × T²), u32 CRC-32 of the tile

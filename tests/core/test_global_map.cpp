@@ -361,5 +361,120 @@ TEST(GlobalMapHidden, AnObstacleThatLeavesIsReleased) {
   EXPECT_LT(map.find_tile(TileCoord{0, 0})->hidden[0], 0.1F);
 }
 
+
+// --- camera frames are not independent (stereo_independence) --------------------------------
+
+// A stereo-only SG' cell with m(O) = o and the plane that says so.
+EvidenceGrid camera_cell(float o) {
+  EvidenceGrid g(GridGeometry{1.0, 0.0, 0.0, 1, 1, Frame::kVehicle});
+  g.set(std::size_t{0}, Bba{0.0F, 0.0F, o, 1.0F - o});
+  return g;
+}
+
+TemporalParams with_independence(float gamma) {
+  TemporalParams p;
+  p.stereo_independence = gamma;
+  return p;
+}
+
+TEST(CameraFrames, IndependenceOneIsExactlyDempster) {
+  const TemporalParams p = with_independence(1.0F);
+  const Bba weak_o{0.0F, 0.0F, 0.2F, 0.8F};
+  const Bba mixed{0.0F, 0.3F, 0.4F, 0.3F};
+  for (const Bba& prior : {kVacuous, kO, kF, mixed, weak_o}) {
+    for (const Bba& ev : {weak_o, mixed, kO}) {
+      Bba a;
+      Bba b;
+      float arrived_a = 0;
+      float left_a = 0;
+      float arrived_b = 0;
+      float left_b = 0;
+      float c = 0.5F;
+      EXPECT_EQ(merge_cell(prior, ev, p, a, arrived_a, left_a),
+                merge_cell(prior, ev, ev.occ, c, p, b, arrived_b, left_b));
+      EXPECT_EQ(a, b);
+      EXPECT_EQ(c, 0.5F) << "gamma = 1 keeps no camera weight";
+    }
+  }
+}
+
+TEST(CameraFrames, TheCautiousRuleDoesNotCountARepeatedFrameAgain) {
+  // 200 camera frames each putting m(O) = 0.2 in the same cell: Dempster makes it certain (the
+  // cap), the cautious rule keeps what one frame said; gamma in between grows slower than Dempster.
+  const EvidenceGrid frame = camera_cell(0.2F);
+  const std::vector<float> occ{0.2F};
+  std::vector<float> end;
+  for (const float gamma : {0.0F, 0.02F, 1.0F}) {
+    GlobalMap map(unit_tiling());
+    MergeReport report;
+    for (int f = 0; f < 200; ++f) {
+      merge_into_global(map, frame, Pose2{}, with_independence(gamma), MapLayer::kFused, report, {}, occ);
+      merge_into_global(map, frame, Pose2{}, with_independence(gamma), MapLayer::kStereo, report);
+    }
+    EXPECT_FLOAT_EQ(map.at(WorldCell{0, 0}, MapLayer::kFused).occ, map.at(WorldCell{0, 0}, MapLayer::kStereo).occ)
+        << "the stereo-only layer follows the same rule, gamma " << gamma;
+    end.push_back(map.at(WorldCell{0, 0}).occ);
+  }
+  EXPECT_NEAR(end[0], 0.2F, 1e-5F);
+  // gamma 0.02: c = 0.8^(1 + 0.02·199), m(O) = 1 − c.
+  EXPECT_NEAR(end[1], 1.0F - std::pow(0.8F, 1.0F + 0.02F * 199.0F), 1e-4F);
+  EXPECT_FLOAT_EQ(end[2], 0.99F);
+}
+
+TEST(CameraFrames, AStrongerFrameRaisesTheCellAndAWeakerOneLeavesIt) {
+  GlobalMap map(unit_tiling());
+  MergeReport report;
+  const TemporalParams p = with_independence(0.0F);
+  const std::vector<float> frames{0.2F, 0.6F, 0.2F, 0.6F};
+  const std::vector<float> expected{0.2F, 0.6F, 0.6F, 0.6F};
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    merge_into_global(map, camera_cell(frames[f]), Pose2{}, p, MapLayer::kFused, report, {},
+                      std::vector<float>{frames[f]});
+    EXPECT_NEAR(map.at(WorldCell{0, 0}).occ, expected[f], 1e-5F) << "frame " << f;
+  }
+  EXPECT_NEAR(map.find_tile(TileCoord{0, 0})->camera[0], 0.4F, 1e-6F);
+}
+
+TEST(CameraFrames, LaserScansStillAccumulateAndCombineWithTheCamera) {
+  GlobalMap map(unit_tiling());
+  MergeReport report;
+  const TemporalParams p = with_independence(0.0F);
+  // Two laser-only hits: Dempster, 1 − 0.3² = 0.91.
+  merge_into_global(map, local_from({"O"}), Pose2{}, p, MapLayer::kFused, report, {}, std::vector<float>{0.0F});
+  merge_into_global(map, local_from({"O"}), Pose2{}, p, MapLayer::kFused, report);
+  EXPECT_NEAR(map.at(WorldCell{0, 0}).occ, 0.91F, 1e-5F);
+  // A frame with the laser (0.7) and the camera (0.5) together, FG = 1 − 0.3·0.5 = 0.85: both count
+  // once (1 − 0.09·0.15), and the same camera frame again adds the laser only.
+  const Bba fg = dempster(kO, Bba{0.0F, 0.0F, 0.5F, 0.5F}).m;
+  EvidenceGrid both(GridGeometry{1.0, 0.0, 0.0, 1, 1, Frame::kVehicle});
+  both.set(std::size_t{0}, fg);
+  merge_into_global(map, both, Pose2{}, p, MapLayer::kFused, report, {}, std::vector<float>{0.5F});
+  EXPECT_NEAR(map.at(WorldCell{0, 0}).occ, 1.0F - 0.09F * 0.15F, 1e-5F);
+  merge_into_global(map, both, Pose2{}, p, MapLayer::kFused, report, {}, std::vector<float>{0.5F});
+  EXPECT_NEAR(map.at(WorldCell{0, 0}).occ, std::min(0.99F, 1.0F - 0.09F * 0.15F * 0.3F), 1e-5F);
+}
+
+TEST(CameraFrames, FreeEvidenceAndTheConflictTestAreUnchanged) {
+  // A camera ghost (m(O) 0.3, one frame's worth under the cautious rule) is cleared by laser free
+  // rays as fast as under Dempster; a strong contrary observation still re-initialises the cell
+  // and restarts its camera weight.
+  for (const float gamma : {0.0F, 1.0F}) {
+    GlobalMap map(unit_tiling());
+    MergeReport report;
+    const TemporalParams p = with_independence(gamma);
+    merge_into_global(map, camera_cell(0.3F), Pose2{}, p, MapLayer::kFused, report, {}, std::vector<float>{0.3F});
+    merge_into_global(map, local_from({"F"}), Pose2{}, p, MapLayer::kFused, report);
+    EXPECT_GT(map.at(WorldCell{0, 0}).free, map.at(WorldCell{0, 0}).occ) << "gamma " << gamma;
+  }
+  GlobalMap map(unit_tiling());
+  MergeReport report;
+  const TemporalParams p = with_independence(0.0F);
+  for (int f = 0; f < 5; ++f) merge_into_global(map, local_from({"F"}), Pose2{}, p, MapLayer::kFused, report);
+  merge_into_global(map, camera_cell(0.7F), Pose2{}, p, MapLayer::kFused, report, {}, std::vector<float>{0.7F});
+  EXPECT_EQ(report.changed_cells, 1U) << "an arrival on a free cell is still a change";
+  EXPECT_NEAR(map.at(WorldCell{0, 0}).occ, 0.7F, 1e-6F);
+  EXPECT_NEAR(map.find_tile(TileCoord{0, 0})->camera[0], 0.3F, 1e-6F);
+}
+
 }  // namespace
 }  // namespace evigrid

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -54,6 +55,7 @@ EvidenceGrid random_local(std::mt19937& rng) {
 /// Runs frames [first, last) of a seeded drive into map + life-long layer.
 void drive(GlobalMap& map, LifelongLayer& ll, int first, int last) {
   TemporalParams tp;
+  tp.stereo_independence = 0.3F;  // the fused cells keep a camera weight (saved with the map)
   LifelongParams lp;
   MergeReport report;
   for (int f = first; f < last; ++f) {
@@ -63,7 +65,10 @@ void drive(GlobalMap& map, LifelongLayer& ll, int first, int last) {
     std::vector<float> hidden(local.cells(), 0.0F);
     for (std::size_t i = 0; f % 3 == 0 && i < local.cells(); i += 2) hidden[i] = local.at(i).occ > 0.0F ? 0.5F : 0.0F;
     const Pose2 pose{0.7 * f, 0.1 * f, 0.02 * f};
-    merge_into_global(map, local, pose, tp, MapLayer::kFused, report, hidden);
+    // Half the occupied mass of every fourth occupied cell came from the camera.
+    std::vector<float> stereo_occ(local.cells(), 0.0F);
+    for (std::size_t i = 0; i < local.cells(); i += 4) stereo_occ[i] = 0.5F * local.at(i).occ;
+    merge_into_global(map, local, pose, tp, MapLayer::kFused, report, hidden, stereo_occ);
     ll.update(report, from_micros(1'000'000LL + f * 80'000LL), 5.0, lp);
     MergeReport other;
     merge_into_global(map, local, pose, tp, MapLayer::kLaser, other);
@@ -108,6 +113,7 @@ void expect_identical(const GlobalMap& a, const LifelongLayer& la, const GlobalM
     EXPECT_TRUE(same(x.fused, y.fused) && same(x.laser, y.laser) && same(x.stereo, y.stereo));
     EXPECT_TRUE(same(x.conflict_arrived, y.conflict_arrived) && same(x.conflict_left, y.conflict_left));
     EXPECT_TRUE(same(x.hidden, y.hidden));
+    EXPECT_TRUE(same(x.camera, y.camera));
   }
   ASSERT_EQ(la.tile_coords(), lb.tile_coords());
   for (const TileCoord c : la.tile_coords()) {
@@ -133,6 +139,11 @@ TEST(MapStore, SaveLoadContinueEqualsUninterruptedRun) {
   expect_identical(first.map, first.ll, loaded.map, loaded.lifelong);
   drive(loaded.map, loaded.lifelong, 25, 40);
   ASSERT_GT(whole.tile_count(), 1U);
+  bool camera_weights = false;  // the drive gave the camera plane something to carry
+  whole.for_each_tile([&](const MapTile& t) {
+    camera_weights = camera_weights || std::any_of(t.camera.begin(), t.camera.end(), [](float c) { return c < 1.0F; });
+  });
+  EXPECT_TRUE(camera_weights);
   expect_identical(whole, whole_ll, loaded.map, loaded.lifelong);
 }
 

@@ -7,3 +7,4 @@ evigrid_add_test(test_soak SOURCES test_soak.cpp LIBS evigrid_run LABELS soak TI
 evigrid_add_test(test_replay_cli SOURCES test_replay_cli.cpp LIBS evigrid_drivers evigrid_config LABELS pipeline TIMEOUT 600 NEEDS_CLI)
 evigrid_add_test(test_pipeline_config SOURCES test_pipeline_config.cpp LIBS evigrid_config LABELS pipeline)
 evigrid_add_test(test_odometry_poses SOURCES test_odometry_poses.cpp LIBS evigrid_run LABELS pipeline TIMEOUT 600)
+evigrid_add_test(test_core_stages SOURCES test_core_stages.cpp LIBS evigrid_pipeline LABELS pipeline)
