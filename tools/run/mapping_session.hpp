@@ -20,6 +20,7 @@
 #include "tools/config/config.hpp"
 #include "tools/output/map_writer.hpp"
 #include "tools/output/run_outputs.hpp"
+#include "tools/run/stop_target.hpp"
 
 namespace evigrid::cli {
 
@@ -98,43 +99,7 @@ class SignalWatcher {
   std::thread thread_;
 };
 
-/// The session a SignalWatcher stops. attach() points it at a running session until the returned
-/// guard is released or destroyed (declare the guard after the session, so it goes first). A mutex,
-/// not an atomic pointer: a stop request already running on the watcher thread completes before
-/// the target can be cleared, and so before the session is destroyed.
-class StopTarget {
- public:
-  class Attachment {
-   public:
-    explicit Attachment(StopTarget& t) : target_(&t) {}
-    Attachment(const Attachment&) = delete;
-    Attachment& operator=(const Attachment&) = delete;
-    ~Attachment() { release(); }
-    void release() {
-      if (target_ != nullptr) target_->set(nullptr);
-      target_ = nullptr;
-    }
-
-   private:
-    StopTarget* target_;
-  };
-  /// From the watcher thread: stops the attached session, if any.
-  void request_stop() {
-    std::lock_guard lock(mutex_);
-    if (session_ != nullptr) session_->request_stop();
-  }
-  [[nodiscard]] Attachment attach(MappingSession& s) {
-    set(&s);
-    return Attachment(*this);
-  }
-
- private:
-  void set(MappingSession* s) {
-    std::lock_guard lock(mutex_);
-    session_ = s;
-  }
-  std::mutex mutex_;
-  MappingSession* session_ = nullptr;
-};
+/// The session a SignalWatcher stops (stop_target.hpp).
+using StopTarget = BasicStopTarget<MappingSession>;
 
 }  // namespace evigrid::cli
