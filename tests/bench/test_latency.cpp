@@ -12,6 +12,8 @@
 #include "bench/alloc_counter.hpp"
 #include "evigrid/global_map.hpp"
 #include "evigrid/lifelong.hpp"
+#include "tests/support/cli_process.hpp"
+#include "tests/support/files.hpp"
 #include "tools/bench/latency.hpp"
 
 namespace evigrid::bench {
@@ -120,9 +122,12 @@ TEST(EvigridBench, ShortSimulatedDriveReportsEveryField) {
   const fs::path dir = fs::temp_directory_path() / ("evigrid_bench_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path json = dir / "bench.json";
-  const std::string cmd = std::string(EVIGRID_CLI) + " bench --duration 3 --no-paced --log-level warn --work " +
-                          (dir / "work").string() + " --json " + json.string() + " > " + (dir / "table.txt").string();
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const fs::path log = dir / "bench.log";
+  ASSERT_EQ(evigrid::test::run_cli({"bench", "--duration", "3", "--no-paced", "--log-level", "warn", "--work",
+                                    (dir / "work").string(), "--json", json.string()},
+                                   log),
+            0)
+      << evigrid::test::file_bytes(log);
   std::ifstream in(json);
   std::stringstream ss;
   ss << in.rdbuf();

@@ -1,16 +1,19 @@
 // End to end through the CLI: `evigrid sim` (a short urban drive) → `evigrid replay` → `evigrid eval`,
 // then those of issue 7's properties that hold on that short drive are asserted on OUT/eval.json.
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+
+#include "tests/support/cli_process.hpp"
+#include "tests/support/files.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -26,23 +29,25 @@ double json_number(const std::string& json, const std::string& section, const st
   return std::stod(json.substr(k + key.size() + 4));
 }
 
-int run(const std::string& cmd) {
-  std::cerr << "+ " << cmd << "\n";
-  return std::system(cmd.c_str());
+// `evigrid ARGS...` to its end, its stderr in DIR/NAME.log (printed when it fails).
+int run(const fs::path& dir, const std::string& name, const std::vector<std::string>& args) {
+  const fs::path log = dir / (name + ".log");
+  const int rc = evigrid::test::run_cli(args, log);
+  if (rc != 0) std::cerr << "evigrid " << name << " exited " << rc << ":\n" << evigrid::test::file_bytes(log);
+  return rc;
 }
 
 TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   const fs::path dir = fs::temp_directory_path() / ("evigrid_e2e_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const std::string cli = EVIGRID_CLI;
-  const std::string cfg = std::string(" --config ") + EVIGRID_SOURCE_DIR + "/config/sim.yaml";
+  const std::string cfg = std::string(EVIGRID_SOURCE_DIR) + "/config/sim.yaml";
   const fs::path sim = dir / "sim";
   const fs::path out = dir / "out";
   // 5 s: the truck door and the raised gate arm (never hit by the laser) are seen from standstill.
-  ASSERT_EQ(run(cli + " sim" + cfg + " --out " + sim.string() + " --duration 5"), 0);
-  ASSERT_EQ(run(cli + " replay" + cfg + " " + sim.string() + " --out " + out.string()), 0);
-  ASSERT_EQ(run(cli + " eval" + cfg + " " + out.string() + " --truth " + sim.string()), 0);
+  ASSERT_EQ(run(dir, "sim", {"sim", "--config", cfg, "--out", sim.string(), "--duration", "5"}), 0);
+  ASSERT_EQ(run(dir, "replay", {"replay", "--config", cfg, sim.string(), "--out", out.string()}), 0);
+  ASSERT_EQ(run(dir, "eval", {"eval", "--config", cfg, out.string(), "--truth", sim.string()}), 0);
   EXPECT_TRUE(fs::exists(out / "eval_fused_errors.png")) << "the error picture";
   std::ifstream in(out / "eval.json");
   ASSERT_TRUE(in) << "no eval.json";

@@ -1,6 +1,5 @@
 // `evigrid record --ldmrs 127.0.0.1:PORT` against the emulator writes a RobotCar-format log that the
 // replay reader reads back with the points the emulator sent, within the 1 cm wire resolution.
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -12,6 +11,8 @@
 #include "drivers/ldmrs/protocol.hpp"
 #include "drivers/replay/robotcar_reader.hpp"
 #include "tools/emulator/ldmrs_emulator.hpp"
+#include "tests/support/cli_process.hpp"
+#include "tests/support/files.hpp"
 
 namespace evigrid::drivers::ldmrs {
 namespace {
@@ -24,11 +25,8 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-int run_cli(const std::string& args) {
-  const std::string cmd = std::string(EVIGRID_CLI) + " " + args;
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
+// `evigrid ARGS...` to its end, its stderr in `log`.
+int run_cli(const std::vector<std::string>& args, const fs::path& log) { return evigrid::test::run_cli(args, log); }
 
 TEST(LdmrsRecord, RecordedLogReadsBackWithTheSentPointsWithinOneCentimetre) {
   emulator::EmulatorOptions o;
@@ -38,9 +36,13 @@ TEST(LdmrsRecord, RecordedLogReadsBackWithTheSentPointsWithinOneCentimetre) {
   emu.start();
   const fs::path out = fresh_dir("record");
   // Exits by itself after --duration; the emulator stops streaming after 15 scans.
-  ASSERT_EQ(run_cli("record --log-level warn --out " + out.string() + " --ldmrs 127.0.0.1:" +
-                    std::to_string(emu.port()) + " --duration 4"),
-            0);
+  const fs::path cli_log = fresh_dir("record_log");
+  ASSERT_EQ(run_cli({"record", "--log-level", "warn", "--out", out.string(), "--ldmrs",
+                     "127.0.0.1:" + std::to_string(emu.port()), "--duration", "4"},
+                    cli_log),
+            0)
+      << evigrid::test::file_bytes(cli_log);
+  fs::remove(cli_log);
   emu.stop();
   EXPECT_FALSE(emu.measuring());  // the recorder sent Stop Measure
 
@@ -79,7 +81,9 @@ TEST(LdmrsRecord, NothingToRecordIsAnError) {
     std::fputs("record:\n  ldmrs: false\n", f);
     std::fclose(f);
   }
-  EXPECT_EQ(run_cli("record --config " + cfg.string() + " --out " + (dir / "out").string() + " --duration 1 2>/dev/null"), 2);
+  EXPECT_EQ(run_cli({"record", "--config", cfg.string(), "--out", (dir / "out").string(), "--duration", "1"},
+                    dir / "err.txt"),
+            2);
   fs::remove_all(dir);
 }
 
@@ -89,8 +93,9 @@ TEST(CanRecord, MissingInterfaceStopsTheRecordingNamingIt) {
   const fs::path dir = fresh_dir("record_can");
   fs::create_directories(dir);
   const fs::path err = dir / "err.txt";
-  EXPECT_EQ(run_cli("record --out " + (dir / "out").string() + " --can evicannope0 --ldmrs 127.0.0.1:9 --duration 1 2>" +
-                    err.string()),
+  EXPECT_EQ(run_cli({"record", "--out", (dir / "out").string(), "--can", "evicannope0", "--ldmrs", "127.0.0.1:9",
+                     "--duration", "1"},
+                    err),
             1);
   std::ifstream in(err);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -100,8 +105,15 @@ TEST(CanRecord, MissingInterfaceStopsTheRecordingNamingIt) {
 }
 
 TEST(LdmrsEmulatorCli, ServesForTheGivenDurationAndExitsZero) {
-  EXPECT_EQ(run_cli("ldmrs-emulator --port 0 --duration 0.3 --fault garbage:3 --fault drop:5:2 --log-level warn > /dev/null"), 0);
-  EXPECT_NE(run_cli("ldmrs-emulator --port 0 --duration 0.3 --fault bogus:3 2>/dev/null"), 0);
+  const fs::path log = fresh_dir("emulator_cli_log");
+  EXPECT_EQ(run_cli({"ldmrs-emulator", "--port", "0", "--duration", "0.3", "--fault", "garbage:3", "--fault", "drop:5:2",
+                     "--log-level", "warn"},
+                    log),
+            0)
+      << evigrid::test::file_bytes(log);
+  EXPECT_NE(run_cli({"ldmrs-emulator", "--port", "0", "--duration", "0.3", "--fault", "bogus:3"}, log), 0);
+  EXPECT_NE(evigrid::test::file_bytes(log).find("bogus"), std::string::npos) << "the bad fault is named";
+  fs::remove(log);
 }
 
 }  // namespace
