@@ -66,6 +66,26 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   // No moving object ends FO.
   EXPECT_GT(json_number(json, "lifelong", "dynamic_cells"), 0) << json;
   EXPECT_EQ(json_number(json, "lifelong", "dynamic_fo"), 0) << json;
+
+  // temporal.stereo_independence 0 (README "Camera frames are not independent evidence"): the same
+  // log mapped with the cautious rule for the camera loses the ghosts the repeated frames made
+  // certain: fused precision 69 % -> 96 % on this drive (measured), for some recall.
+  const fs::path cautious_cfg = dir / "cautious.yaml";
+  {
+    std::string text = evigrid::test::file_bytes(cfg);
+    const std::string key = "  stereo_independence: 1.0\n";
+    const std::size_t at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << "config/sim.yaml has no " << key;
+    text.replace(at, key.size(), "  stereo_independence: 0.0\n");
+    std::ofstream(cautious_cfg) << text;
+  }
+  const fs::path out0 = dir / "out_cautious";
+  ASSERT_EQ(run(dir, "replay_cautious", {"replay", "--config", cautious_cfg.string(), sim.string(), "--out", out0.string()}), 0);
+  ASSERT_EQ(run(dir, "eval_cautious", {"eval", "--config", cautious_cfg.string(), out0.string(), "--truth", sim.string()}), 0);
+  const std::string json0 = evigrid::test::file_bytes(out0 / "eval.json");
+  EXPECT_GE(json_number(json0, "fused", "precision"), 0.95) << json0;
+  EXPECT_GT(json_number(json0, "fused", "precision"), json_number(json, "fused", "precision") + 0.1) << json0;
+  EXPECT_GT(json_number(json0, "fused", "recall"), json_number(json0, "laser", "recall")) << json0;
   fs::remove_all(dir);
 }
 
