@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -19,6 +20,7 @@ struct CommonOptions {
 /// Filled by CLI11 while parsing; main() runs `run` after logging and threads are set up.
 struct Context {
   CommonOptions common;
+  std::vector<std::string> argv;  // the command line as given (OUT/run.yaml)
   std::function<int(const config::Config&)> run;
 };
 

@@ -22,6 +22,7 @@
 #include "evigrid/publisher.hpp"
 #include "tools/camera/stereo_sink.hpp"
 #include "tools/cli_common.hpp"
+#include "tools/output/run_manifest.hpp"
 #include "tools/signal_wait.hpp"
 
 namespace evigrid::cli {
@@ -34,6 +35,7 @@ struct RecordArgs {
   std::string camera;         // LEFT,RIGHT (or one device for side_by_side); empty: section camera
   std::string can;            // SocketCAN interface; empty: record.can with can.interface
   double duration_s = -1.0;   // < 0: from the config
+  output::RunManifest manifest;  // written to the log folder as run.yaml (+ config.yaml)
 };
 
 /// The writer shared by every stream's sink; a failed write stops the recording.
@@ -167,6 +169,7 @@ int run_record(const config::Config& cfg, const RecordArgs& a) {
   }
   block_stop_signals();
   SharedWriter writer(a.out);
+  output::write_run_manifest(a.out, a.manifest);
   // RobotCar stores points in the scanner frame with the mounting in extrinsics/ldmrs.txt.
   drivers::robotcar::XyzRpy ldmrs_extrinsics = drivers::robotcar::kLdmrsExtrinsics;
   if (lc.mounting.enabled) {
@@ -269,7 +272,10 @@ void register_record(CLI::App& app, Context& ctx) {
   sub->add_option("--duration", args->duration_s, "stop after S seconds (0: until SIGINT/SIGTERM; overrides record.duration_s)")
       ->check(CLI::Range(0.0, 1e7));
   sub->callback([&ctx, args] {
-    ctx.run = [args](const config::Config& cfg) { return run_record(cfg, *args); };
+    ctx.run = [args, &ctx](const config::Config& cfg) {
+      args->manifest = output::manifest_of(ctx.argv, ctx.common.config_path);
+      return run_record(cfg, *args);
+    };
   });
 }
 

@@ -9,6 +9,7 @@
 
 #include "drivers/replay/replay_config.hpp"
 #include "tools/cli_common.hpp"
+#include "tools/output/run_manifest.hpp"
 #include "tools/progress.hpp"
 #include "tools/replay_pass.hpp"
 #include "tools/run/replay_mapping.hpp"
@@ -52,7 +53,7 @@ void register_replay(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(1, 100000));
   sub->callback([&ctx, args] {
     if (!args->read_only && args->out.empty()) throw CLI::RequiredError("--out");
-    ctx.run = [args](const config::Config& file_cfg) {
+    ctx.run = [args, &ctx](const config::Config& file_cfg) {
       config::Config cfg = file_cfg;
       if (args->start_s >= 0.0) cfg.replay.start_s = args->start_s;
       if (args->end_s >= 0.0) cfg.replay.end_s = args->end_s;
@@ -68,6 +69,7 @@ void register_replay(CLI::App& app, Context& ctx) {
         print_replay_counts(stderr, log, r.counts);
         return 0;
       }
+      output::write_run_manifest(args->out, output::manifest_of(ctx.argv, ctx.common.config_path));
       ReplayMapOptions o;
       o.log_dir = args->log;
       o.out_dir = args->out;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "tools/cli_common.hpp"
+#include "tools/output/run_manifest.hpp"
 #include "tools/run/live_mapping.hpp"
 
 namespace evigrid::cli {
@@ -25,7 +26,8 @@ void register_run(CLI::App& app, Context& ctx) {
   sub->add_option("--duration", args->duration_s, "stop after this many seconds (0: at SIGINT/SIGTERM)")
       ->check(CLI::Range(0.0, 1e7));
   sub->callback([&ctx, args] {
-    ctx.run = [args](const config::Config& cfg) {
+    ctx.run = [args, &ctx](const config::Config& cfg) {
+      output::write_run_manifest(args->out, output::manifest_of(ctx.argv, ctx.common.config_path));
       LiveMapOptions o;
       o.out_dir = args->out;
       if (!args->ldmrs.empty()) o.ldmrs = args->ldmrs;

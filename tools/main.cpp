@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1, 1);
   app.set_version_flag("--version", "evigrid 0.1.0");
   cli::Context ctx;
+  ctx.argv.assign(argv, argv + argc);
   cli::register_sim(app, ctx);
   cli::register_replay(app, ctx);
   cli::register_run(app, ctx);

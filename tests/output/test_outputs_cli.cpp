@@ -184,6 +184,22 @@ TEST_F(OutputsCli, MetricsHaveOneRowPerFrameAndFrameImagesEveryTenth) {
   }
 }
 
+TEST_F(OutputsCli, RunManifestSaysWhatMadeTheFolderAndKeepsTheConfig) {
+  const std::string manifest = file_bytes(dir_ / "full" / "run.yaml");
+  ASSERT_FALSE(manifest.empty());
+  const std::vector<std::string> lines{"  - 'replay'\n",
+                                       "  - '" + (dir_ / "sim").string() + "'\n",
+                                       "  - '--config'\n",
+                                       "config_file: '" + (dir_ / "small.yaml").string() + "'\n",
+                                       "config_copy: 'config.yaml'\n",
+                                       "evigrid: '0.1.0'\n"};
+  for (const std::string& line : lines) {
+    EXPECT_NE(manifest.find(line), std::string::npos) << line << " not in\n" << manifest;
+  }
+  EXPECT_NE(manifest.find("started_utc: '20"), std::string::npos) << manifest;
+  EXPECT_EQ(file_bytes(dir_ / "full" / "config.yaml"), file_bytes(dir_ / "small.yaml"));
+}
+
 TEST_F(OutputsCli, TruncatedMapFileIsRefusedNamingTheFile) {
   const fs::path bad = dir_ / "truncated.evigmap";
   const std::string all = file_bytes(dir_ / "full" / "map.evigmap");

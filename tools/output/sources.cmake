@@ -27,3 +27,8 @@ target_sources(evigrid_output PRIVATE
 target_sources(evigrid_output PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/stereo_debug.cpp
 )
+
+# OUT/run.yaml and OUT/config.yaml: what made an output folder.
+target_sources(evigrid_output PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/run_manifest.cpp
+)
