@@ -3,12 +3,14 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <string>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <tbb/global_control.h>
 
 #include "tools/cli_common.hpp"
+#include "tools/output/run_manifest.hpp"
 
 namespace evigrid::cli {
 
@@ -34,7 +36,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{"evigrid: evidential occupancy grid maps from a SICK LD-MRS and a stereo camera"};
   app.require_subcommand(1, 1);
-  app.set_version_flag("--version", "evigrid 0.1.0");
+  app.set_version_flag("--version", std::string("evigrid ") + evigrid::output::kEvigridVersion);
   cli::Context ctx;
   ctx.argv.assign(argv, argv + argc);
   cli::register_sim(app, ctx);
