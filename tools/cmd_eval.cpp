@@ -35,7 +35,15 @@ void register_eval(CLI::App& app, Context& ctx) {
   sub->add_option("--occupied-threshold", opts->occupied_threshold, "m(O) threshold (overrides eval.occupied_threshold)")
       ->check(CLI::Range(0.0, 1.0));
   sub->callback([&ctx, opts] {
-    ctx.run = [opts](const config::Config& cfg) {
+    ctx.run = [opts, &ctx](const config::Config& given) {
+      // Without --config the run's own config (OUT/config.yaml, run_manifest.hpp) decides the
+      // eval section, so that `eval OUT` scores a run as the config it was made with says.
+      config::Config cfg = given;
+      const std::filesystem::path run_config = std::filesystem::path(opts->out) / "config.yaml";
+      if (ctx.common.config_path.empty() && std::filesystem::exists(run_config)) {
+        cfg = config::load_config(run_config.string());
+        spdlog::info("eval: parameters from {} (the run's config; --config overrides)", run_config.string());
+      }
       eval::EvalParams p = cfg.eval;
       if (opts->tolerance_m >= 0) p.tolerance_m = opts->tolerance_m;
       if (opts->occupied_threshold >= 0) p.occupied_threshold = opts->occupied_threshold;

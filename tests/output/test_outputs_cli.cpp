@@ -43,6 +43,8 @@ stereo:
 output:
   every_n_frames: 10
   map_save_interval_s: 2.0
+eval:
+  tolerance_m: 0.7
 )";
 constexpr double kDurationS = 10.0;
 
@@ -198,6 +200,25 @@ TEST_F(OutputsCli, RunManifestSaysWhatMadeTheFolderAndKeepsTheConfig) {
   }
   EXPECT_NE(manifest.find("started_utc: '20"), std::string::npos) << manifest;
   EXPECT_EQ(file_bytes(dir_ / "full" / "config.yaml"), file_bytes(dir_ / "small.yaml"));
+}
+
+TEST_F(OutputsCli, EvalWithoutConfigTakesTheRunsConfig) {
+  // small.yaml sets eval.tolerance_m 0.7; the run kept it as OUT/config.yaml. An explicit --config
+  // (here an empty one: the defaults, 0.5) overrides.
+  const fs::path own = dir_ / "eval_own.json";
+  ASSERT_EQ(run_cli({"eval", (dir_ / "full").string(), "--truth", (dir_ / "sim").string(), "--json", own.string()},
+                    dir_ / "eval_own.log"),
+            0)
+      << file_bytes(dir_ / "eval_own.log");
+  EXPECT_NE(file_bytes(own).find("\"tolerance_m\": 0.7"), std::string::npos) << file_bytes(own);
+  std::ofstream(dir_ / "empty.yaml") << "general: {}\n";
+  const fs::path given = dir_ / "eval_given.json";
+  ASSERT_EQ(run_cli({"eval", (dir_ / "full").string(), "--truth", (dir_ / "sim").string(), "--json", given.string(),
+                     "--config", (dir_ / "empty.yaml").string()},
+                    dir_ / "eval_given.log"),
+            0)
+      << file_bytes(dir_ / "eval_given.log");
+  EXPECT_NE(file_bytes(given).find("\"tolerance_m\": 0.5"), std::string::npos) << file_bytes(given);
 }
 
 TEST_F(OutputsCli, TruncatedMapFileIsRefusedNamingTheFile) {
