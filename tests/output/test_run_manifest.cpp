@@ -30,8 +30,10 @@ TEST(RunManifest, QuotesSoThatAnyArgumentStaysOneYamlScalar) {
   EXPECT_EQ(yaml_quoted(""), "''");
 }
 
-TEST(RunManifest, WithoutAConfigFileItSaysDefaultsAndCopiesNothing) {
+TEST(RunManifest, WithoutAConfigFileItSaysDefaultsAndLeavesNoCopy) {
   const fs::path out = fresh("defaults");
+  fs::create_directories(out);
+  std::ofstream(out / "config.yaml") << "eval: {tolerance_m: 0.9}\n";  // an earlier run's copy
   RunManifest m = manifest_of({"evigrid", "replay", "my log", "--out", "o'ut"}, {});
   write_run_manifest(out, m);  // creates the folder
   const std::string y = file_bytes(out / "run.yaml");
@@ -40,7 +42,7 @@ TEST(RunManifest, WithoutAConfigFileItSaysDefaultsAndCopiesNothing) {
   EXPECT_NE(y.find("config_file: ''\n"), std::string::npos) << y;
   EXPECT_NE(y.find("config_copy: ''\n"), std::string::npos) << y;
   EXPECT_NE(y.find("working_dir: '" + fs::current_path().string() + "'\n"), std::string::npos) << y;
-  EXPECT_FALSE(fs::exists(out / "config.yaml"));
+  EXPECT_FALSE(fs::exists(out / "config.yaml")) << "an earlier run's copy must not pass for this run's";
   fs::remove_all(out);
 }
 

@@ -65,6 +65,10 @@ void write_run_manifest(const fs::path& out_dir, const RunManifest& m) {
     if (!in) throw std::runtime_error(m.config_file.string() + ": cannot read the config file to copy it");
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     write_text(out_dir / "config.yaml", text);
+  } else {
+    // A copy an earlier run left here would be taken for this run's (evigrid eval reads it).
+    fs::remove(out_dir / "config.yaml", ec);
+    if (ec) throw std::runtime_error((out_dir / "config.yaml").string() + ": cannot remove: " + ec.message());
   }
   write_text(out_dir / "run.yaml", y.str());
 }

@@ -23,7 +23,8 @@ struct RunManifest {
 /// The manifest of this process: `argv`, `config_file`, the current folder and now.
 RunManifest manifest_of(const std::vector<std::string>& argv, const std::filesystem::path& config_file);
 
-/// Writes OUT/run.yaml and, with a config file, OUT/config.yaml (both atomically; creates OUT).
+/// Writes OUT/run.yaml and, with a config file, OUT/config.yaml (both atomically; creates OUT);
+/// without one, removes an OUT/config.yaml an earlier run left.
 /// Throws std::runtime_error naming the file when it cannot read the config or write either.
 void write_run_manifest(const std::filesystem::path& out_dir, const RunManifest& m);
 
