@@ -52,7 +52,8 @@ void write_run_manifest(const fs::path& out_dir, const RunManifest& m) {
   if (ec) throw std::runtime_error(out_dir.string() + ": cannot create the output folder: " + ec.message());
   std::ostringstream y;
   y << "# What made this folder (evigrid, tools/output/run_manifest.hpp). To repeat the run: the same\n"
-       "# command from working_dir, with --config config.yaml when config_file is not empty.\n";
+       "# command from working_dir, with --config config.yaml when config_file is not empty (a relative\n"
+       "# stereo.image.calibration path in it is relative to config_file's folder).\n";
   y << "evigrid: " << yaml_quoted(kEvigridVersion) << "\n";
   y << "started_utc: " << yaml_quoted(utc_iso8601(m.started)) << "\n";
   y << "working_dir: " << yaml_quoted(m.working_dir.string()) << "\n";
