@@ -20,6 +20,7 @@ namespace {
 constexpr char kMagic[8] = {'E', 'V', 'I', 'G', 'M', 'A', 'P', '1'};
 constexpr char kEndMagic[8] = {'E', 'V', 'I', 'G', 'E', 'N', 'D', '1'};
 constexpr std::uint32_t kVersion = 3;  // 2: the hidden plane of each map tile; 3: its camera plane
+constexpr std::uint32_t kOldestReadable = 2;  // a version-2 map loads with camera weights 1
 
 std::array<std::uint32_t, 256> make_crc_table() {
   std::array<std::uint32_t, 256> t{};
@@ -263,8 +264,9 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
   r.get_raw(magic, sizeof(magic), "the header");
   if (std::memcmp(magic, kMagic, sizeof(magic)) != 0) r.fail(0, "not an evigrid map file (bad magic)");
   const auto version = r.get<std::uint32_t>("the header");
-  if (version != kVersion) {
-    r.fail(8, "map file version " + std::to_string(version) + ", this build reads version " + std::to_string(kVersion));
+  if (version < kOldestReadable || version > kVersion) {
+    r.fail(8, "map file version " + std::to_string(version) + ", this build reads versions " +
+                  std::to_string(kOldestReadable) + " to " + std::to_string(kVersion));
   }
   GlobalMapParams tiling;
   tiling.resolution_m = r.get<double>("the header");
@@ -289,7 +291,9 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
                    " (a mismatched map: use the config it was made with)");
   }
   const std::size_t cells = static_cast<std::size_t>(tiling.tile_cells) * static_cast<std::size_t>(tiling.tile_cells);
-  const std::size_t map_tile_bytes = 8 + cells * 4 * 15 + 4;
+  const bool camera_plane = version >= 3;
+  // 3 layers × 4 planes, conflict_arrived, conflict_left, hidden (+ camera from version 3).
+  const std::size_t map_tile_bytes = 8 + cells * 4 * (camera_plane ? 16 : 15) + 4;
   const std::size_t ll_tile_bytes = 8 + cells * (1 + 4 + 8 + 8) + 4;
   if (map_tiles > r.size() / map_tile_bytes + 1 || ll_tiles > r.size() / ll_tile_bytes + 1) {
     r.fail(r.pos(), "the header promises more tiles than the file can hold (truncated)");
@@ -308,7 +312,7 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
     r.get_span(std::span<float>(t.conflict_arrived), "a map tile");
     r.get_span(std::span<float>(t.conflict_left), "a map tile");
     r.get_span(std::span<float>(t.hidden), "a map tile");
-    r.get_span(std::span<float>(t.camera), "a map tile");
+    if (camera_plane) r.get_span(std::span<float>(t.camera), "a map tile");  // else 1: no camera weight yet
     r.check(tile_name("map", c.tx, c.ty));
   }
   for (std::uint64_t i = 0; i < ll_tiles; ++i) {

@@ -8,7 +8,8 @@
 //   map tile: i32 tx, i32 ty, then for fused, laser, stereo the planes m(∅) m(F) m(O) m(Ω)
 //             (f32 × T² each), conflict_arrived, conflict_left, hidden, camera (f32 × T² each;
 //             hidden is global_map.hpp's belief in structure outside the laser band, new in
-//             version 2; camera the fused cell's camera weight, new in version 3),
+//             version 2; camera the fused cell's camera weight, new in version 3: a version-2
+//             file loads with every camera weight 1, and is saved as version 3),
 //             u32 CRC-32 of the tile
 //   ll tile : i32 tx, i32 ty, state (u8 × T²), accumulator_s (f32 × T²), last_update_us (i64 × T²),
 //             last_clock_us (i64 × T²), u32 CRC-32 of the tile
@@ -17,7 +18,7 @@
 // an interrupted save never damages the previous file. Both directions stream through a 1 MiB
 // buffer (the save) or the file stream (the load), checksumming chunk by chunk: neither holds the
 // whole file in memory, so a periodic save of a long drive's map costs no second copy of it. Loading refuses a file that is truncated,
-// corrupt (a checksum), of another version, or whose tiling does not match what the caller expects,
+// corrupt (a checksum), of a version it cannot read (before 2 or after 3), or whose tiling does not match what the caller expects,
 // with a message naming the file and the byte offset.
 #pragma once
 

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "evigrid/map_store.hpp"
+#include "tests/support/files.hpp"
 
 namespace evigrid {
 namespace {
@@ -145,6 +146,63 @@ TEST(MapStore, SaveLoadContinueEqualsUninterruptedRun) {
   });
   EXPECT_TRUE(camera_weights);
   expect_identical(whole, whole_ll, loaded.map, loaded.lifelong);
+}
+
+// The bytes of a version-3 file rewritten as the version 2 that had no camera plane: each map
+// tile loses its last plane, every checksum and the trailer's length are recomputed (format in
+// map_store.hpp). `version` lets a test write other version numbers.
+std::string as_version_2(const std::string& v3, std::uint32_t version = 2) {
+  const std::size_t cells = static_cast<std::size_t>(tiling().tile_cells) * static_cast<std::size_t>(tiling().tile_cells);
+  constexpr std::size_t kHeader = 8 + 4 + 8 + 4 + 8 + 8 + 1 + 8 + 8 + 8 + 8;
+  auto u64_at = [&](std::size_t at) {
+    std::uint64_t v = 0;
+    std::memcpy(&v, v3.data() + at, sizeof(v));
+    return v;
+  };
+  auto sealed = [](std::string chunk) {
+    const std::uint32_t c = crc32(chunk.data(), chunk.size());
+    chunk.append(reinterpret_cast<const char*>(&c), sizeof(c));
+    return chunk;
+  };
+  std::string header = v3.substr(0, kHeader);
+  std::memcpy(header.data() + 8, &version, sizeof(version));
+  std::string out = sealed(header);
+  std::size_t at = kHeader + 4;
+  const std::uint64_t map_tiles = u64_at(kHeader - 16);
+  const std::uint64_t ll_tiles = u64_at(kHeader - 8);
+  const std::size_t v3_tile = 8 + cells * 4 * 16;  // 3 layers × 4 planes, arrived, left, hidden, camera
+  for (std::uint64_t i = 0; i < map_tiles; ++i, at += v3_tile + 4) out += sealed(v3.substr(at, v3_tile - cells * 4));
+  const std::size_t ll_tile = 8 + cells * (1 + 4 + 8 + 8) + 4;
+  out += v3.substr(at, ll_tiles * ll_tile);
+  const std::uint64_t total = out.size();
+  std::string trailer = v3.substr(at + ll_tiles * ll_tile, 8);
+  trailer.append(reinterpret_cast<const char*>(&total), sizeof(total));
+  return out + sealed(trailer);
+}
+
+TEST(MapStore, AVersion2MapLoadsWithCameraWeightsOneAndOtherVersionsAreRefused) {
+  // A life-long map outlives the build that made it: the format before the camera plane loads.
+  const TempDir dir;
+  const DrivenMap m(0, 25);
+  m.save(dir / "v3.evigmap");
+  const std::string v3 = evigrid::test::file_bytes(dir / "v3.evigmap");
+  std::ofstream(dir / "v2.evigmap", std::ios::binary) << as_version_2(v3);
+  const StoredMap v2 = load_map(dir / "v2.evigmap", tiling());
+  ASSERT_EQ(v2.map.tile_coords(), m.map.tile_coords());
+  for (const TileCoord c : m.map.tile_coords()) {
+    const MapTile& x = *m.map.find_tile(c);
+    const MapTile& y = *v2.map.find_tile(c);
+    EXPECT_TRUE(same(x.fused, y.fused) && same(x.laser, y.laser) && same(x.stereo, y.stereo) && same(x.hidden, y.hidden));
+    EXPECT_TRUE(std::all_of(y.camera.begin(), y.camera.end(), [](float w) { return w == 1.0F; }));
+  }
+  EXPECT_EQ(v2.lifelong.clock(), m.ll.clock());
+  // Saved again, it is a version-3 file.
+  save_map(dir / "again.evigmap", v2.map, v2.lifelong, v2.origin);
+  EXPECT_EQ(load_map(dir / "again.evigmap", tiling()).map.tile_count(), m.map.tile_count());
+  for (const std::uint32_t bad : {1U, 4U}) {
+    std::ofstream(dir / "bad.evigmap", std::ios::binary) << as_version_2(v3, bad);
+    EXPECT_THAT(load_error(dir / "bad.evigmap"), HasSubstr("version " + std::to_string(bad) + ", this build reads versions 2 to 3"));
+  }
 }
 
 TEST(MapStore, TruncatedFileIsRefusedNamingIt) {
