@@ -119,5 +119,36 @@ void BM_LaserBranchPerFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_LaserBranchPerFrame)->Unit(benchmark::kMillisecond);
 
+// The fused temporal merge of one frame by temporal.stereo_independence (arg: γ × 1000): 1000 is
+// Dempster's rule (the default path), 0 the cautious rule, 300 the general case with std::pow. A
+// frame of the default local grid where a fifth of the cells hold occupied evidence, half of it
+// the camera's, and half the cells free evidence.
+void BM_FusedMergeByStereoIndependence(benchmark::State& state) {
+  const GridGeometry geo = bench_geometry();
+  EvidenceGrid fg(geo);
+  std::vector<float> stereo_occ(geo.cells(), 0.0F);
+  for (std::size_t i = 0; i < geo.cells(); ++i) {
+    const std::size_t r = (i * 2654435761U) % 10;  // fixed pseudo-random pattern
+    if (r < 2) {
+      fg.set(i, Bba{0.0F, 0.0F, 0.85F, 0.15F});  // laser 0.7 ⊕ camera 0.5
+      stereo_occ[i] = 0.5F;
+    } else if (r < 7) {
+      fg.set(i, Bba{0.0F, 0.7F, 0.0F, 0.3F});
+    }
+  }
+  GlobalMap map(GlobalMapParams{0.25, 128});
+  MergeReport report;
+  TemporalParams tp;
+  tp.stereo_independence = static_cast<float>(state.range(0)) / 1000.0F;
+  const Pose2 at{0.0, 0.0, 0.0};
+  merge_into_global(map, fg, at, tp, MapLayer::kFused, report, {}, stereo_occ);  // tiles exist
+  for (auto _ : state) {
+    merge_into_global(map, fg, at, tp, MapLayer::kFused, report, {}, stereo_occ);
+    benchmark::DoNotOptimize(report.cells.data());
+  }
+  state.counters["merged_cells"] = static_cast<double>(report.cells.size());
+}
+BENCHMARK(BM_FusedMergeByStereoIndependence)->Arg(1000)->Arg(0)->Arg(300)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace evigrid
