@@ -68,6 +68,11 @@ MappingSession::MappingSession(const config::Config& cfg, pipeline::Mode mode, c
       trajectory_(out_dir / "trajectory.csv"),
       lifelong_params_(models_from(cfg).lifelong) {
   fix_mmap_threshold();
+  if (cfg.temporal.stereo_independence < 1.0F) {
+    spdlog::info("temporal: camera frames count as {} of an independent frame (stereo_independence; 1 is "
+                 "Dempster's rule, 0 the cautious rule)",
+                 cfg.temporal.stereo_independence);
+  }
   params_.config = cfg.pipeline;
   params_.mode = mode;
   params_.local_grid = local_grid_geometry(models_from(cfg).grid.local);
