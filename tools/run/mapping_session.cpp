@@ -69,8 +69,8 @@ MappingSession::MappingSession(const config::Config& cfg, pipeline::Mode mode, c
       lifelong_params_(models_from(cfg).lifelong) {
   fix_mmap_threshold();
   if (cfg.temporal.stereo_independence < 1.0F) {
-    spdlog::info("temporal: camera frames count as {} of an independent frame (stereo_independence; 1 is "
-                 "Dempster's rule, 0 the cautious rule)",
+    spdlog::info("temporal: stereo_independence {} (each further camera frame counts as that much of an "
+                 "independent one; 1 is Dempster's rule, 0 the cautious rule)",
                  cfg.temporal.stereo_independence);
   }
   params_.config = cfg.pipeline;
