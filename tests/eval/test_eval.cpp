@@ -287,5 +287,36 @@ TEST_F(EvalFixture, MissingOrMismatchedFilesAreNamed) {
   }
 }
 
+TEST_F(EvalFixture, SpecificityComparesTheFusedGridWithBothSingleSensorGridsInEveryFrame) {
+  const fs::path csv = root_ / "out" / "metrics.csv";
+  EXPECT_FALSE(score_specificity(csv).present);  // no metrics.csv: nothing claimed
+  // Columns as metrics.cpp writes them (others ignored); frame 7 has the stereo grid above fused.
+  std::ofstream(csv) << "frame,seq,laser_specificity,stereo_specificity,fused_specificity,cells\n"
+                        "0,0,0.50,0.51,0.52,10\n"
+                        "7,9,0.60,0.63,0.62,10\n"
+                        "8,10,0.70,0.60,0.75,10\n";
+  const SpecificityScore s = score_specificity(csv);
+  EXPECT_TRUE(s.present);
+  EXPECT_EQ(s.frames, 3U);
+  EXPECT_EQ(s.fused_above_both, 2U);
+  EXPECT_NEAR(s.min_margin, -0.01, 1e-12);
+  EXPECT_EQ(s.min_margin_frame, 7);
+  // evaluate() reports it and the JSON carries it.
+  write_map();
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(r.specificity.fused_above_both, 2U);
+  EXPECT_NE(to_json(r, EvalParams{}).find("\"specificity\": {\"frames\": 3, \"fused_above_both\": 2"),
+            std::string::npos);
+  EXPECT_NE(to_table(r).find("in 2 of 3 frames"), std::string::npos) << to_table(r);
+  // A malformed row is named by file and line.
+  std::ofstream(csv, std::ios::app) << "9,11,0.7,oops,0.8,10\n";
+  try {
+    (void)score_specificity(csv);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("metrics.csv:5"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace evigrid::eval

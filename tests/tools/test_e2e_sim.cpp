@@ -63,6 +63,9 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   // Fusion adds to the laser's recall; the laser grid's occupied cells are right.
   EXPECT_GT(json_number(json, "fused", "recall"), json_number(json, "laser", "recall")) << json;
   EXPECT_GE(json_number(json, "laser", "precision"), 0.95) << json;
+  // The fused grid is more specific than either single-sensor grid in every frame (metrics.csv).
+  EXPECT_GT(json_number(json, "specificity", "frames"), 50) << json;
+  EXPECT_EQ(json_number(json, "specificity", "fused_above_both"), json_number(json, "specificity", "frames")) << json;
   // No moving object ends FO.
   EXPECT_GT(json_number(json, "lifelong", "dynamic_cells"), 0) << json;
   EXPECT_EQ(json_number(json, "lifelong", "dynamic_fo"), 0) << json;

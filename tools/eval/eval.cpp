@@ -1,6 +1,7 @@
 // evigrid eval: map layers sampled on the truth raster, then counted (definitions in eval.hpp).
 #include "tools/eval/eval.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -362,7 +363,65 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   l.sa = ratio(l.static_fo, l.static_cells);
   l.da = l.dynamic_cells == 0 ? 1.0 : ratio(l.dynamic_cells - l.dynamic_fo, l.dynamic_cells);
   l.aa = std::sqrt(l.sa * l.da);
+  r.specificity = score_specificity(out / "metrics.csv");
   return r;
+}
+
+SpecificityScore score_specificity(const std::filesystem::path& file) {
+  SpecificityScore s;
+  std::ifstream in(file);
+  if (!in) return s;
+  s.present = true;
+  auto fields = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    return f;
+  };
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(file.string() + ": empty (no header)");
+  const std::vector<std::string> header = fields(line);
+  auto column = [&](const char* name) {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return i;
+    }
+    throw std::runtime_error(file.string() + ":1: no column " + name);
+  };
+  const std::size_t c_frame = column("frame");
+  const std::size_t c_laser = column("laser_specificity");
+  const std::size_t c_stereo = column("stereo_specificity");
+  const std::size_t c_fused = column("fused_specificity");
+  std::size_t line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const std::vector<std::string> f = fields(line);
+    if (f.size() != header.size()) {
+      throw std::runtime_error(fmt::format("{}:{}: {} fields, the header has {}", file.string(), line_no, f.size(),
+                                           header.size()));
+    }
+    double laser = 0.0;
+    double stereo = 0.0;
+    double fused = 0.0;
+    std::int64_t frame = 0;
+    try {
+      frame = std::stoll(f[c_frame]);
+      laser = std::stod(f[c_laser]);
+      stereo = std::stod(f[c_stereo]);
+      fused = std::stod(f[c_fused]);
+    } catch (const std::exception&) {
+      throw std::runtime_error(fmt::format("{}:{}: not a number in frame or a specificity column", file.string(), line_no));
+    }
+    const double margin = fused - std::max(laser, stereo);
+    if (s.frames == 0 || margin < s.min_margin) {
+      s.min_margin = margin;
+      s.min_margin_frame = frame;
+    }
+    ++s.frames;
+    s.fused_above_both += margin > 0.0 ? 1 : 0;
+  }
+  return s;
 }
 
 namespace {
@@ -399,12 +458,18 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       "  \"lifelong\": {{\"sa\": {:.6f}, \"da\": {:.6f}, \"aa\": {:.6f}, \"static_cells\": {}, \"static_fo\": {}, "
       "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_near_static\": {}, "
       "\"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}},\n"
-      "  \"unhit_obstacles\": [{}]\n}}\n",
+      "  \"unhit_obstacles\": [{}],\n"
+      "  \"specificity\": {}\n}}\n",
       p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, r.truth_resolution_m,
       r.map_resolution_m, r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
       l.sa, l.da, l.aa, l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
       l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
-      l.state_counts[2], l.state_counts[3], l.state_counts[4], unhit_json(r.unhit_obstacles));
+      l.state_counts[2], l.state_counts[3], l.state_counts[4], unhit_json(r.unhit_obstacles),
+      r.specificity.present
+          ? fmt::format("{{\"frames\": {}, \"fused_above_both\": {}, \"min_margin\": {:.6f}, \"min_margin_frame\": {}}}",
+                        r.specificity.frames, r.specificity.fused_above_both, r.specificity.min_margin,
+                        r.specificity.min_margin_frame)
+          : std::string("null"));
 }
 
 std::string to_table(const EvalResult& r) {
@@ -430,6 +495,14 @@ std::string to_table(const EvalResult& r) {
                    l.static_cells_short, l.dynamic_near_static);
   t += fmt::format("states in region: U {}  CF {}  CU {}  CO {}  FO {}\n", l.state_counts[0], l.state_counts[1],
                    l.state_counts[2], l.state_counts[3], l.state_counts[4]);
+  const SpecificityScore& s = r.specificity;
+  if (!s.present) {
+    t += "specificity: no metrics.csv in the run's folder (output.metrics off?)\n";
+  } else {
+    t += fmt::format("specificity (mean over all cells): fused above laser-only and stereo-only in {} of {} frames; "
+                     "smallest margin {:+.6f} at frame {}\n",
+                     s.fused_above_both, s.frames, s.min_margin, s.min_margin_frame);
+  }
   return t;
 }
 

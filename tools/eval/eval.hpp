@@ -89,6 +89,20 @@ struct UnhitObstacleScore {
   double closest_m = -1.0;           // nearest the vehicle origin came to those cells; −1 without vehicle.csv
 };
 
+/// From OUT/metrics.csv: per frame, the mean specificity over all cells of the fused global grid
+/// against the laser-only and stereo-only grids' (issue 7: fused above both in every frame).
+struct SpecificityScore {
+  bool present = false;                 // OUT/metrics.csv was there
+  std::uint64_t frames = 0;             // its rows
+  std::uint64_t fused_above_both = 0;   // frames with fused > laser and fused > stereo
+  double min_margin = 0.0;              // smallest fused − max(laser, stereo) over the frames
+  std::int64_t min_margin_frame = -1;   // the frame (metrics.csv `frame`) where it is smallest
+};
+
+/// Reads `file` (metrics.csv, tools/output/metrics.hpp); absent: present = false. A malformed row
+/// throws std::runtime_error naming the file and line.
+SpecificityScore score_specificity(const std::filesystem::path& file);
+
 struct EvalResult {
   std::uint64_t region_cells = 0;
   double truth_resolution_m = 0.0;
@@ -98,6 +112,7 @@ struct EvalResult {
   DetectionScore fused;
   LifelongScore lifelong;
   std::vector<UnhitObstacleScore> unhit_obstacles;  // by id
+  SpecificityScore specificity;                     // OUT/metrics.csv
 };
 
 /// Scores OUT (a run's output folder holding map/) against TRUTH (the simulator's folder, or its
