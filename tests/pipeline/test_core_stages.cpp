@@ -2,7 +2,6 @@
 // share of each fused cell (SG' from the fusion stage), so temporal.stereo_independence reaches the
 // fused and stereo-only layers (global_map.hpp), while the laser-only layer stays Dempster's.
 #include <algorithm>
-#include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>

@@ -4,7 +4,6 @@
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -49,11 +48,8 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   ASSERT_EQ(run(dir, "replay", {"replay", "--config", cfg, sim.string(), "--out", out.string()}), 0);
   ASSERT_EQ(run(dir, "eval", {"eval", "--config", cfg, out.string(), "--truth", sim.string()}), 0);
   EXPECT_TRUE(fs::exists(out / "eval_fused_errors.png")) << "the error picture";
-  std::ifstream in(out / "eval.json");
-  ASSERT_TRUE(in) << "no eval.json";
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string json = ss.str();
+  const std::string json = evigrid::test::file_bytes(out / "eval.json");
+  ASSERT_FALSE(json.empty()) << "no eval.json";
   // Issue 7's thresholds that hold on this 5 s drive (measured 11:13: fused unhit recall 17 %, laser
   // unhit 14.5 %, fused precision 78 %, SA 0 % since the ego stands still for 3 s: those are not met
   // yet and are not asserted here; see the e2e report).

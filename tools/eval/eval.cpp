@@ -52,6 +52,57 @@ output::NpyArray read_masses(const std::filesystem::path& file, const RasterGeom
   return a;
 }
 
+/// A comma-separated file with a header row (obstacles.csv, metrics.csv): columns found by name,
+/// rows checked against the header's width; every error names the file and the line.
+class CsvFile {
+ public:
+  /// Opens `file`; absent: present() is false (the caller decides whether that is an error).
+  explicit CsvFile(const std::filesystem::path& file) : file_(file), in_(file), present_(static_cast<bool>(in_)) {
+    if (!present_) return;
+    std::string line;
+    if (!std::getline(in_, line)) fail("empty file, expected a header");
+    header_ = split(line);
+  }
+  [[nodiscard]] bool present() const { return present_; }
+  [[nodiscard]] std::size_t column(const std::string& name) const {
+    for (std::size_t i = 0; i < header_.size(); ++i) {
+      if (header_[i] == name) return i;
+    }
+    throw std::runtime_error(file_.string() + ":1: header has no column '" + name + "'");
+  }
+  /// The next non-empty row into `fields`; false at the end of the file.
+  bool next(std::vector<std::string>& fields) {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_;
+      if (line.empty()) continue;
+      fields = split(line);
+      if (fields.size() != header_.size()) {
+        fail(fmt::format("{} fields, the header has {}", fields.size(), header_.size()));
+      }
+      return true;
+    }
+    return false;
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error(fmt::format("{}:{}: {}", file_.string(), line_, what));
+  }
+
+ private:
+  static std::vector<std::string> split(const std::string& line) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    return f;
+  }
+  std::filesystem::path file_;
+  std::ifstream in_;
+  bool present_ = false;
+  std::vector<std::string> header_;
+  int line_ = 1;  // of the last row read (the header is line 1)
+};
+
 struct ObstacleInfo {
   std::string cls;
   bool dynamic = false;
@@ -59,44 +110,23 @@ struct ObstacleInfo {
 };
 
 std::map<int, ObstacleInfo> read_obstacles(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": missing");
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(file.string() + ":1: empty file, expected a header");
-  std::vector<std::string> cols;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cols.push_back(c);
-  }
-  auto col = [&](const std::string& name) {
-    for (std::size_t i = 0; i < cols.size(); ++i) {
-      if (cols[i] == name) return static_cast<int>(i);
-    }
-    throw std::runtime_error(file.string() + ":1: header has no column '" + name + "'");
-  };
-  const int c_id = col("id");
-  const int c_class = col("class");
-  const int c_dyn = col("dynamic");
-  const int c_hits = col("laser_hits");
+  CsvFile csv(file);
+  if (!csv.present()) throw std::runtime_error(file.string() + ": missing");
+  const std::size_t c_id = csv.column("id");
+  const std::size_t c_class = csv.column("class");
+  const std::size_t c_dyn = csv.column("dynamic");
+  const std::size_t c_hits = csv.column("laser_hits");
   std::map<int, ObstacleInfo> out;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) f.push_back(c);
+  std::vector<std::string> f;
+  while (csv.next(f)) {
     try {
-      if (f.size() != cols.size()) throw std::invalid_argument("column count");
       ObstacleInfo info;
-      info.cls = f[static_cast<std::size_t>(c_class)];
-      info.dynamic = std::stoi(f[static_cast<std::size_t>(c_dyn)]) != 0;
-      info.laser_hits = std::stoll(f[static_cast<std::size_t>(c_hits)]);
-      out[std::stoi(f[static_cast<std::size_t>(c_id)])] = info;
+      info.cls = f[c_class];
+      info.dynamic = std::stoi(f[c_dyn]) != 0;
+      info.laser_hits = std::stoll(f[c_hits]);
+      out[std::stoi(f[c_id])] = info;
     } catch (const std::exception&) {
-      throw std::runtime_error(fmt::format("{}:{}: malformed row", file.string(), line_no));
+      csv.fail("malformed row");
     }
   }
   return out;
@@ -369,38 +399,15 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
 
 SpecificityScore score_specificity(const std::filesystem::path& file) {
   SpecificityScore s;
-  std::ifstream in(file);
-  if (!in) return s;
+  CsvFile csv(file);
+  if (!csv.present()) return s;
   s.present = true;
-  auto fields = [](const std::string& line) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string x;
-    while (std::getline(ss, x, ',')) f.push_back(x);
-    return f;
-  };
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(file.string() + ": empty (no header)");
-  const std::vector<std::string> header = fields(line);
-  auto column = [&](const char* name) {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return i;
-    }
-    throw std::runtime_error(file.string() + ":1: no column " + name);
-  };
-  const std::size_t c_frame = column("frame");
-  const std::size_t c_laser = column("laser_specificity");
-  const std::size_t c_stereo = column("stereo_specificity");
-  const std::size_t c_fused = column("fused_specificity");
-  std::size_t line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    const std::vector<std::string> f = fields(line);
-    if (f.size() != header.size()) {
-      throw std::runtime_error(fmt::format("{}:{}: {} fields, the header has {}", file.string(), line_no, f.size(),
-                                           header.size()));
-    }
+  const std::size_t c_frame = csv.column("frame");
+  const std::size_t c_laser = csv.column("laser_specificity");
+  const std::size_t c_stereo = csv.column("stereo_specificity");
+  const std::size_t c_fused = csv.column("fused_specificity");
+  std::vector<std::string> f;
+  while (csv.next(f)) {
     double laser = 0.0;
     double stereo = 0.0;
     double fused = 0.0;
@@ -411,7 +418,7 @@ SpecificityScore score_specificity(const std::filesystem::path& file) {
       stereo = std::stod(f[c_stereo]);
       fused = std::stod(f[c_fused]);
     } catch (const std::exception&) {
-      throw std::runtime_error(fmt::format("{}:{}: not a number in frame or a specificity column", file.string(), line_no));
+      csv.fail("not a number in frame or a specificity column");
     }
     const double margin = fused - std::max(laser, stereo);
     if (s.frames == 0 || margin < s.min_margin) {
