@@ -141,24 +141,19 @@ bool merge_cell(const Bba& prior, const Bba& evidence, const TemporalParams& par
 
 bool merge_cell(const Bba& prior, const Bba& evidence, float stereo_occ, float& camera_weight,
                 const TemporalParams& params, Bba& out, float& arrived, float& left) {
+  // The conflict test, the re-initialisation and Dempster's rule are the plain merge's.
+  const bool changed = merge_cell(prior, evidence, params, out, arrived, left);
   const float gamma = params.stereo_independence;
-  // Weights need m(Ω) > 0 on both sides (a dogmatic BBA has no simple-support decomposition) and a
-  // camera mass below 1; anything else, and γ = 1, is Dempster's rule.
-  if (!(gamma < 1.0F) || !(stereo_occ > 0.0F) || !(stereo_occ < 1.0F) || !(prior.omega > 0.0F) ||
-      !(evidence.omega > 0.0F)) {
-    const bool changed = merge_cell(prior, evidence, params, out, arrived, left);
-    if (changed && gamma < 1.0F) camera_weight = stereo_occ > 0.0F && stereo_occ < 1.0F ? 1.0F - stereo_occ : 1.0F;
-    return changed;
-  }
-  const float w_stereo = 1.0F - stereo_occ;
-  arrived = conflict_free_occ(prior, evidence);
-  left = conflict_occ_free(prior, evidence);
-  const Combination d = dempster(prior, evidence);
-  if (d.conflict > params.conflict_threshold || d.conflict >= 1.0F) {
-    out = saturate(evidence, params.mass_cap);
+  if (!(gamma < 1.0F)) return changed;  // Dempster's rule: no camera weight kept
+  const bool camera = stereo_occ > 0.0F && stereo_occ < 1.0F;
+  const float w_stereo = camera ? 1.0F - stereo_occ : 1.0F;
+  if (changed) {
     camera_weight = w_stereo;  // the cell starts again from this frame's camera evidence
     return true;
   }
+  // Weights need m(Ω) > 0 on both sides (a dogmatic BBA has no simple-support decomposition);
+  // without camera evidence, or without weights, Dempster's result stands.
+  if (!camera || !(prior.omega > 0.0F) || !(evidence.omega > 0.0F)) return false;
   const auto free_weight = [](const Bba& m) { return m.omega / (m.free + m.omega); };
   const auto occ_weight = [](const Bba& m) { return m.omega / (m.occ + m.omega); };
   // The evidence's occupied weight is the laser's times the camera's (Dempster in weights).
@@ -167,12 +162,12 @@ bool merge_cell(const Bba& prior, const Bba& evidence, float stereo_occ, float& 
   const float c = std::max(camera_weight, kMinCameraWeight);
   const float lo = std::min(c, w_stereo);
   const float c_new = std::max(gamma > 0.0F ? lo * std::pow(std::max(c, w_stereo), gamma) : lo, kMinCameraWeight);
-  camera_weight = c_new;
   const float w_occ = occ_weight(prior) * w_laser * (c_new / c);
   const float w_free = free_weight(prior) * free_weight(evidence);
   // F^w_free ⊕ O^w_occ.
   const float kept = 1.0F - (1.0F - w_free) * (1.0F - w_occ);
-  if (!(kept > 0.0F)) return merge_cell(prior, evidence, params, out, arrived, left);
+  if (!(kept > 0.0F)) return false;
+  camera_weight = c_new;
   out = saturate(Bba{0.0F, (1.0F - w_free) * w_occ / kept, w_free * (1.0F - w_occ) / kept, w_free * w_occ / kept},
                  params.mass_cap);
   return false;
