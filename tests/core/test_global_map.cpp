@@ -361,7 +361,6 @@ TEST(GlobalMapHidden, AnObstacleThatLeavesIsReleased) {
   EXPECT_LT(map.find_tile(TileCoord{0, 0})->hidden[0], 0.1F);
 }
 
-
 // --- camera frames are not independent (stereo_independence) --------------------------------
 
 // A stereo-only SG' cell with m(O) = o and the plane that says so.
