@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -160,6 +161,70 @@ std::string tile_name(const char* kind, std::int32_t tx, std::int32_t ty) {
   return std::string(kind) + " tile (" + std::to_string(tx) + ", " + std::to_string(ty) + ")";
 }
 
+// A checksum proves that the bytes are the ones written, not that the writer wrote a map: every
+// value must also be one a map can hold, or a damaged writer's file would feed NaN or masses that
+// do not sum to 1 into the next drive. `at` is the byte offset of the tile's first plane value.
+constexpr float kMassSlack = 1e-3F;  // float rounding of masses that sum to 1, with a wide margin
+
+bool unit_interval(float v) { return v >= 0.0F && v <= 1.0F; }  // false for NaN
+
+void check_map_tile_values(const Reader& r, std::size_t at, const MapTile& t, std::size_t cells, bool camera_plane) {
+  const std::string name = tile_name("map", t.coord.tx, t.coord.ty);
+  const auto offset = [&](std::size_t plane, std::size_t cell) { return at + (plane * cells + cell) * sizeof(float); };
+  const std::array<std::pair<const EvidenceGrid*, const char*>, 3> layers{
+      {{&t.fused, "fused"}, {&t.laser, "laser-only"}, {&t.stereo, "stereo-only"}}};
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const EvidenceGrid& g = *layers[l].first;
+    const std::array<std::span<const float>, 4> planes{g.empty(), g.free(), g.occ(), g.omega()};
+    for (std::size_t i = 0; i < cells; ++i) {
+      float sum = 0.0F;
+      for (std::size_t p = 0; p < planes.size(); ++p) {
+        const float m = planes[p][i];
+        if (!unit_interval(m)) {
+          r.fail(offset(l * 4 + p, i), name + ", " + layers[l].second + " layer, cell " + std::to_string(i) +
+                                           ": mass " + std::to_string(m) + " outside [0, 1] (corrupt)");
+        }
+        sum += m;
+      }
+      if (std::abs(sum - 1.0F) > kMassSlack) {
+        r.fail(offset(l * 4, i), name + ", " + layers[l].second + " layer, cell " + std::to_string(i) +
+                                     ": masses sum to " + std::to_string(sum) + ", not 1 (corrupt)");
+      }
+    }
+  }
+  const std::array<std::pair<std::span<const float>, const char*>, 4> extra{{{t.conflict_arrived, "arrived conflict"},
+                                                                             {t.conflict_left, "left conflict"},
+                                                                             {t.hidden, "hidden belief"},
+                                                                             {t.camera, "camera weight"}}};
+  for (std::size_t k = 0; k < (camera_plane ? extra.size() : extra.size() - 1); ++k) {
+    for (std::size_t i = 0; i < cells; ++i) {
+      const float v = extra[k].first[i];
+      // A camera weight is in (0, 1]: 0 would be certainty, which the merge never reaches.
+      const bool ok = k == 3 ? v > 0.0F && v <= 1.0F : unit_interval(v);
+      if (!ok) {
+        r.fail(offset(12 + k, i), name + ", cell " + std::to_string(i) + ": " + extra[k].second + " " +
+                                      std::to_string(v) + " out of range (corrupt)");
+      }
+    }
+  }
+}
+
+void check_lifelong_tile_values(const Reader& r, std::size_t at, const LifelongTile& t, std::size_t cells) {
+  const std::string name = tile_name("life-long", t.coord.tx, t.coord.ty);
+  for (std::size_t i = 0; i < cells; ++i) {
+    if (t.state[i] > static_cast<std::uint8_t>(LifelongState::kFO)) {
+      r.fail(at + i, name + ", cell " + std::to_string(i) + ": unknown state " + std::to_string(t.state[i]));
+    }
+  }
+  for (std::size_t i = 0; i < cells; ++i) {
+    const float a = t.accumulator_s[i];
+    if (!(std::isfinite(a) && a >= 0.0F)) {
+      r.fail(at + cells + i * sizeof(float), name + ", cell " + std::to_string(i) + ": accumulator " +
+                                                 std::to_string(a) + " is not a time (corrupt)");
+    }
+  }
+}
+
 /// Writes the file through `write` into a temporary file in the same folder, fsyncs it and renames
 /// it over `file`: an interrupted save never damages the previous file.
 template <class WriteFn>
@@ -284,6 +349,9 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
   if (!(tiling.resolution_m > 0.0) || tiling.tile_cells <= 0 || tiling.tile_cells > 4096) {
     r.fail(12, "implausible tiling in the header");
   }
+  if (!std::isfinite(origin.northing_m) || !std::isfinite(origin.easting_m)) {
+    r.fail(24, "the world origin is not a finite UTM position (corrupt)");
+  }
   if (!(tiling == expected)) {
     r.fail(12, "the map has " + std::to_string(tiling.resolution_m) + " m cells in tiles of " +
                    std::to_string(tiling.tile_cells) + ", the configuration expects " +
@@ -314,6 +382,7 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
     r.get_span(std::span<float>(t.hidden), "a map tile");
     if (camera_plane) r.get_span(std::span<float>(t.camera), "a map tile");  // else 1: no camera weight yet
     r.check(tile_name("map", c.tx, c.ty));
+    check_map_tile_values(r, from + 8, t, cells, camera_plane);
   }
   for (std::uint64_t i = 0; i < ll_tiles; ++i) {
     const std::size_t from = r.pos();
@@ -326,9 +395,7 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
     r.get_span(std::span<std::int64_t>(t.last_update_us), "a life-long tile");
     r.get_span(std::span<std::int64_t>(t.last_clock_us), "a life-long tile");
     r.check(tile_name("life-long", c.tx, c.ty));
-    for (std::uint8_t s : t.state) {
-      if (s > static_cast<std::uint8_t>(LifelongState::kFO)) r.fail(from, tile_name("life-long", c.tx, c.ty) + " holds an unknown state");
-    }
+    check_lifelong_tile_values(r, from + 8, t, cells);
   }
   const std::size_t trailer_at = r.pos();
   r.begin_chunk();

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -16,6 +17,7 @@
 
 #include "evigrid/map_store.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/map_file_reseal.hpp"
 
 namespace evigrid {
 namespace {
@@ -227,6 +229,57 @@ TEST(MapStore, CorruptByteIsRefused) {
   f.put('\x5A');
   f.close();
   EXPECT_THAT(load_error(file), HasSubstr("checksum"));
+}
+
+TEST(MapStore, ValuesNoMapCanHoldAreRefusedDespiteValidChecksums) {
+  // A writer's bug is not a disk's: the checksums pass, the values do not.
+  const TempDir dir;
+  const DrivenMap m(0, 5);
+  m.save(dir / "good.evigmap");
+  const std::string good = evigrid::test::file_bytes(dir / "good.evigmap");
+  using evigrid::test::MapFileLayout;
+  const MapFileLayout layout(3, tiling().tile_cells);
+  const std::size_t tile0 = MapFileLayout::kHeader + 4;
+  const std::size_t ll0 = tile0 + m.map.tile_count() * (layout.map_tile + 4);
+  std::string same_bytes = good;
+  ASSERT_TRUE(evigrid::test::reseal_map_file(same_bytes));
+  ASSERT_EQ(same_bytes, good);  // resealing a sound file changes nothing
+  struct Case {
+    std::size_t at;
+    float value;
+    const char* says;
+  };
+  const std::size_t cell = 37;
+  const Case cases[] = {
+      {tile0 + layout.map_value(2, cell), std::numeric_limits<float>::quiet_NaN(), "fused layer, cell 37: mass nan outside [0, 1]"},
+      {tile0 + layout.map_value(5, cell), -0.25F, "laser-only layer, cell 37: mass -0.250000 outside [0, 1]"},
+      {tile0 + layout.map_value(8, cell), 0.5F, "stereo-only layer, cell 37: masses sum to"},
+      {tile0 + layout.map_value(14, cell), 2.0F, "cell 37: hidden belief 2.000000 out of range"},
+      {tile0 + layout.map_value(15, cell), 0.0F, "cell 37: camera weight 0.000000 out of range"},
+      {ll0 + layout.accumulator(cell), -1.0F, "cell 37: accumulator -1.000000 is not a time"},
+      {ll0 + layout.accumulator(cell), std::numeric_limits<float>::infinity(), "accumulator inf is not a time"},
+  };
+  for (const Case& c : cases) {
+    std::string bad = good;
+    evigrid::test::write_at(bad, c.at, c.value);
+    ASSERT_TRUE(evigrid::test::reseal_map_file(bad));
+    std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad;
+    const std::string error = load_error(dir / "bad.evigmap");
+    EXPECT_THAT(error, HasSubstr(c.says));
+    // The offset named is where the value lies (for a bad sum the cell's m(∅), patched here).
+    EXPECT_THAT(error, HasSubstr((dir / "bad.evigmap").string() + ": byte " + std::to_string(c.at) + ":")) << c.says;
+  }
+  std::string bad_state = good;
+  evigrid::test::write_at<std::uint8_t>(bad_state, ll0 + 8 + cell, 9);
+  ASSERT_TRUE(evigrid::test::reseal_map_file(bad_state));
+  std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad_state;
+  EXPECT_THAT(load_error(dir / "bad.evigmap"), HasSubstr("byte " + std::to_string(ll0 + 8 + cell) + ": life-long tile"));
+  EXPECT_THAT(load_error(dir / "bad.evigmap"), HasSubstr("cell 37: unknown state 9"));
+  std::string bad_origin = good;
+  evigrid::test::write_at(bad_origin, MapFileLayout::kOriginAt, std::numeric_limits<double>::quiet_NaN());
+  ASSERT_TRUE(evigrid::test::reseal_map_file(bad_origin));
+  std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad_origin;
+  EXPECT_THAT(load_error(dir / "bad.evigmap"), HasSubstr("byte 24: the world origin is not a finite UTM position"));
 }
 
 TEST(MapStore, MismatchedTilingAndForeignFilesAreRefused) {
