@@ -56,6 +56,13 @@ if(EVIGRID_ASAN)
                          -fno-sanitize-recover=undefined -fsanitize-recover=vptr)
   target_link_options(evigrid_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
+if(EVIGRID_FUZZ)
+  # The libraries a fuzz target links carry the fuzzer's coverage instrumentation and ASan/UBSan
+  # (the fuzz preset builds only the fuzz targets).
+  target_compile_options(evigrid_sanitizers INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(evigrid_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()
 if(EVIGRID_TSAN)
   target_compile_options(evigrid_sanitizers INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
   target_link_options(evigrid_sanitizers INTERFACE -fsanitize=thread)

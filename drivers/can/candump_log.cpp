@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -41,6 +42,10 @@ bool parse_stamp(std::string_view s, Timestamp& out, std::string* error) {
   std::int64_t sec = 0;
   auto r = std::from_chars(s.data(), s.data() + dot, sec);
   if (r.ec != std::errc{} || r.ptr != s.data() + dot || sec < 0) return fail(error, "bad timestamp seconds");
+  // Microseconds since the epoch must fit the 64-bit stamp (seconds up to ~9.2e12, the year 292277).
+  if (sec > (std::numeric_limits<std::int64_t>::max() - 999999) / 1000000) {
+    return fail(error, "timestamp seconds out of range");
+  }
   std::string_view frac = s.substr(dot + 1);
   if (frac.empty() || frac.size() > 9) return fail(error, "bad timestamp fraction");
   std::int64_t micros = 0;
@@ -120,7 +125,8 @@ std::string format_candump_line(const CanFrame& frame, const std::string& interf
                        : fmt::format("{:03X}", frame.id);
   std::string data;
   if (frame.remote) {
-    data = "R";
+    // candump writes a remote frame's requested length after the R when it is not 0 ("123#R6").
+    data = frame.len > 0 && frame.len <= 8 ? fmt::format("R{}", frame.len) : "R";
   } else {
     if (frame.fd) data = "#0";
     for (std::size_t i = 0; i < frame.len; ++i) data += fmt::format("{:02X}", frame.data[i]);

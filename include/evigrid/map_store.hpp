@@ -19,7 +19,11 @@
 // buffer (the save) or the file stream (the load), checksumming chunk by chunk: neither holds the
 // whole file in memory, so a periodic save of a long drive's map costs no second copy of it. Loading refuses a file that is truncated,
 // corrupt (a checksum), of a version it cannot read (before 2 or after 3), or whose tiling does not match what the caller expects,
-// with a message naming the file and the byte offset.
+// with a message naming the file and the byte offset; and, since a checksum only proves that the bytes
+// are the ones written, a file holding a value no map can (a mass outside [0, 1] or NaN, masses not
+// summing to 1 within 1e-3, a conflict or hidden belief outside [0, 1], a camera weight outside
+// (0, 1], an accumulator that is negative or not finite, an unknown life-long state, a non-finite
+// origin), naming the tile, the layer and the cell as well.
 #pragma once
 
 #include <filesystem>

@@ -59,11 +59,16 @@ TEST(CandumpLine, RejectsMalformedLinesSayingWhy) {
     EXPECT_FALSE(parse_candump_line(bad, &error).has_value()) << bad;
     EXPECT_FALSE(error.empty()) << bad;
   }
+  // Seconds whose microseconds overflow the stamp (found by tests/fuzz/fuzz_candump.cpp: UB before).
+  std::string error;
+  EXPECT_FALSE(parse_candump_line("(14365036509052.249713) can0 123#00", &error).has_value());
+  EXPECT_EQ(error, "timestamp seconds out of range");
+  EXPECT_TRUE(parse_candump_line("(9223372036853.000000) can0 123#00", &error).has_value());
 }
 
 TEST(CandumpLine, FormatRoundTrips) {
   for (const char* line : {"(1436509052.249713) can0 123#DEADBEEF", "(1.000001) can0 18FEF100#0102",
-                           "(1.500000) can0 321#R", "(7.000042) can0 0AB##0" "00112233445566778899",
+                           "(1.500000) can0 321#R", "(1.600000) can0 321#R6", "(7.000042) can0 0AB##0" "00112233445566778899",
                            "(3.000000) can0 20000004#0004000000000000", "(0.000000) can0 7FF#"}) {
     const CanFrame f = frame_of(line);
     EXPECT_EQ(format_candump_line(f, "can0"), line);
