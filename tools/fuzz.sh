@@ -3,6 +3,7 @@
 #   fuzz_ldmrs_decoder (default): the LD-MRS stream and payload decoders (corpus ldmrs);
 #   fuzz_map_load: the persistent map loader, with and without recomputed checksums (corpus map);
 #   fuzz_candump: the candump-log reader and CAN odometry decoding (corpus candump);
+#   fuzz_robotcar_log: a RobotCar log folder's index, INS, VO and calibration files and a scan (corpus robotcar);
 #   all: each in turn, SECONDS each.
 # Builds first with the `fuzz` preset (clang-14, libFuzzer, ASan+UBSan) unless --no-build. Exit
 # status non-zero when a fuzzer finds a crash (the reproducer is left in the build folder as crash-*).
@@ -24,8 +25,8 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 case "$target" in
-  all) targets=(fuzz_ldmrs_decoder fuzz_map_load fuzz_candump) ;;
-  fuzz_ldmrs_decoder|fuzz_map_load|fuzz_candump) targets=("$target") ;;
+  all) targets=(fuzz_ldmrs_decoder fuzz_map_load fuzz_candump fuzz_robotcar_log) ;;
+  fuzz_ldmrs_decoder|fuzz_map_load|fuzz_candump|fuzz_robotcar_log) targets=("$target") ;;
   *) echo "fuzz.sh: unknown target $target" >&2; exit 2 ;;
 esac
 corpus_of() {
@@ -33,6 +34,7 @@ corpus_of() {
     fuzz_ldmrs_decoder) echo ldmrs ;;
     fuzz_map_load) echo map ;;
     fuzz_candump) echo candump ;;
+    fuzz_robotcar_log) echo robotcar ;;
   esac
 }
 if [[ $build -eq 1 ]]; then

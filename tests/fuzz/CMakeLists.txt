@@ -18,7 +18,10 @@ if(EVIGRID_FUZZ)
   add_executable(fuzz_candump fuzz_candump.cpp)
   target_link_libraries(fuzz_candump PRIVATE evigrid_drivers evigrid_warnings)
 
-  foreach(target fuzz_ldmrs_decoder fuzz_map_load fuzz_candump)
+  add_executable(fuzz_robotcar_log fuzz_robotcar_log.cpp)
+  target_link_libraries(fuzz_robotcar_log PRIVATE evigrid_drivers evigrid_warnings)
+
+  foreach(target fuzz_ldmrs_decoder fuzz_map_load fuzz_candump fuzz_robotcar_log)
     target_compile_options(${target} PRIVATE ${fuzz_flags})
     target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     # A short bounded run in ctest; tools/fuzz.sh runs longer.
