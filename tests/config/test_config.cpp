@@ -49,6 +49,22 @@ TEST(Config, SyntaxErrorNamesTheLine) {
   EXPECT_NE(e.find("syntax"), std::string::npos) << e;
 }
 
+TEST(Config, AKeyWrittenTwiceIsAnErrorNamingBothLines) {
+  // A parser keeps one of the two: the one meant to count might be the one ignored.
+  const std::string e = error_of("laser:\n  lambda: 0.5\n  max_range_m: 30\n  lambda: 0.6\n");
+  EXPECT_NE(e.find("test.yaml:4: key 'laser.lambda' appears twice (also at line 2)"), std::string::npos) << e;
+  const std::string top = error_of("laser:\n  lambda: 0.5\nfusion:\n  min_alpha: 0.1\nlaser:\n  lambda: 0.6\n");
+  EXPECT_NE(top.find("test.yaml:5: key 'laser' appears twice (also at line 1)"), std::string::npos) << top;
+}
+
+TEST(Config, AKeyThatIsNotANameIsAnErrorNamingTheLine) {
+  const std::string list = error_of("[1, 2]: 3\n");
+  EXPECT_NE(list.find("test.yaml:1: a key under '(top level)' is a list or a mapping, not a name"), std::string::npos)
+      << list;
+  const std::string map = error_of("laser:\n  ? {a: 1}\n  : 2\n");
+  EXPECT_NE(map.find("test.yaml:2: a key under 'laser' is a list or a mapping"), std::string::npos) << map;
+}
+
 TEST(Config, ValuesOverrideDefaults) {
   ConfigNode root = parse_yaml("general:\n  threads: 3\n  log_level: warn\n", "t.yaml");
   Config cfg = default_config();

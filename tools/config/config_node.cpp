@@ -2,6 +2,7 @@
 #include "tools/config/config_node.hpp"
 
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace evigrid::config {
@@ -12,6 +13,25 @@ ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
     throw ConfigError(file_ + ":" + std::to_string(node_.Mark().line + 1) + ": '" +
                       (path_.empty() ? std::string("(top level)") : path_) +
                       "' must be a mapping of keys to values");
+  }
+  if (!node_ || !node_.IsMap()) return;
+  // Every key a plain name, each once: YAML allows a list or a mapping as a key, and a parser
+  // keeps one of two equal keys, so that a value written again further down (meant as the one
+  // that counts) would silently be ignored.
+  std::map<std::string, int> lines;
+  for (const auto& kv : node_) {
+    const int line = kv.first.Mark().line + 1;
+    if (!kv.first.IsScalar()) {
+      throw ConfigError(file_ + ":" + std::to_string(line) + ": a key under '" +
+                        (path_.empty() ? std::string("(top level)") : path_) +
+                        "' is a list or a mapping, not a name");
+    }
+    const std::string k = kv.first.Scalar();
+    const auto [it, fresh] = lines.emplace(k, line);
+    if (!fresh) {
+      throw ConfigError(file_ + ":" + std::to_string(line) + ": key '" + key_path(k) + "' appears twice (also at line " +
+                        std::to_string(it->second) + "): keep one");
+    }
   }
 }
 
