@@ -1,5 +1,5 @@
 # evigrid configuration: sim. Every key is optional; an absent key keeps its default.
-# Unknown keys are errors (a misspelt key never silently keeps a default).
+# Unknown keys are errors (a misspelt key never silently keeps a default), and so is a key written twice.
 
 general:
   # Log level: trace, debug, info, warn, error or off. --log-level overrides it.
