@@ -4,6 +4,7 @@
 #   fuzz_map_load: the persistent map loader, with and without recomputed checksums (corpus map);
 #   fuzz_candump: the candump-log reader and CAN odometry decoding (corpus candump);
 #   fuzz_robotcar_log: a RobotCar log folder's index, INS, VO and calibration files and a scan (corpus robotcar);
+#   fuzz_config: the config reader on a YAML text (corpus config);
 #   all: each in turn, SECONDS each.
 # Builds first with the `fuzz` preset (clang-14, libFuzzer, ASan+UBSan) unless --no-build. Exit
 # status non-zero when a fuzzer finds a crash (the reproducer is left in the build folder as crash-*).
@@ -20,13 +21,13 @@ while [[ $# -gt 0 ]]; do
     --target) target="$2"; shift 2 ;;
     --build-dir) build_dir="$2"; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "fuzz.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
 case "$target" in
-  all) targets=(fuzz_ldmrs_decoder fuzz_map_load fuzz_candump fuzz_robotcar_log) ;;
-  fuzz_ldmrs_decoder|fuzz_map_load|fuzz_candump|fuzz_robotcar_log) targets=("$target") ;;
+  all) targets=(fuzz_ldmrs_decoder fuzz_map_load fuzz_candump fuzz_robotcar_log fuzz_config) ;;
+  fuzz_ldmrs_decoder|fuzz_map_load|fuzz_candump|fuzz_robotcar_log|fuzz_config) targets=("$target") ;;
   *) echo "fuzz.sh: unknown target $target" >&2; exit 2 ;;
 esac
 corpus_of() {
@@ -35,6 +36,7 @@ corpus_of() {
     fuzz_map_load) echo map ;;
     fuzz_candump) echo candump ;;
     fuzz_robotcar_log) echo robotcar ;;
+    fuzz_config) echo config ;;
   esac
 }
 if [[ $build -eq 1 ]]; then

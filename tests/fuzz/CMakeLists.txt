@@ -21,7 +21,10 @@ if(EVIGRID_FUZZ)
   add_executable(fuzz_robotcar_log fuzz_robotcar_log.cpp)
   target_link_libraries(fuzz_robotcar_log PRIVATE evigrid_drivers evigrid_warnings)
 
-  foreach(target fuzz_ldmrs_decoder fuzz_map_load fuzz_candump fuzz_robotcar_log)
+  add_executable(fuzz_config fuzz_config.cpp)
+  target_link_libraries(fuzz_config PRIVATE evigrid_config evigrid_warnings)
+
+  foreach(target fuzz_ldmrs_decoder fuzz_map_load fuzz_candump fuzz_robotcar_log fuzz_config)
     target_compile_options(${target} PRIVATE ${fuzz_flags})
     target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     # A short bounded run in ctest; tools/fuzz.sh runs longer.

@@ -22,16 +22,13 @@
 #include <spdlog/spdlog.h>
 
 #include "drivers/can/candump_log.hpp"
+#include "tests/fuzz/fuzz_check.hpp"
 
 namespace can = evigrid::drivers::can;
 
 namespace {
 
-void check(bool ok, const char* what) {
-  if (ok) return;
-  std::fprintf(stderr, "invariant broken: %s\n", what);
-  __builtin_trap();
-}
+using evigrid::fuzz::check;
 
 bool same(const can::CanFrame& a, const can::CanFrame& b) {
   return a.stamp == b.stamp && a.id == b.id && a.extended == b.extended && a.remote == b.remote && a.error == b.error &&

@@ -17,36 +17,35 @@
 
 #include "evigrid/map_store.hpp"
 #include "tests/support/map_file_reseal.hpp"
+#include "tests/fuzz/fuzz_check.hpp"
 
 namespace {
 
-void check(bool ok) {
-  if (!ok) __builtin_trap();
-}
+using evigrid::fuzz::check;
 
 bool unit(float v) { return v >= 0.0F && v <= 1.0F; }
 
 void check_loaded(const evigrid::StoredMap& m) {
-  check(std::isfinite(m.origin.northing_m) && std::isfinite(m.origin.easting_m));
+  check(std::isfinite(m.origin.northing_m) && std::isfinite(m.origin.easting_m), "a finite origin");
   for (const evigrid::TileCoord c : m.map.tile_coords()) {
     const evigrid::MapTile& t = *m.map.find_tile(c);
     for (const evigrid::EvidenceGrid* g : {&t.fused, &t.laser, &t.stereo}) {
       for (std::size_t i = 0; i < g->cells(); ++i) {
         const evigrid::Bba b = g->at(i);
-        check(unit(b.empty) && unit(b.free) && unit(b.occ) && unit(b.omega));
-        check(std::abs(b.empty + b.free + b.occ + b.omega - 1.0F) <= 1e-3F);
+        check(unit(b.empty) && unit(b.free) && unit(b.occ) && unit(b.omega), "masses in [0, 1]");
+        check(std::abs(b.empty + b.free + b.occ + b.omega - 1.0F) <= 1e-3F, "masses sum to 1");
       }
     }
     for (std::size_t i = 0; i < t.hidden.size(); ++i) {
-      check(unit(t.conflict_arrived[i]) && unit(t.conflict_left[i]) && unit(t.hidden[i]));
-      check(t.camera[i] > 0.0F && t.camera[i] <= 1.0F);
+      check(unit(t.conflict_arrived[i]) && unit(t.conflict_left[i]) && unit(t.hidden[i]), "conflicts and hidden beliefs in [0, 1]");
+      check(t.camera[i] > 0.0F && t.camera[i] <= 1.0F, "camera weights in (0, 1]");
     }
   }
   for (const evigrid::TileCoord c : m.lifelong.tile_coords()) {
     const evigrid::LifelongTile& t = *m.lifelong.find_tile(c);
     for (std::size_t i = 0; i < t.state.size(); ++i) {
-      check(t.state[i] <= static_cast<std::uint8_t>(evigrid::LifelongState::kFO));
-      check(std::isfinite(t.accumulator_s[i]) && t.accumulator_s[i] >= 0.0F);
+      check(t.state[i] <= static_cast<std::uint8_t>(evigrid::LifelongState::kFO), "known states");
+      check(std::isfinite(t.accumulator_s[i]) && t.accumulator_s[i] >= 0.0F, "accumulators are times");
     }
   }
 }
@@ -61,7 +60,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    check(static_cast<bool>(out));
+    check(static_cast<bool>(out), "the input file is written");
   }
   using evigrid::test::MapFileLayout;
   evigrid::GlobalMapParams expected{0.4, 8};

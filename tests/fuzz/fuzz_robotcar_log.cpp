@@ -16,7 +16,6 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -25,17 +24,14 @@
 #include <spdlog/spdlog.h>
 
 #include "drivers/replay/robotcar_reader.hpp"
+#include "tests/fuzz/fuzz_check.hpp"
 
 namespace fs = std::filesystem;
 namespace rp = evigrid::drivers::replay;
 
 namespace {
 
-void check(bool ok, const char* what) {
-  if (ok) return;
-  std::fprintf(stderr, "invariant broken: %s\n", what);
-  __builtin_trap();
-}
+using evigrid::fuzz::check;
 
 constexpr std::string_view kIns =
     "timestamp,ins_status,latitude,longitude,altitude,northing,easting,down,utm_zone,velocity_north,"

@@ -1,0 +1,3 @@
+laser: &x
+  lambda: 0.5
+fusion: *x
