@@ -59,10 +59,12 @@ TEST(Config, AKeyWrittenTwiceIsAnErrorNamingBothLines) {
 
 TEST(Config, AKeyThatIsNotANameIsAnErrorNamingTheLine) {
   const std::string list = error_of("[1, 2]: 3\n");
-  EXPECT_NE(list.find("test.yaml:1: a key under '(top level)' is a list or a mapping, not a name"), std::string::npos)
+  EXPECT_NE(list.find("test.yaml:1: a key under '(top level)' is not a name (a list, a mapping or empty)"), std::string::npos)
       << list;
   const std::string map = error_of("laser:\n  ? {a: 1}\n  : 2\n");
-  EXPECT_NE(map.find("test.yaml:2: a key under 'laser' is a list or a mapping"), std::string::npos) << map;
+  EXPECT_NE(map.find("test.yaml:2: a key under 'laser' is not a name"), std::string::npos) << map;
+  const std::string empty = error_of("~: 1\n");
+  EXPECT_NE(empty.find("test.yaml:1: a key under '(top level)' is not a name"), std::string::npos) << empty;
 }
 
 TEST(Config, ValuesOverrideDefaults) {

@@ -24,7 +24,7 @@ ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
     if (!kv.first.IsScalar()) {
       throw ConfigError(file_ + ":" + std::to_string(line) + ": a key under '" +
                         (path_.empty() ? std::string("(top level)") : path_) +
-                        "' is a list or a mapping, not a name");
+                        "' is not a name (a list, a mapping or empty)");
     }
     const std::string k = kv.first.Scalar();
     const auto [it, fresh] = lines.emplace(k, line);
