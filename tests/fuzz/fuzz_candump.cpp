@@ -8,8 +8,6 @@
 //    frame (id, flags, length, data, stamp);
 //  * odometry values are finite.
 // Built only with EVIGRID_FUZZ=ON; run by tools/fuzz.sh --target fuzz_candump.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -22,7 +20,7 @@
 #include <spdlog/spdlog.h>
 
 #include "drivers/can/candump_log.hpp"
-#include "tests/fuzz/fuzz_check.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 namespace can = evigrid::drivers::can;
 
@@ -59,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     check(back.has_value() && same(*frame, *back), "a parsed line formats back into the same frame");
   }
-  static const std::string file = "/dev/shm/evigrid_fuzz_candump_" + std::to_string(::getpid()) + ".log";
+  static const std::string file = evigrid::fuzz::scratch_path("candump").string();
   {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "tests/fuzz/fuzz_check.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 #include "tools/config/config.hpp"
 
 namespace cfg = evigrid::config;

@@ -7,8 +7,6 @@
 //  * a loaded map holds only values a map can: masses in [0, 1] summing to 1, conflicts and hidden
 //    beliefs in [0, 1], camera weights in (0, 1], accumulators finite and ≥ 0, known states.
 // Built only with EVIGRID_FUZZ=ON; run by tools/fuzz.sh --target fuzz_map_load.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -17,7 +15,7 @@
 
 #include "evigrid/map_store.hpp"
 #include "tests/support/map_file_reseal.hpp"
-#include "tests/fuzz/fuzz_check.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 namespace {
 
@@ -56,7 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   std::string bytes(reinterpret_cast<const char*>(data + 1), size - 1);
   if ((data[0] & 1U) != 0) evigrid::test::reseal_map_file(bytes);
-  static const std::string file = "/dev/shm/evigrid_fuzz_map_" + std::to_string(::getpid()) + ".evigmap";
+  static const std::string file = evigrid::fuzz::scratch_path("map").string();
   {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));

@@ -10,8 +10,6 @@
 //  * reading the first scan gives kOk with one point per 24 bytes, or a refusal saying why.
 // (Non-finite coordinates are passed on: the laser model rejects and counts them.)
 // Built only with EVIGRID_FUZZ=ON; run by tools/fuzz.sh --target fuzz_robotcar_log.
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <cstddef>
@@ -24,7 +22,7 @@
 #include <spdlog/spdlog.h>
 
 #include "drivers/replay/robotcar_reader.hpp"
-#include "tests/fuzz/fuzz_check.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 namespace fs = std::filesystem;
 namespace rp = evigrid::drivers::replay;
@@ -75,7 +73,7 @@ void check_stream(const Stamps& stamps, const rp::StreamStats& stats, std::size_
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const fs::path folder = [] {
     spdlog::set_level(spdlog::level::off);  // skipped lines are logged; the counts are checked
-    return fs::path("/dev/shm") / ("evigrid_fuzz_robotcar_" + std::to_string(::getpid()));
+    return evigrid::fuzz::scratch_path("robotcar");
   }();
   const std::string_view input(reinterpret_cast<const char*>(data), size);
   std::array<std::string_view, 7> part{kIns, kLdmrsIndex, kStereoIndex, kVo, kLdmrsExtrinsics, kCamera, kScan};
