@@ -154,32 +154,21 @@ TEST(MapStore, SaveLoadContinueEqualsUninterruptedRun) {
 // tile loses its last plane, every checksum and the trailer's length are recomputed (format in
 // map_store.hpp). `version` lets a test write other version numbers.
 std::string as_version_2(const std::string& v3, std::uint32_t version = 2) {
-  const std::size_t cells = static_cast<std::size_t>(tiling().tile_cells) * static_cast<std::size_t>(tiling().tile_cells);
-  constexpr std::size_t kHeader = 8 + 4 + 8 + 4 + 8 + 8 + 1 + 8 + 8 + 8 + 8;
-  auto u64_at = [&](std::size_t at) {
-    std::uint64_t v = 0;
-    std::memcpy(&v, v3.data() + at, sizeof(v));
-    return v;
-  };
-  auto sealed = [](std::string chunk) {
-    const std::uint32_t c = crc32(chunk.data(), chunk.size());
-    chunk.append(reinterpret_cast<const char*>(&c), sizeof(c));
-    return chunk;
-  };
-  std::string header = v3.substr(0, kHeader);
-  std::memcpy(header.data() + 8, &version, sizeof(version));
-  std::string out = sealed(header);
+  using evigrid::test::MapFileLayout;
+  const MapFileLayout layout(3, tiling().tile_cells);
+  const MapFileLayout old_layout(2, tiling().tile_cells);
+  constexpr std::size_t kHeader = MapFileLayout::kHeader;
+  const auto map_tiles = evigrid::test::read_at<std::uint64_t>(v3, MapFileLayout::kMapTilesAt);
+  // The same chunks with the camera plane cut and a placeholder checksum; reseal computes them all.
+  std::string out = v3.substr(0, kHeader + 4);
+  evigrid::test::write_at(out, MapFileLayout::kVersionAt, version);
   std::size_t at = kHeader + 4;
-  const std::uint64_t map_tiles = u64_at(kHeader - 16);
-  const std::uint64_t ll_tiles = u64_at(kHeader - 8);
-  const std::size_t v3_tile = 8 + cells * 4 * 16;  // 3 layers × 4 planes, arrived, left, hidden, camera
-  for (std::uint64_t i = 0; i < map_tiles; ++i, at += v3_tile + 4) out += sealed(v3.substr(at, v3_tile - cells * 4));
-  const std::size_t ll_tile = 8 + cells * (1 + 4 + 8 + 8) + 4;
-  out += v3.substr(at, ll_tiles * ll_tile);
-  const std::uint64_t total = out.size();
-  std::string trailer = v3.substr(at + ll_tiles * ll_tile, 8);
-  trailer.append(reinterpret_cast<const char*>(&total), sizeof(total));
-  return out + sealed(trailer);
+  for (std::uint64_t i = 0; i < map_tiles; ++i, at += layout.map_tile + 4) {
+    out += v3.substr(at, old_layout.map_tile) + std::string(4, '\0');
+  }
+  out += v3.substr(at);  // life-long tiles and the trailer
+  evigrid::test::reseal_map_file(out);
+  return out;
 }
 
 TEST(MapStore, AVersion2MapLoadsWithCameraWeightsOneAndOtherVersionsAreRefused) {
