@@ -53,6 +53,8 @@ for t in "${targets[@]}"; do
   [[ -x "$fuzzer" ]] || { echo "fuzz.sh: $fuzzer not built (configure with EVIGRID_FUZZ=ON)" >&2; exit 2; }
   mkdir -p "$work/$t"
   cp "$src/tests/fuzz/corpus/$(corpus_of "$t")"/* "$work/$t/"
+  # The shipped configs seed the config reader (no copy of them in the corpus to go stale).
+  if [[ $t == fuzz_config ]]; then cp "$src"/config/*.yaml "$work/$t/"; fi
   (cd "$build_dir" && "$fuzzer" -max_total_time="$time_s" -seed=1 -max_len=70000 -timeout=10 \
      -print_final_stats=1 "$work/$t") || status=$?
 done
