@@ -207,6 +207,16 @@ stereo:
     # precision 64.4 -> 66.3 %, moving-object cells ending FO 43 -> 19) but less of the real low
     # structure kept (static cells ending FO 78.1 -> 72.6 %).
     hidden_below_band: true
+    # Camera free space (beyond the seed, whose stereo m(F) is 0): each pixel's ray frees what it
+    # crossed in front of its own depth, as much as the share of the obstacle heights
+    # [min_height_m, max_height_m] the column's lowest ray there leaves seen (a road cell: all of
+    # them; a pavement cell behind a parked car: those above the roof). m(F) = free_confidence x
+    # share, combined with the cell's m(O) by Dempster's rule (stereo_model.hpp). Needs
+    # temporal.stereo_independence 1. README "Camera free space" measures it on the default drive.
+    free_space: false
+    free_confidence: 0.7   # m(F) of a cell seen through at every obstacle height
+    free_margin_px: 0.5     # a ray frees what lies this much disparity in front of its pixel [px]
+    free_min_rays: 3       # pixels of a column beyond a point before it counts as crossed
 
 grid:
   # Local grid in the vehicle frame (x forward, y right), shared by the laser, stereo and fused

@@ -347,12 +347,75 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
   return projected;
 }
 
+int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, const cv::Mat& ucount,
+                      const ScaledCamera& cam, const Pose3& camera_to_vehicle, const StereoModelParams& params,
+                      const GridGeometry& geometry, int row_begin, int row_end, cv::Mat& columns,
+                      std::span<float> free_mass) {
+  std::fill(free_mass.begin(), free_mass.end(), 0.0F);
+  if (free_mass.size() != geometry.cells() || disparity16.empty() || !(ground.slope > 0.0)) return 0;
+  row_begin = std::clamp(row_begin, 0, disparity16.rows);
+  row_end = std::clamp(row_end, row_begin, disparity16.rows);
+  const int width = disparity16.cols;
+  const int rows = row_end - row_begin;
+  if (rows == 0) return 0;
+  // The rows of interest column by column (contiguous per column), −1 where no disparity.
+  columns.create(width, rows, CV_32FC1);
+  constexpr float kInvScale = 1.0F / kDisparityScale;
+  for (int v = row_begin; v < row_end; ++v) {
+    const auto* row = disparity16.ptr<std::int16_t>(v);
+    for (int u = 0; u < width; ++u) {
+      const std::int16_t raw = row[u];
+      columns.ptr<float>(u)[v - row_begin] = disparity_valid(raw) ? static_cast<float>(raw) * kInvScale : -1.0F;
+    }
+  }
+  const double fb = cam.f_px * cam.baseline_m;
+  const double near_m = fb / std::max(1, params.udisp_max_disparity);
+  const double far_m = std::min(fb / std::max(1, params.udisp_min_disparity), params.max_range_m);
+  const double step = 0.5 * geometry.resolution_m;
+  const double h = ground.height_m;
+  const auto conf = static_cast<float>(params.free_confidence);
+  for (int u = 0; u < width; ++u) {
+    const float* col = columns.ptr<float>(u);
+    const double ray_y = (u - cam.cx_px) / cam.f_px;
+    for (double z = near_m; z <= far_m; z += step) {
+      const double disparity = fb / z;
+      const int bin = static_cast<int>(disparity + 0.5);
+      if (bin < ucount.rows && ucount.ptr<std::int32_t>(bin)[u] >= params.udisp_min_count) continue;
+      // Rows whose ray is H above the ground at this disparity: d_g(v) = disparity·(1 − H/h).
+      const double v_top = (disparity * (1.0 - params.max_height_m / h) - ground.intercept) / ground.slope;
+      const double v_bottom = (disparity * (1.0 - params.min_height_m / h) - ground.intercept) / ground.slope;
+      const int r0 = std::max(row_begin, static_cast<int>(std::ceil(v_top))) - row_begin;
+      const int r1 = std::min(row_end - 1, static_cast<int>(std::floor(v_bottom))) - row_begin;
+      if (r1 < r0) continue;
+      // A row's ray passed here when its pixel lies beyond by the margin (an invalid pixel: unseen).
+      const auto limit = static_cast<float>(disparity - params.free_margin_px);
+      int crossed = 0;
+      int measured = 0;
+      for (int r = r0; r <= r1; ++r) {
+        measured += col[r] >= 0.0F ? 1 : 0;
+        crossed += (col[r] >= 0.0F && col[r] <= limit) ? 1 : 0;
+      }
+      if (crossed < params.free_min_rays) continue;
+      const double share = static_cast<double>(crossed) / measured;
+      const Eigen::Vector3d p = camera_to_vehicle * Eigen::Vector3d(z, ray_y * z, 0.0);
+      const std::int64_t ix = GridGeometry::axis_cell(p.x(), geometry.origin_x_m, geometry.resolution_m);
+      const std::int64_t iy = GridGeometry::axis_cell(p.y(), geometry.origin_y_m, geometry.resolution_m);
+      if (ix < 0 || iy < 0 || ix >= geometry.width || iy >= geometry.height) continue;
+      float& m = free_mass[static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
+                           static_cast<std::size_t>(ix)];
+      m = std::max(m, conf * static_cast<float>(share));
+    }
+  }
+  return static_cast<int>(std::count_if(free_mass.begin(), free_mass.end(), [](float m) { return m > 0.0F; }));
+}
+
 int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& params, EvidenceGrid& sg,
-                     std::span<const float> c_band, std::span<float> hidden) {
+                     std::span<const float> c_band, std::span<float> hidden, std::span<const float> free_mass) {
   const std::size_t n = std::min(c_total.size(), sg.cells());
   const bool banded = params.laser_band.enabled && c_band.size() >= n && hidden.size() >= n;
   if (!banded) std::fill(hidden.begin(), hidden.end(), 0.0F);
   const auto max_in_band = static_cast<float>(params.hidden_max_in_band_frac);
+  const bool with_free = free_mass.size() >= n;
   auto e = sg.empty();
   auto f = sg.free();
   auto o = sg.occ();
@@ -364,9 +427,20 @@ int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& pa
     const float c = c_total[i];
     const float m_occ = c > 0.0F ? conf * std::tanh(alpha * c) : 0.0F;
     e[i] = 0.0F;
-    f[i] = 0.0F;
-    o[i] = m_occ;
-    om[i] = 1.0F - m_occ;
+    const float m_free = with_free ? free_mass[i] : 0.0F;
+    // Total conflict (both certain, possible only with confidences of 1) keeps the occupied
+    // evidence: the pixels that landed in the cell outweigh the rays that passed it.
+    if (m_free > 0.0F && m_occ * m_free < 1.0F - 1e-6F) {
+      // Dempster: {O: m_occ} ⊕ {F: m_free}, the conflict m_occ·m_free normalised away.
+      const float norm = 1.0F / (1.0F - m_occ * m_free);
+      f[i] = m_free * (1.0F - m_occ) * norm;
+      o[i] = m_occ * (1.0F - m_free) * norm;
+      om[i] = (1.0F - m_occ) * (1.0F - m_free) * norm;
+    } else {
+      f[i] = 0.0F;
+      o[i] = m_occ;
+      om[i] = 1.0F - m_occ;
+    }
     occupied += m_occ > 0.0F ? 1 : 0;
     if (banded) hidden[i] = m_occ > 0.0F && c_band[i] <= max_in_band * c ? m_occ : 0.0F;
   }

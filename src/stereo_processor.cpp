@@ -85,13 +85,20 @@ int StereoProcessor::project(EvidenceGrid& sg) {
     c_band_.resize(n);
     hidden_.resize(n);
     in_view_.resize(n);
+    free_.resize(n);
     stereo_view_mask(processing_camera(), params_.camera.camera_to_vehicle, params_.model, sg.geometry(), in_view_);
   }
   std::fill(c_total_.begin(), c_total_.end(), 0.0F);
   std::fill(c_band_.begin(), c_band_.end(), 0.0F);
   const int cells = project_u_disparity(ucount_, usum_, processing_camera(), params_.camera.camera_to_vehicle,
                                         params_.model, sg.geometry(), c_total_, &uband_, c_band_);
-  occupied_cells_ = fill_stereo_grid(c_total_, params_.model, sg, c_band_, hidden_);
+  std::span<const float> free_mass;
+  if (params_.model.free_space) {
+    stereo_free_space(disparity_, ground_, ucount_, processing_camera(), params_.camera.camera_to_vehicle,
+                      params_.model, sg.geometry(), row_begin(), row_end(), free_columns_, free_);
+    free_mass = free_;
+  }
+  occupied_cells_ = fill_stereo_grid(c_total_, params_.model, sg, c_band_, hidden_, free_mass);
   for (std::size_t i = 0; i < n; ++i) {
     if (in_view_[i] == 0) hidden_[i] = kOutOfStereoView;
   }

@@ -96,13 +96,37 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
                         const GridGeometry& geometry, std::span<float> c_total, const cv::Mat* uband = nullptr,
                         std::span<float> c_band = {});
 
+/// Camera free space (params.free_space; the seed's stereo model has none): every valid pixel's
+/// ray saw nothing between the camera and its own depth. Along image column u, at the forward
+/// distance Z = f·b/D, the rows whose ray passes between min_height_m and max_height_m above the
+/// ground there are those with ground-line disparity d_g(v) = D·(1 − H/h) for H in that band
+/// (h: the fitted camera height); a row's ray crossed that point when its pixel's disparity is at
+/// most D − free_margin_px (beyond it by the margin). The share of the band's measured rows that
+/// crossed is the share of the obstacle heights seen empty there (rows without a disparity, sky
+/// or a surface too plain to match, count neither way; all of them: no evidence): 1 on the
+/// road in front of the first obstacle, the heights above the roof on a pavement behind a parked
+/// car, all but the door's own rows under an open door. A 2D cell cannot say "free above the roof,
+/// unknown below", so m_free = free_confidence · share. Nothing is freed at a disparity where the
+/// column has an obstacle bin (ucount ≥ udisp_min_count), where fewer than free_min_rays rows
+/// crossed, or outside the U-disparity's range. Each column is sampled every half cell along its
+/// ray; a cell keeps the largest m_free of the samples in it (order-free: deterministic).
+/// `columns` is scratch (width × ROI rows, CV_32FC1, allocated once); free_mass has
+/// geometry.cells() entries and is overwritten. Returns the cells given free mass.
+int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, const cv::Mat& ucount,
+                      const ScaledCamera& cam, const Pose3& camera_to_vehicle, const StereoModelParams& params,
+                      const GridGeometry& geometry, int row_begin, int row_end, cv::Mat& columns,
+                      std::span<float> free_mass);
+
 /// The seed's BBA per cell: m(O) = conf·tanh(α_a·C_total), m(Ω) = 1 − m(O), m(F) = m(∅) = 0.
 /// Writes every cell of sg (vacuous where C_total = 0). Returns the cells with m(O) > 0.
 /// With c_band and `hidden` (both of sg's size) and the laser band enabled, hidden[i] = m(O) of
 /// the cells whose in-band evidence is at most hidden_max_in_band_frac of C_total (obstacles
 /// the laser planes pass over or under), 0 elsewhere.
+/// With free_mass (stereo_free_space(), sg's size), a cell's occupied and free evidence are
+/// combined by Dempster's rule (their conflict normalised away).
 int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& params, EvidenceGrid& sg,
-                     std::span<const float> c_band = {}, std::span<float> hidden = {});
+                     std::span<const float> c_band = {}, std::span<float> hidden = {},
+                     std::span<const float> free_mass = {});
 
 /// The band of heights the laser planes sweep (LaserBand), from the scanner's pose in the vehicle
 /// frame (RobotCar axes: x forward, y right, z down), the layers in `layer_mask` (bit k: layer k of

@@ -171,6 +171,12 @@ struct StereoModelParams {
   /// as hidden too: physically they are (no plane sweeps them), so on by default; off trades real
   /// low structure for fewer stereo ghosts, which far ahead all lie under the band.
   bool hidden_below_band = true;
+
+  // --- camera free space (an option beyond the seed, whose stereo m(F) = 0; stereo_model.hpp).
+  bool free_space = false;
+  double free_confidence = 0.7;  // m(F) of a cell every obstacle height of which a ray crossed
+  double free_margin_px = 0.5;   // a ray frees what lies this much disparity in front of its pixel
+  int free_min_rays = 3;         // pixels beyond a point of a column before it counts as crossed
 };
 
 struct StereoParams {

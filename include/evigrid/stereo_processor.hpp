@@ -97,6 +97,8 @@ class StereoProcessor {
   std::vector<float> c_total_;             // per SG cell, resized only when the grid changes
   std::vector<float> c_band_, hidden_;     // likewise
   std::vector<std::uint8_t> in_view_;      // likewise: stereo_view_mask() of the grid
+  std::vector<float> free_;                // likewise: stereo_free_space() (model.free_space)
+  cv::Mat free_columns_;                   // its scratch: the disparities column by column
   GroundLine ground_;
   int valid_disparities_ = 0;
   int occupied_cells_ = 0;

@@ -429,5 +429,113 @@ TEST(StereoHidden, ALowObstacleUnderTheRisingPlanesIsHiddenUnlessTurnedOff) {
   EXPECT_LT(hid_off, 0.1 * occ_off);
 }
 
+// --- camera free space (stereo.model.free_space) ---------------------------------------------
+
+SgRun run_free(const TestScene& sc, bool free_space) {
+  StereoParams p = params_for(sc.camera);
+  p.model.free_space = free_space;
+  return run(sc, true, p, true);
+}
+
+/// Mean m(F) over the cells whose centres lie in the box (vehicle frame).
+double mean_free_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
+  const GridGeometry& g = sg.geometry();
+  double sum = 0.0;
+  int n = 0;
+  for (int iy = 0; iy < g.height; ++iy) {
+    for (int ix = 0; ix < g.width; ++ix) {
+      const double x = g.centre_x(ix), y = g.centre_y(iy);
+      if (x < x0 || x > x1 || y < y0 || y > y1) continue;
+      sum += sg.free()[g.index(CellIndex{ix, iy})];
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : -1.0;
+}
+
+double max_free_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
+  const GridGeometry& g = sg.geometry();
+  double best = 0.0;
+  for (int iy = 0; iy < g.height; ++iy) {
+    for (int ix = 0; ix < g.width; ++ix) {
+      const double x = g.centre_x(ix), y = g.centre_y(iy);
+      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) best = std::max<double>(best, sg.free()[g.index(CellIndex{ix, iy})]);
+    }
+  }
+  return best;
+}
+
+void expect_normalised(const EvidenceGrid& sg) {
+  for (std::size_t i = 0; i < sg.cells(); ++i) {
+    const Bba m = sg.at(i);
+    ASSERT_NEAR(m.empty + m.free + m.occ + m.omega, 1.0, 1e-5) << "cell " << i;
+    ASSERT_GE(m.free, 0.0F);
+    ASSERT_GE(m.omega, 0.0F);
+  }
+}
+
+TEST(StereoFreeSpace, TheRoadInFrontOfAWallIsFreeWhatLiesBehindItIsNot) {
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{20.0, 20.5, -6.0, 6.0, 0.0, 3.4});
+  const SgRun seed = run_free(sc, false);
+  const SgRun r = run_free(sc, true);
+  ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+  // The seed's model gives no free evidence anywhere.
+  EXPECT_EQ(max_free_in(seed.sg, -10, 50, -25, 25), 0.0);
+  // Seen through at every obstacle height: m(F) = free_confidence (0.7), up to the wall's own
+  // occupied evidence near it.
+  EXPECT_GT(mean_free_in(r.sg, 7.0, 16.0, -1.0, 1.0), 0.65);
+  // No ray passes the wall: nothing behind it is freed.
+  EXPECT_EQ(max_free_in(r.sg, 21.5, 50.0, -5.0, 5.0), 0.0);
+  // The wall stays occupied: the column's obstacle bin frees nothing there.
+  EXPECT_GT(occ_in(r.sg, 19.0, 22.0, -3.0, 3.0), 0.9 * occ_in(seed.sg, 19.0, 22.0, -3.0, 3.0));
+  EXPECT_GT(max_occ(r.sg), 0.5);
+  expect_normalised(r.sg);
+}
+
+TEST(StereoFreeSpace, BehindACarOnlyTheHeightsAboveItsRoofAreVouchedFor) {
+  // A car 10–12 m ahead, 1.5 m tall, in front of a wall at 25 m. Between them the lowest ray
+  // that passes is the one grazing the car's far roof edge (x = 12 m, 1.5 m): from the camera at
+  // 1.8 m it is 1.8 − 0.3·x/12 m above the road at x, 1.43 m at 15 m and 1.28 m at 21 m, so the
+  // share of the obstacle heights [0.25, 3.5] m seen empty there is 0.64–0.68: m(F) ≈ 0.45–0.48.
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{10.0, 12.0, -1.0, 1.0, 0.0, 1.5});
+  sc.boxes.push_back(TestBox{25.0, 25.5, -8.0, 8.0, 0.0, 3.4});
+  const SgRun r = run_free(sc, true);
+  ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+  const double in_front = mean_free_in(r.sg, 6.0, 8.5, -0.6, 0.6);
+  const double behind = mean_free_in(r.sg, 15.0, 21.0, -0.4, 0.4);
+  EXPECT_GT(in_front, 0.65);
+  EXPECT_GT(behind, 0.42);  // measured 0.465
+  EXPECT_LT(behind, 0.52);
+  // Beside the car the road is seen through again.
+  EXPECT_GT(mean_free_in(r.sg, 15.0, 21.0, 2.0, 3.0), 0.65);
+  // The car keeps its occupied evidence.
+  EXPECT_GT(occ_in(r.sg, 9.5, 12.5, -1.0, 1.0), 1.0);
+  expect_normalised(r.sg);
+}
+
+TEST(StereoFreeSpace, RaysUnderAnOpenDoorDoNotClearIt) {
+  // The van door of OpenDoorAboveTheLaserPlanesIsOccupied: the rows under it see the road beyond,
+  // but its own rows are not crossed and its bin holds obstacle pixels, so it stays occupied.
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{12.0, 12.05, 2.0, 3.0, 1.9, 2.7});
+  const SgRun seed = run_free(sc, false);
+  const SgRun r = run_free(sc, true);
+  ASSERT_EQ(r.stats.status, StereoStatus::kOk);
+  const double door = occ_in(r.sg, 10.5, 13.5, 1.6, 3.4);
+  EXPECT_GT(door, 0.5);
+  // The Gaussian's cells beside the door are partly freed (measured: 70 % of the seed's sum left),
+  // the door's own cell not.
+  EXPECT_GT(door, 0.6 * occ_in(seed.sg, 10.5, 13.5, 1.6, 3.4));
+  EXPECT_GE(max_occ(r.sg), 0.95 * max_occ(seed.sg));
+  // The road beside the door is freed.
+  EXPECT_GT(mean_free_in(r.sg, 7.0, 11.0, -1.0, 1.0), 0.6);
+  expect_normalised(r.sg);
+}
+
 }  // namespace
 }  // namespace evigrid

@@ -142,6 +142,10 @@ void read_stereo_model(ConfigNode node, StereoModelParams& p, int num_disparitie
   node.get("laser_band", p.use_laser_band);
   node.get("hidden_max_in_band_frac", p.hidden_max_in_band_frac, 0.0, 1.0);
   node.get("hidden_below_band", p.hidden_below_band);
+  node.get("free_space", p.free_space);
+  node.get("free_confidence", p.free_confidence, 0.0, 1.0);
+  node.get("free_margin_px", p.free_margin_px, 0.0, 16.0);
+  node.get("free_min_rays", p.free_min_rays, 1, 100000);
   node.finish();
 }
 
