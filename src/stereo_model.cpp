@@ -358,24 +358,35 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
   const int width = disparity16.cols;
   const int rows = row_end - row_begin;
   if (rows == 0) return 0;
-  // The rows of interest column by column (contiguous per column), −1 where no disparity.
-  columns.create(width, rows, CV_32FC1);
+  // The rows of interest column by column (contiguous per column), +∞ where no disparity (never
+  // beyond anything), and after them the running count of measured rows (rows + 1 entries).
+  columns.create(width, 2 * rows + 1, CV_32FC1);
   constexpr float kInvScale = 1.0F / kDisparityScale;
+  constexpr float kUnmeasured = std::numeric_limits<float>::infinity();
   for (int v = row_begin; v < row_end; ++v) {
     const auto* row = disparity16.ptr<std::int16_t>(v);
     for (int u = 0; u < width; ++u) {
       const std::int16_t raw = row[u];
-      columns.ptr<float>(u)[v - row_begin] = disparity_valid(raw) ? static_cast<float>(raw) * kInvScale : -1.0F;
+      columns.ptr<float>(u)[v - row_begin] = disparity_valid(raw) ? static_cast<float>(raw) * kInvScale : kUnmeasured;
     }
+  }
+  for (int u = 0; u < width; ++u) {
+    float* col = columns.ptr<float>(u);
+    float* measured_before = col + rows;  // measured_before[r]: measured rows among the first r
+    measured_before[0] = 0.0F;
+    for (int r = 0; r < rows; ++r) measured_before[r + 1] = measured_before[r] + (col[r] < kUnmeasured ? 1.0F : 0.0F);
   }
   const double fb = cam.f_px * cam.baseline_m;
   const double near_m = fb / std::max(1, params.udisp_max_disparity);
   const double far_m = std::min(fb / std::max(1, params.udisp_min_disparity), params.max_range_m);
-  const double step = 0.5 * geometry.resolution_m;
+  // Every other column, one sample per cell length: a 0.4 m cell at 40 m still spans 4 columns
+  // of 640 (the cost is a count over the band's rows per sample; bench/ prints it).
+  const double step = geometry.resolution_m;
   const double h = ground.height_m;
   const auto conf = static_cast<float>(params.free_confidence);
-  for (int u = 0; u < width; ++u) {
+  for (int u = 0; u < width; u += 2) {
     const float* col = columns.ptr<float>(u);
+    const float* measured_before = col + rows;
     const double ray_y = (u - cam.cx_px) / cam.f_px;
     for (double z = near_m; z <= far_m; z += step) {
       const double disparity = fb / z;
@@ -390,13 +401,9 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
       // A row's ray passed here when its pixel lies beyond by the margin (an invalid pixel: unseen).
       const auto limit = static_cast<float>(disparity - params.free_margin_px);
       int crossed = 0;
-      int measured = 0;
-      for (int r = r0; r <= r1; ++r) {
-        measured += col[r] >= 0.0F ? 1 : 0;
-        crossed += (col[r] >= 0.0F && col[r] <= limit) ? 1 : 0;
-      }
+      for (int r = r0; r <= r1; ++r) crossed += col[r] <= limit ? 1 : 0;  // branch-free
       if (crossed < params.free_min_rays) continue;
-      const double share = static_cast<double>(crossed) / measured;
+      const double share = crossed / static_cast<double>(measured_before[r1 + 1] - measured_before[r0]);
       const Eigen::Vector3d p = camera_to_vehicle * Eigen::Vector3d(z, ray_y * z, 0.0);
       const std::int64_t ix = GridGeometry::axis_cell(p.x(), geometry.origin_x_m, geometry.resolution_m);
       const std::int64_t iy = GridGeometry::axis_cell(p.y(), geometry.origin_y_m, geometry.resolution_m);
