@@ -85,6 +85,29 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   EXPECT_GE(json_number(json0, "fused", "precision"), 0.95) << json0;
   EXPECT_GT(json_number(json0, "fused", "precision"), json_number(json, "fused", "precision") + 0.1) << json0;
   EXPECT_GT(json_number(json0, "fused", "recall"), json_number(json0, "laser", "recall")) << json0;
+
+  // stereo.model.free_space (README "Camera free space (option)"): the camera's own free space
+  // clears part of its smear. Measured on this drive: stereo precision 58.7 % -> 66.9 %, fused
+  // 69.3 % -> 74.2 %, no moving object FO either way.
+  const fs::path free_cfg = dir / "free_space.yaml";
+  {
+    std::string text = evigrid::test::file_bytes(cfg);
+    const std::string key = "    free_space: false\n";
+    const std::size_t at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << "config/sim.yaml has no " << key;
+    text.replace(at, key.size(), "    free_space: true\n");
+    std::ofstream(free_cfg) << text;
+  }
+  const fs::path out_free = dir / "out_free";
+  ASSERT_EQ(run(dir, "replay_free", {"replay", "--config", free_cfg.string(), sim.string(), "--out", out_free.string()}), 0);
+  ASSERT_EQ(run(dir, "eval_free", {"eval", "--config", free_cfg.string(), out_free.string(), "--truth", sim.string()}), 0);
+  const std::string json_free = evigrid::test::file_bytes(out_free / "eval.json");
+  EXPECT_GT(json_number(json_free, "stereo", "precision"), json_number(json, "stereo", "precision") + 0.05) << json_free;
+  EXPECT_GT(json_number(json_free, "fused", "precision"), json_number(json, "fused", "precision") + 0.02) << json_free;
+  EXPECT_EQ(json_number(json_free, "lifelong", "dynamic_fo"), 0) << json_free;
+  // Not asserted: the fused grid's specificity above both single-sensor grids in every frame. The
+  // stereo-only grid now holds undiscounted free mass, the fused one α_c-discounted camera mass: in
+  // the first 9 of 123 frames of this drive the stereo-only grid is more specific (README).
   fs::remove_all(dir);
 }
 
