@@ -233,7 +233,9 @@ void BM_ObstaclesUDisparity(benchmark::State& state) {
 }
 
 void BM_Projection(benchmark::State& state) {
-  StereoProcessor proc(params_for(state));
+  StereoParams p = params_for(state);
+  p.model.free_space = state.range(2) == 1;  // with the camera's free space (stereo_free_space())
+  StereoProcessor proc(p);
   EvidenceGrid sg(test::test_local_geometry());
   const StereoPair& in = input_pair();
   proc.prepare(in.left, in.right, in.format);
@@ -245,6 +247,7 @@ void BM_Projection(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(cells = proc.project(sg));
   report_allocs(state, a0);
   state.counters["udisp_cells"] = cells;
+  state.SetLabel(p.model.free_space ? "with free space" : "seed's model");
 }
 
 void BM_WholeChain(benchmark::State& state) {
@@ -274,7 +277,14 @@ BENCHMARK(BM_BlockMatchers)->Args({1, 0})->Args({1, 1})->Args({2, 0})->Args({2, 
 BENCHMARK(BM_VDisparity)->Apply(sizes);
 BENCHMARK(BM_GroundFit)->Apply(sizes);
 BENCHMARK(BM_ObstaclesUDisparity)->Apply(sizes);
-BENCHMARK(BM_Projection)->Apply(sizes);
+// U-disparity → SG, without and with the camera's free space (stereo.model.free_space).
+// Arguments: input width, matcher (0: evigrid BM), free space.
+BENCHMARK(BM_Projection)
+    ->Args({640, 0, 0})
+    ->Args({640, 0, 1})
+    ->Args({1280, 0, 0})
+    ->Args({1280, 0, 1})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WholeChain)->Apply(sizes_and_matchers);
 
 }  // namespace
