@@ -216,8 +216,8 @@ stereo:
     # crossed in front of its own depth, as much as the share of the obstacle heights
     # [min_height_m, max_height_m] the column's lowest ray there leaves seen (a road cell: all of
     # them; a pavement cell behind a parked car: those above the roof). m(F) = free_confidence x
-    # share, combined with the cell's m(O) by Dempster's rule (stereo_model.hpp). Needs
-    # temporal.stereo_independence 1. README "Camera free space" measures it on the default drive.
+    # share, combined with the cell's m(O) by Dempster's rule (stereo_model.hpp). README "Camera
+    # free space (option)" measures it on the default drive.
     free_space: false
     free_confidence: 0.7   # m(F) of a cell seen through at every obstacle height
     free_margin_px: 0.5     # a ray frees what lies this much disparity in front of its pixel [px]

@@ -123,7 +123,8 @@ void CoreMapStage::merge(const FrameUnit& u) {
   const Pose2 pose = to_pose2(u.reference_pose);
   merge_into_global(map_, u.fused_grid, pose, params_.temporal, MapLayer::kFused, fused_report_,
                     u.has_stereo ? u.fused_hidden_plane() : std::span<const float>{},
-                    u.has_stereo ? u.stereo_discounted.occ() : std::span<const float>{});
+                    u.has_stereo ? u.stereo_discounted.occ() : std::span<const float>{},
+                    u.has_stereo ? u.stereo_discounted.free() : std::span<const float>{});
   if (u.has_laser) merge_into_global(map_, u.laser_grid, pose, params_.temporal, MapLayer::kLaser, side_report_);
   if (u.has_stereo) merge_into_global(map_, u.stereo_grid, pose, params_.temporal, MapLayer::kStereo, side_report_);
 }

@@ -222,12 +222,19 @@ void narrow(double a, double d, double b0, double b1, std::int64_t& lo, std::int
 
 void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& world_T_vehicle,
                        const TemporalParams& params, MapLayer layer, MergeReport& report,
-                       std::span<const float> hidden, std::span<const float> stereo_occ) {
+                       std::span<const float> hidden, std::span<const float> stereo_occ,
+                       std::span<const float> stereo_free) {
   const bool with_hidden = layer == MapLayer::kFused;
   const bool hidden_given = with_hidden && hidden.size() == local.cells();
   const bool camera_rule = params.stereo_independence < 1.0F;
   const bool stereo_given = camera_rule && layer == MapLayer::kFused && stereo_occ.size() == local.cells();
   const bool stereo_layer = camera_rule && layer == MapLayer::kStereo;
+  const bool stereo_free_given = stereo_given && stereo_free.size() == local.cells();
+  // The occupied part of camera evidence {F: free, O: occ, Ω}: 1 − m(Ω)/(m(O) + m(Ω)), with m(∅) = 0.
+  const auto occupied_part = [](float occ, float free) {
+    if (!(free > 0.0F)) return occ;
+    return free < 1.0F ? occ / (1.0F - free) : 0.0F;
+  };
   report.clear();
   report.layer = layer;
   const GridGeometry& lg = local.geometry();
@@ -304,7 +311,9 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
           if (!(local_omega[li] < omega_limit)) continue;
           Bba ev = local.at(li);
           // The camera's occupied mass in this evidence (before the hidden rule touches its free mass).
-          const float camera_occ = stereo_given ? stereo_occ[li] : (stereo_layer ? ev.occ : 0.0F);
+          const float camera_occ =
+              stereo_given ? occupied_part(stereo_occ[li], stereo_free_given ? stereo_free[li] : 0.0F)
+                           : (stereo_layer ? occupied_part(ev.occ, ev.free + ev.empty) : 0.0F);
           if (tile == nullptr) {
             tile = &map.insert_tile(tc);
             ++report.tiles_created;

@@ -189,17 +189,22 @@ class GlobalMap {
 /// the fused layer only. `stereo_occ` (empty, or local.cells() values) is m(O) of the frame's SG'
 /// that went into the fused `local`, for stereo_independence < 1 in the fused layer (without it the
 /// fused layer combines by Dempster's rule); the stereo-only layer takes its evidence as the camera's.
+/// `stereo_free` (empty, or local.cells() values) is m(F) of that SG' when the camera gives free
+/// evidence too (stereo.model.free_space): the camera's occupied weight is then that of its simple
+/// support, m(Ω)/(m(O) + m(Ω)) = 1 − m(O)/(1 − m(F)), not 1 − m(O).
 void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& world_T_vehicle,
                        const TemporalParams& params, MapLayer layer, MergeReport& report,
-                       std::span<const float> hidden = {}, std::span<const float> stereo_occ = {});
+                       std::span<const float> hidden = {}, std::span<const float> stereo_occ = {},
+                       std::span<const float> stereo_free = {});
 
 /// One cell of the temporal merge (exposed for tests and for the rules above): combines prior and
 /// evidence, writes the result into `out` and returns whether the cell was re-initialised.
 bool merge_cell(const Bba& prior, const Bba& evidence, const TemporalParams& params, Bba& out, float& arrived,
                 float& left);
 
-/// The same with the camera's part of the evidence: `stereo_occ` is m(O) of the stereo evidence
-/// combined into `evidence` (0: the camera said nothing) and `camera_weight` the cell's camera
+/// The same with the camera's part of the evidence: `stereo_occ` is the occupied part of the stereo
+/// evidence combined into `evidence`, 1 − its occupied weight (m(O) when it has no m(F); 0: the
+/// camera said nothing) and `camera_weight` the cell's camera
 /// weight c, updated (rules above). With params.stereo_independence = 1 it is merge_cell() and c is
 /// left alone.
 bool merge_cell(const Bba& prior, const Bba& evidence, float stereo_occ, float& camera_weight,

@@ -67,12 +67,7 @@ TEST(Config, AKeyThatIsNotANameIsAnErrorNamingTheLine) {
   EXPECT_NE(empty.find("test.yaml:1: a key under '(top level)' is not a name"), std::string::npos) << empty;
 }
 
-TEST(Config, CameraFreeSpaceWithTheCameraRuleIsRefused) {
-  // The camera rule (stereo_independence < 1) weighs occupied camera evidence only.
-  const std::string e = error_of("stereo:\n  model:\n    free_space: true\ntemporal:\n  stereo_independence: 0.5\n");
-  EXPECT_NE(e.find("test.yaml:5"), std::string::npos) << e;
-  EXPECT_NE(e.find("temporal.stereo_independence"), std::string::npos) << e;
-  EXPECT_NE(e.find("free_space"), std::string::npos) << e;
+TEST(Config, CameraFreeSpaceKeysAreRead) {
   ConfigNode ok = parse_yaml("stereo:\n  model:\n    free_space: true\n    free_margin_px: 0.3\n", "t.yaml");
   Config cfg = default_config();
   read_config(ok, cfg);

@@ -420,6 +420,33 @@ TEST(CameraFrames, TheCautiousRuleDoesNotCountARepeatedFrameAgain) {
   EXPECT_FLOAT_EQ(end[2], 0.99F);
 }
 
+TEST(CameraFrames, CameraFreeEvidenceCountsByItsSimpleSupports) {
+  // Camera frames with free evidence too (stereo.model.free_space): {F 0.3, O 0.4, Ω 0.3} is
+  // F^(3/6) ⊕ O^(3/7). Under the cautious rule a repeated frame leaves the occupied weight at one
+  // frame's 3/7 while Dempster's rule multiplies the free weights (0.5^n); taking 1 − m(O) = 0.6
+  // as the camera's weight would instead shrink the occupied weight by 5/7 per frame.
+  const Bba camera{0.0F, 0.3F, 0.4F, 0.3F};
+  EvidenceGrid frame(GridGeometry{1.0, 0.0, 0.0, 1, 1, Frame::kVehicle});
+  frame.set(std::size_t{0}, camera);
+  const auto occ_weight = [](const Bba& m) { return m.omega / (m.occ + m.omega); };
+  const auto free_weight = [](const Bba& m) { return m.omega / (m.free + m.omega); };
+  for (const MapLayer layer : {MapLayer::kFused, MapLayer::kStereo}) {
+    GlobalMap map(unit_tiling());
+    MergeReport report;
+    for (int f = 1; f <= 4; ++f) {
+      if (layer == MapLayer::kFused) {
+        merge_into_global(map, frame, Pose2{}, with_independence(0.0F), layer, report, {}, std::vector<float>{camera.occ},
+                          std::vector<float>{camera.free});
+      } else {
+        merge_into_global(map, frame, Pose2{}, with_independence(0.0F), layer, report);
+      }
+      const Bba cell = map.at(WorldCell{0, 0}, layer);
+      EXPECT_NEAR(occ_weight(cell), 3.0F / 7.0F, 1e-5F) << "frame " << f;
+      EXPECT_NEAR(free_weight(cell), std::pow(0.5F, static_cast<float>(f)), 1e-5F) << "frame " << f;
+    }
+  }
+}
+
 TEST(CameraFrames, AStrongerFrameRaisesTheCellAndAWeakerOneLeavesIt) {
   GlobalMap map(unit_tiling());
   MergeReport report;

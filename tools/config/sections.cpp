@@ -17,12 +17,6 @@ void read_sections(ConfigNode& root, Config& cfg) {
   read_laser(root.child("laser"), cfg.laser);
   read_fusion(root.child("fusion"), cfg.fusion);
   read_temporal(root.child("temporal"), cfg.temporal);
-  // The camera rule's weights (global_map.hpp) take the camera's evidence as occupied-only.
-  if (cfg.stereo.model.free_space && cfg.temporal.stereo_independence < 1.0F) {
-    root.child("temporal").fail("stereo_independence",
-                                "must be 1 with stereo.model.free_space: true (the camera rule for "
-                                "stereo_independence < 1 counts occupied camera evidence only)");
-  }
   read_lifelong(root.child("lifelong"), cfg.lifelong);
   read_sim(root.child("sim"), cfg.sim);
   read_output(root.child("output"), cfg.output);
