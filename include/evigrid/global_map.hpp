@@ -38,7 +38,9 @@
 //   non-dogmatic BBA is F^wF ⊕ O^wO (simple supports, wF = m(Ω)/(m(F)+m(Ω)), wO =
 //   m(Ω)/(m(O)+m(Ω))) and Dempster's rule multiplies the weights. With γ < 1 each fused cell
 //   keeps the camera's own occupied weight c (MapTile::camera); a frame whose stereo evidence has
-//   weight ws = 1 − m_SG'(O) makes it c' = min(c, ws)·max(c, ws)^γ, and the cell's occupied weight
+//   occupied weight ws = wO(SG') (1 − m_SG'(O) when the camera gives no free evidence; with
+//   stereo.model.free_space its free part multiplies like the laser's) makes it
+//   c' = min(c, ws)·max(c, ws)^γ, and the cell's occupied weight
 //   is multiplied by the laser's share of the evidence (wO(FG)/ws) and by c'/c. γ = 1 is Dempster's
 //   rule (the seed's GG_{t−1} ⊕ FG, taken on the exact Dempster path, c untouched), γ = 0 Denœux's
 //   cautious rule for the camera (idempotent: the camera's part of a cell is what its strongest
