@@ -347,63 +347,103 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
   return projected;
 }
 
+namespace {
+/// Narrows [lo, hi] to the D with k·D ≤ g (at_most) or k·D ≥ g (!at_most); empties it (hi < 0)
+/// when no D qualifies.
+void bound_disparity(double k, double g, bool at_most, double& lo, double& hi) {
+  if (k == 0.0) {
+    if (at_most ? !(0.0 <= g) : !(0.0 >= g)) hi = -1.0;  // never (or always: nothing to narrow)
+    return;
+  }
+  const double x = g / k;
+  // k·D ≤ g: D ≤ g/k for k > 0, D ≥ g/k for k < 0 (and the reverse for ≥).
+  if ((k > 0.0) == at_most) {
+    hi = std::min(hi, x);
+  } else {
+    lo = std::max(lo, x);
+  }
+}
+}  // namespace
+
 int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, const cv::Mat& ucount,
                       const ScaledCamera& cam, const Pose3& camera_to_vehicle, const StereoModelParams& params,
                       const GridGeometry& geometry, int row_begin, int row_end, cv::Mat& columns,
                       std::span<float> free_mass) {
   std::fill(free_mass.begin(), free_mass.end(), 0.0F);
-  if (free_mass.size() != geometry.cells() || disparity16.empty() || !(ground.slope > 0.0)) return 0;
+  if (free_mass.size() != geometry.cells() || disparity16.empty() || !(ground.height_m > 0.0)) return 0;
   row_begin = std::clamp(row_begin, 0, disparity16.rows);
   row_end = std::clamp(row_end, row_begin, disparity16.rows);
   const int width = disparity16.cols;
-  const int rows = row_end - row_begin;
-  if (rows == 0) return 0;
-  // The rows of interest column by column (contiguous per column), +∞ where no disparity (never
-  // beyond anything), and after them the running count of measured rows (rows + 1 entries).
-  columns.create(width, 2 * rows + 1, CV_32FC1);
-  constexpr float kInvScale = 1.0F / kDisparityScale;
-  constexpr float kUnmeasured = std::numeric_limits<float>::infinity();
-  for (int v = row_begin; v < row_end; ++v) {
-    const auto* row = disparity16.ptr<std::int16_t>(v);
-    for (int u = 0; u < width; ++u) {
-      const std::int16_t raw = row[u];
-      columns.ptr<float>(u)[v - row_begin] = disparity_valid(raw) ? static_cast<float>(raw) * kInvScale : kUnmeasured;
-    }
-  }
-  for (int u = 0; u < width; ++u) {
-    float* col = columns.ptr<float>(u);
-    float* measured_before = col + rows;  // measured_before[r]: measured rows among the first r
-    measured_before[0] = 0.0F;
-    for (int r = 0; r < rows; ++r) measured_before[r + 1] = measured_before[r] + (col[r] < kUnmeasured ? 1.0F : 0.0F);
-  }
   const double fb = cam.f_px * cam.baseline_m;
   const double near_m = fb / std::max(1, params.udisp_max_disparity);
   const double far_m = std::min(fb / std::max(1, params.udisp_min_disparity), params.max_range_m);
-  // Every other column, one sample per cell length: a 0.4 m cell at 40 m still spans 4 columns
-  // of 640 (the cost is a count over the band's rows per sample; bench/ prints it).
-  const double step = geometry.resolution_m;
+  // Samples along every column's ray: z_k = near + k·step, half a cell apart.
+  const double step = 0.5 * geometry.resolution_m;
+  if (!(far_m >= near_m) || row_end == row_begin) return 0;
+  const int samples = static_cast<int>(std::floor((far_m - near_m) / step)) + 1;
+  // Row v at sample k counts as crossed when the point lies between min_height_m and max_height_m
+  // above the ground on v's ray (d_g(v) ≥ D·(1 − max/h) and d_g(v) ≤ D·(1 − min/h)) and v's pixel
+  // lies beyond it (d ≤ D − margin). Each condition bounds D on one side, so the samples where a
+  // row counts form an interval of k: per column, +1 at its first sample and −1 after its last
+  // (a difference array), crossed(k) and measured(k) by a running sum. O(pixels + samples).
+  const int stride = samples + 1;
+  columns.create(width, 2 * stride, CV_32SC1);
+  zero(columns);
   const double h = ground.height_m;
+  const double k_top = 1.0 - params.max_height_m / h;
+  const double k_bottom = 1.0 - params.min_height_m / h;
+  const auto sample_range = [&](double d_lo, double d_hi, int& k0, int& k1) {
+    // D in [d_lo, d_hi] ⇔ z = f·b/D in [f·b/d_hi, f·b/d_lo].
+    if (!(d_hi >= d_lo) || !(d_hi > 0.0)) return false;
+    const double z_lo = fb / d_hi;
+    const double z_hi = d_lo > 0.0 ? fb / d_lo : std::numeric_limits<double>::infinity();
+    k0 = std::max(0, static_cast<int>(std::ceil((z_lo - near_m) / step)));
+    const double k_hi = std::floor((z_hi - near_m) / step);
+    k1 = k_hi >= samples - 1 ? samples - 1 : static_cast<int>(k_hi);
+    return k0 <= k1;
+  };
+  constexpr float kInvScale = 1.0F / kDisparityScale;
+  for (int v = row_begin; v < row_end; ++v) {
+    const double dg = ground.disparity_at(v);
+    double w_lo = 0.0;
+    double w_hi = std::numeric_limits<double>::infinity();
+    bound_disparity(k_top, dg, true, w_lo, w_hi);      // D·k_top ≤ d_g(v)
+    bound_disparity(k_bottom, dg, false, w_lo, w_hi);  // D·k_bottom ≥ d_g(v)
+    int m0 = 0, m1 = -1;
+    const bool in_band = sample_range(w_lo, w_hi, m0, m1);
+    if (!in_band) continue;
+    const auto* row = disparity16.ptr<std::int16_t>(v);
+    for (int u = 0; u < width; ++u) {
+      const std::int16_t raw = row[u];
+      if (!disparity_valid(raw)) continue;  // no disparity: neither measured nor crossed
+      auto* crossed = columns.ptr<std::int32_t>(u);
+      auto* measured = crossed + stride;
+      ++measured[m0];
+      --measured[m1 + 1];
+      const double d = static_cast<double>(raw) * kInvScale;
+      int c0 = 0, c1 = -1;
+      if (sample_range(std::max(w_lo, d + params.free_margin_px), w_hi, c0, c1)) {
+        ++crossed[c0];
+        --crossed[c1 + 1];
+      }
+    }
+  }
   const auto conf = static_cast<float>(params.free_confidence);
-  for (int u = 0; u < width; u += 2) {
-    const float* col = columns.ptr<float>(u);
-    const float* measured_before = col + rows;
+  for (int u = 0; u < width; ++u) {
+    const auto* crossed_diff = columns.ptr<std::int32_t>(u);
+    const auto* measured_diff = crossed_diff + stride;
     const double ray_y = (u - cam.cx_px) / cam.f_px;
-    for (double z = near_m; z <= far_m; z += step) {
+    int crossed = 0;
+    int measured = 0;
+    for (int k = 0; k < samples; ++k) {
+      crossed += crossed_diff[k];
+      measured += measured_diff[k];
+      if (crossed < params.free_min_rays || measured <= 0) continue;
+      const double z = near_m + k * step;
       const double disparity = fb / z;
       const int bin = static_cast<int>(disparity + 0.5);
       if (bin < ucount.rows && ucount.ptr<std::int32_t>(bin)[u] >= params.udisp_min_count) continue;
-      // Rows whose ray is H above the ground at this disparity: d_g(v) = disparity·(1 − H/h).
-      const double v_top = (disparity * (1.0 - params.max_height_m / h) - ground.intercept) / ground.slope;
-      const double v_bottom = (disparity * (1.0 - params.min_height_m / h) - ground.intercept) / ground.slope;
-      const int r0 = std::max(row_begin, static_cast<int>(std::ceil(v_top))) - row_begin;
-      const int r1 = std::min(row_end - 1, static_cast<int>(std::floor(v_bottom))) - row_begin;
-      if (r1 < r0) continue;
-      // A row's ray passed here when its pixel lies beyond by the margin (an invalid pixel: unseen).
-      const auto limit = static_cast<float>(disparity - params.free_margin_px);
-      int crossed = 0;
-      for (int r = r0; r <= r1; ++r) crossed += col[r] <= limit ? 1 : 0;  // branch-free
-      if (crossed < params.free_min_rays) continue;
-      const double share = crossed / static_cast<double>(measured_before[r1 + 1] - measured_before[r0]);
+      const double share = std::min(1.0, static_cast<double>(crossed) / measured);
       const Eigen::Vector3d p = camera_to_vehicle * Eigen::Vector3d(z, ray_y * z, 0.0);
       const std::int64_t ix = GridGeometry::axis_cell(p.x(), geometry.origin_x_m, geometry.resolution_m);
       const std::int64_t iy = GridGeometry::axis_cell(p.y(), geometry.origin_y_m, geometry.resolution_m);

@@ -108,9 +108,9 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
 /// car, all but the door's own rows under an open door. A 2D cell cannot say "free above the roof,
 /// unknown below", so m_free = free_confidence · share. Nothing is freed at a disparity where the
 /// column has an obstacle bin (ucount ≥ udisp_min_count), where fewer than free_min_rays rows
-/// crossed, or outside the U-disparity's range. Every other column is sampled once per cell length
-/// along its ray; a cell keeps the largest m_free of the samples in it (order-free: deterministic).
-/// `columns` is scratch (width × (2·ROI rows + 1), CV_32FC1, allocated once); free_mass has
+/// crossed, or outside the U-disparity's range. Each column is sampled every half cell along its
+/// ray; a cell keeps the largest m_free of the samples in it (order-free: deterministic).
+/// `columns` is scratch (width × 2·(samples + 1), CV_32SC1, allocated once); free_mass has
 /// geometry.cells() entries and is overwritten. Returns the cells given free mass.
 int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, const cv::Mat& ucount,
                       const ScaledCamera& cam, const Pose3& camera_to_vehicle, const StereoModelParams& params,

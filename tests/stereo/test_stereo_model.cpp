@@ -11,6 +11,8 @@
 
 #include "evigrid/ldmrs_geometry.hpp"
 #include "evigrid/sensor_fusion.hpp"
+#include "evigrid/stereo_disparity.hpp"
+#include "evigrid/stereo_model.hpp"
 #include "evigrid/stereo_processor.hpp"
 #include "tests/stereo/stereo_test_scene.hpp"
 
@@ -515,6 +517,76 @@ TEST(StereoFreeSpace, BehindACarOnlyTheHeightsAboveItsRoofAreVouchedFor) {
   // The car keeps its occupied evidence.
   EXPECT_GT(occ_in(r.sg, 9.5, 12.5, -1.0, 1.0), 1.0);
   expect_normalised(r.sg);
+}
+
+/// stereo_free_space() by its definition, the slow way: every sample of every column counts the
+/// rows whose ray passes there within the obstacle heights, and those of them whose pixel lies
+/// beyond by the margin.
+std::vector<float> free_space_by_definition(const cv::Mat& disparity16, const GroundLine& ground, const cv::Mat& ucount,
+                                            const ScaledCamera& cam, const StereoModelParams& p, const GridGeometry& g) {
+  std::vector<float> out(g.cells(), 0.0F);
+  const double fb = cam.f_px * cam.baseline_m;
+  const double near_m = fb / p.udisp_max_disparity;
+  const double far_m = std::min(fb / p.udisp_min_disparity, p.max_range_m);
+  const double step = 0.5 * g.resolution_m;
+  const double k_top = 1.0 - p.max_height_m / ground.height_m;
+  const double k_bottom = 1.0 - p.min_height_m / ground.height_m;
+  for (int u = 0; u < disparity16.cols; ++u) {
+    for (int k = 0; near_m + k * step <= far_m; ++k) {
+      const double z = near_m + k * step;
+      const double d = fb / z;
+      const int bin = static_cast<int>(d + 0.5);
+      if (bin < ucount.rows && ucount.at<std::int32_t>(bin, u) >= p.udisp_min_count) continue;
+      int measured = 0, crossed = 0;
+      for (int v = 0; v < disparity16.rows; ++v) {
+        const std::int16_t raw = disparity16.at<std::int16_t>(v, u);
+        const double dg = ground.disparity_at(v);
+        if (!disparity_valid(raw) || !(dg >= d * k_top) || !(dg <= d * k_bottom)) continue;
+        ++measured;
+        crossed += static_cast<double>(raw) / kDisparityScale <= d - p.free_margin_px ? 1 : 0;
+      }
+      if (crossed < p.free_min_rays) continue;
+      const auto c = g.cell_of(z, (u - cam.cx_px) / cam.f_px * z);
+      if (!c) continue;
+      float& m = out[g.index(*c)];
+      m = std::max(m, static_cast<float>(p.free_confidence * crossed / measured));
+    }
+  }
+  return out;
+}
+
+TEST(StereoFreeSpace, TheFastCountEqualsTheDefinition) {
+  // The difference-array count (O(pixels + samples) per frame) against the direct count.
+  TestScene sc;
+  sc.camera = test::test_camera(1280, 1.8, 0.0);
+  sc.boxes.push_back(TestBox{10.0, 12.0, -1.0, 1.0, 0.0, 1.5});
+  sc.boxes.push_back(TestBox{12.0, 12.05, 2.0, 3.0, 1.9, 2.7});
+  sc.boxes.push_back(TestBox{25.0, 25.5, -8.0, 8.0, 0.0, 3.4});
+  StereoParams p = params_for(sc.camera);
+  p.model.free_space = true;
+  StereoProcessor proc(p);
+  const StereoPair pair = render_test_pair(sc, true);
+  ASSERT_EQ(proc.prepare(pair.left, pair.right, pair.format), StereoStatus::kOk);
+  ASSERT_EQ(proc.compute_disparity(), StereoStatus::kOk);
+  const GroundLine ground = proc.estimate_ground();
+  proc.detect_obstacles();
+  const GridGeometry g = local_geometry();
+  std::vector<float> fast(g.cells());
+  cv::Mat scratch;
+  const cv::Mat& disp = proc.disparity16();
+  const int freed = stereo_free_space(disp, ground, proc.u_count(), proc.processing_camera(), Pose3::Identity(), p.model,
+                                      g, 0, disp.rows, scratch, fast);
+  const std::vector<float> slow = free_space_by_definition(disp, ground, proc.u_count(), proc.processing_camera(), p.model, g);
+  EXPECT_GT(freed, 500);
+  int differ = 0;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < fast.size(); ++i) {
+    differ += std::abs(fast[i] - slow[i]) > 1e-6F ? 1 : 0;  // float rounding of conf·share aside
+    worst = std::max(worst, static_cast<double>(std::abs(fast[i] - slow[i])));
+  }
+  // Equal but for samples exactly on an interval's end (rounding of z = f·b/D); measured: none.
+  EXPECT_LE(differ, freed / 200) << "worst " << worst;
+  EXPECT_LT(worst, 0.05);
 }
 
 TEST(StereoFreeSpace, RaysUnderAnOpenDoorDoNotClearIt) {

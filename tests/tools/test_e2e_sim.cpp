@@ -87,8 +87,8 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   EXPECT_GT(json_number(json0, "fused", "recall"), json_number(json0, "laser", "recall")) << json0;
 
   // stereo.model.free_space (README "Camera free space (option)"): the camera's own free space
-  // clears part of its smear. Measured on this drive: stereo precision 58.7 % -> 66.9 %, fused
-  // 69.3 % -> 74.2 %, no moving object FO either way.
+  // clears part of its smear. Measured on this drive: stereo precision 58.7 % -> 67.5 %, fused
+  // 69.3 % -> 74.1 %, no moving object FO either way.
   const fs::path free_cfg = dir / "free_space.yaml";
   {
     std::string text = evigrid::test::file_bytes(cfg);
