@@ -36,6 +36,27 @@ int run(const fs::path& dir, const std::string& name, const std::vector<std::str
   return rc;
 }
 
+/// The shipped config `cfg` with the line `key` replaced by `replacement`, replayed on `sim` and
+/// evaluated into DIR/out_NAME; returns its eval.json ("" when a step failed, logged by run()).
+std::string variant_eval(const fs::path& dir, const std::string& name, const std::string& cfg, const fs::path& sim,
+                         const std::string& key, const std::string& replacement) {
+  std::string text = evigrid::test::file_bytes(cfg);
+  const std::size_t at = text.find(key);
+  if (at == std::string::npos) {
+    ADD_FAILURE() << cfg << " has no " << key;
+    return "";
+  }
+  text.replace(at, key.size(), replacement);
+  const fs::path variant = dir / (name + ".yaml");
+  std::ofstream(variant) << text;
+  const fs::path out = dir / ("out_" + name);
+  if (run(dir, "replay_" + name, {"replay", "--config", variant.string(), sim.string(), "--out", out.string()}) != 0 ||
+      run(dir, "eval_" + name, {"eval", "--config", variant.string(), out.string(), "--truth", sim.string()}) != 0) {
+    return "";
+  }
+  return evigrid::test::file_bytes(out / "eval.json");
+}
+
 TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   const fs::path dir = fs::temp_directory_path() / ("evigrid_e2e_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -69,19 +90,9 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   // temporal.stereo_independence 0 (README "Camera frames are not independent evidence"): the same
   // log mapped with the cautious rule for the camera loses the ghosts the repeated frames made
   // certain: fused precision 69 % -> 96 % on this drive (measured), for some recall.
-  const fs::path cautious_cfg = dir / "cautious.yaml";
-  {
-    std::string text = evigrid::test::file_bytes(cfg);
-    const std::string key = "  stereo_independence: 1.0\n";
-    const std::size_t at = text.find(key);
-    ASSERT_NE(at, std::string::npos) << "config/sim.yaml has no " << key;
-    text.replace(at, key.size(), "  stereo_independence: 0.0\n");
-    std::ofstream(cautious_cfg) << text;
-  }
-  const fs::path out0 = dir / "out_cautious";
-  ASSERT_EQ(run(dir, "replay_cautious", {"replay", "--config", cautious_cfg.string(), sim.string(), "--out", out0.string()}), 0);
-  ASSERT_EQ(run(dir, "eval_cautious", {"eval", "--config", cautious_cfg.string(), out0.string(), "--truth", sim.string()}), 0);
-  const std::string json0 = evigrid::test::file_bytes(out0 / "eval.json");
+  const std::string json0 =
+      variant_eval(dir, "cautious", cfg, sim, "  stereo_independence: 1.0\n", "  stereo_independence: 0.0\n");
+  ASSERT_FALSE(json0.empty());
   EXPECT_GE(json_number(json0, "fused", "precision"), 0.95) << json0;
   EXPECT_GT(json_number(json0, "fused", "precision"), json_number(json, "fused", "precision") + 0.1) << json0;
   EXPECT_GT(json_number(json0, "fused", "recall"), json_number(json0, "laser", "recall")) << json0;
@@ -89,19 +100,8 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   // stereo.model.free_space (README "Camera free space (option)"): the camera's own free space
   // clears part of its smear. Measured on this drive: stereo precision 58.7 % -> 67.5 %, fused
   // 69.3 % -> 74.1 %, no moving object FO either way.
-  const fs::path free_cfg = dir / "free_space.yaml";
-  {
-    std::string text = evigrid::test::file_bytes(cfg);
-    const std::string key = "    free_space: false\n";
-    const std::size_t at = text.find(key);
-    ASSERT_NE(at, std::string::npos) << "config/sim.yaml has no " << key;
-    text.replace(at, key.size(), "    free_space: true\n");
-    std::ofstream(free_cfg) << text;
-  }
-  const fs::path out_free = dir / "out_free";
-  ASSERT_EQ(run(dir, "replay_free", {"replay", "--config", free_cfg.string(), sim.string(), "--out", out_free.string()}), 0);
-  ASSERT_EQ(run(dir, "eval_free", {"eval", "--config", free_cfg.string(), out_free.string(), "--truth", sim.string()}), 0);
-  const std::string json_free = evigrid::test::file_bytes(out_free / "eval.json");
+  const std::string json_free = variant_eval(dir, "free", cfg, sim, "    free_space: false\n", "    free_space: true\n");
+  ASSERT_FALSE(json_free.empty());
   EXPECT_GT(json_number(json_free, "stereo", "precision"), json_number(json, "stereo", "precision") + 0.05) << json_free;
   EXPECT_GT(json_number(json_free, "fused", "precision"), json_number(json, "fused", "precision") + 0.02) << json_free;
   EXPECT_EQ(json_number(json_free, "lifelong", "dynamic_fo"), 0) << json_free;
