@@ -348,6 +348,15 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
 }
 
 namespace {
+/// The forward distances whose disparity the U-disparity counts (and no farther than max_range_m).
+struct DepthRange {
+  double near_m, far_m;
+};
+DepthRange u_disparity_range(const ScaledCamera& cam, const StereoModelParams& p) {
+  const double fb = cam.f_px * cam.baseline_m;
+  return {fb / std::max(1, p.udisp_max_disparity), std::min(fb / std::max(1, p.udisp_min_disparity), p.max_range_m)};
+}
+
 /// Narrows [lo, hi] to the D with k·D ≤ g (at_most) or k·D ≥ g (!at_most); empties it (hi < 0)
 /// when no D qualifies.
 void bound_disparity(double k, double g, bool at_most, double& lo, double& hi) {
@@ -375,8 +384,7 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
   row_end = std::clamp(row_end, row_begin, disparity16.rows);
   const int width = disparity16.cols;
   const double fb = cam.f_px * cam.baseline_m;
-  const double near_m = fb / std::max(1, params.udisp_max_disparity);
-  const double far_m = std::min(fb / std::max(1, params.udisp_min_disparity), params.max_range_m);
+  const auto [near_m, far_m] = u_disparity_range(cam, params);
   // Samples along every column's ray: z_k = near + k·step, half a cell apart.
   const double step = 0.5 * geometry.resolution_m;
   if (!(far_m >= near_m) || row_end == row_begin) return 0;
@@ -438,12 +446,12 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
     for (int k = 0; k < samples; ++k) {
       crossed += crossed_diff[k];
       measured += measured_diff[k];
-      if (crossed < params.free_min_rays || measured <= 0) continue;
+      if (crossed < params.free_min_rays) continue;  // a crossed row is a measured one: measured ≥ crossed
       const double z = near_m + k * step;
       const double disparity = fb / z;
       const int bin = static_cast<int>(disparity + 0.5);
       if (bin < ucount.rows && ucount.ptr<std::int32_t>(bin)[u] >= params.udisp_min_count) continue;
-      const double share = std::min(1.0, static_cast<double>(crossed) / measured);
+      const double share = static_cast<double>(crossed) / measured;
       const Eigen::Vector3d p = camera_to_vehicle * Eigen::Vector3d(z, ray_y * z, 0.0);
       const std::int64_t ix = GridGeometry::axis_cell(p.x(), geometry.origin_x_m, geometry.resolution_m);
       const std::int64_t iy = GridGeometry::axis_cell(p.y(), geometry.origin_y_m, geometry.resolution_m);
@@ -489,7 +497,7 @@ int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& pa
       om[i] = 1.0F - m_occ;
     }
     occupied += m_occ > 0.0F ? 1 : 0;
-    if (banded) hidden[i] = m_occ > 0.0F && c_band[i] <= max_in_band * c ? m_occ : 0.0F;
+    if (banded) hidden[i] = m_occ > 0.0F && c_band[i] <= max_in_band * c ? o[i] : 0.0F;
   }
   return occupied;
 }
@@ -531,9 +539,7 @@ LaserBand laser_band_from_mounting(const Pose3& scanner_in_vehicle, std::uint8_t
 void stereo_view_mask(const ScaledCamera& cam, const Pose3& camera_to_vehicle, const StereoModelParams& params,
                       const GridGeometry& geometry, std::span<std::uint8_t> in_view) {
   if (in_view.size() != geometry.cells()) return;
-  const double fb = cam.f_px * cam.baseline_m;
-  const double near_m = fb / std::max(1, params.udisp_max_disparity);
-  const double far_m = std::min(fb / std::max(1, params.udisp_min_disparity), params.max_range_m);
+  const auto [near_m, far_m] = u_disparity_range(cam, params);
   const Pose3 vehicle_to_camera = camera_to_vehicle.inverse();
   for (int iy = 0; iy < geometry.height; ++iy) {
     for (int ix = 0; ix < geometry.width; ++ix) {

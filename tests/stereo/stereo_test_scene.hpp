@@ -163,15 +163,21 @@ inline GridGeometry test_local_geometry() {
 }
 
 /// Occupied mass summed over the cells whose centre lies in [x0, x1] × [y0, y1] (vehicle frame).
-inline double occ_sum_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
+/// Calls f(bba) for every cell of sg whose centre lies in [x0, x1] × [y0, y1] (vehicle frame).
+template <class F>
+void for_cells_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1, F&& f) {
   const GridGeometry& g = sg.geometry();
-  double s = 0;
   for (int iy = 0; iy < g.height; ++iy) {
     for (int ix = 0; ix < g.width; ++ix) {
       const double x = g.centre_x(ix), y = g.centre_y(iy);
-      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) s += sg.at(CellIndex{ix, iy}).occ;
+      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) f(sg.at(CellIndex{ix, iy}));
     }
   }
+}
+
+inline double occ_sum_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
+  double s = 0;
+  for_cells_in(sg, x0, x1, y0, y1, [&](const Bba& m) { s += m.occ; });
   return s;
 }
 

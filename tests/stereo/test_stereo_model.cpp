@@ -439,31 +439,20 @@ SgRun run_free(const TestScene& sc, bool free_space) {
   return run(sc, true, p, true);
 }
 
-/// Mean m(F) over the cells whose centres lie in the box (vehicle frame).
+/// Mean and largest m(F) over the cells whose centres lie in the box (vehicle frame).
 double mean_free_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
-  const GridGeometry& g = sg.geometry();
   double sum = 0.0;
   int n = 0;
-  for (int iy = 0; iy < g.height; ++iy) {
-    for (int ix = 0; ix < g.width; ++ix) {
-      const double x = g.centre_x(ix), y = g.centre_y(iy);
-      if (x < x0 || x > x1 || y < y0 || y > y1) continue;
-      sum += sg.free()[g.index(CellIndex{ix, iy})];
-      ++n;
-    }
-  }
+  test::for_cells_in(sg, x0, x1, y0, y1, [&](const Bba& m) {
+    sum += m.free;
+    ++n;
+  });
   return n > 0 ? sum / n : -1.0;
 }
 
 double max_free_in(const EvidenceGrid& sg, double x0, double x1, double y0, double y1) {
-  const GridGeometry& g = sg.geometry();
   double best = 0.0;
-  for (int iy = 0; iy < g.height; ++iy) {
-    for (int ix = 0; ix < g.width; ++ix) {
-      const double x = g.centre_x(ix), y = g.centre_y(iy);
-      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) best = std::max<double>(best, sg.free()[g.index(CellIndex{ix, iy})]);
-    }
-  }
+  test::for_cells_in(sg, x0, x1, y0, y1, [&](const Bba& m) { best = std::max<double>(best, m.free); });
   return best;
 }
 
@@ -553,6 +542,30 @@ std::vector<float> free_space_by_definition(const cv::Mat& disparity16, const Gr
     }
   }
   return out;
+}
+
+TEST(StereoFreeSpace, OccupiedAndFreeEvidenceCombineByDempsterAndTheHiddenPlaneHoldsTheResult) {
+  // Three cells: occupied only, free only, both; all their evidence out of the laser band.
+  StereoModelParams p;
+  p.laser_band.enabled = true;
+  EvidenceGrid sg(GridGeometry{1.0, 0.0, 0.0, 3, 1, Frame::kVehicle});
+  const std::vector<float> c_total{5.0F, 0.0F, 5.0F};
+  const std::vector<float> c_band(3, 0.0F);
+  const std::vector<float> free_mass{0.0F, 0.6F, 0.6F};
+  std::vector<float> hidden(3, -1.0F);
+  fill_stereo_grid(c_total, p, sg, c_band, hidden, free_mass);
+  const float o = static_cast<float>(p.confidence * std::tanh(p.alpha_a * 5.0));
+  EXPECT_FLOAT_EQ(sg.at(std::size_t{0}).occ, o);
+  EXPECT_FLOAT_EQ(sg.at(std::size_t{1}).free, 0.6F);
+  EXPECT_FLOAT_EQ(sg.at(std::size_t{1}).omega, 0.4F);
+  const float k = o * 0.6F;  // the conflict, normalised away
+  EXPECT_NEAR(sg.at(std::size_t{2}).occ, o * 0.4F / (1.0F - k), 1e-6F);
+  EXPECT_NEAR(sg.at(std::size_t{2}).free, 0.6F * (1.0F - o) / (1.0F - k), 1e-6F);
+  expect_normalised(sg);
+  // The hidden plane is the cell's occupied mass after the camera's own free evidence.
+  EXPECT_FLOAT_EQ(hidden[0], sg.at(std::size_t{0}).occ);
+  EXPECT_EQ(hidden[1], 0.0F);
+  EXPECT_FLOAT_EQ(hidden[2], sg.at(std::size_t{2}).occ);
 }
 
 TEST(StereoFreeSpace, TheFastCountEqualsTheDefinition) {
