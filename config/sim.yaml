@@ -59,6 +59,10 @@ eval:
   # accumulator's currency, standing still adds nothing; 1.5 = lifelong.accumulator_s). 0: no such
   # condition.
   min_seen_moving_s: 1.5
+  # The near unhit recall scores only the unhit obstacles the vehicle came within this of [m]: at
+  # 20 m the stereo depth error Z^2 * sigma_d / (f * b) (0.25 px, the XB3's 236 px m) reaches
+  # tolerance_m, so an obstacle seen only from farther cannot be placed within tolerance.
+  unhit_near_m: 20.0
 
 replay:
   # Folder holding extrinsics/*.txt and models/*.txt (+ *_distortion_lut.bin). Empty: the log folder

@@ -178,6 +178,22 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
   const EvalResult with_track = evaluate(root_ / "out", root_ / "sim", EvalParams{});
   ASSERT_EQ(with_track.unhit_obstacles.size(), 1U);
   EXPECT_NEAR(with_track.unhit_obstacles[0].closest_m, 8.1, 1e-9);
+  // Without the track no obstacle counts as near; with it the obstacle (8.1 m) is within the
+  // default 20 m, and the near recall is the obstacle's; within 8 m it is not near.
+  EXPECT_EQ(r.fused.unhit_near_surface_cells, 0U);
+  EXPECT_NE(to_table(r).find("100.0%              -"), std::string::npos) << to_table(r);
+  EXPECT_EQ(with_track.fused.unhit_near_surface_cells, 10U);
+  EXPECT_EQ(with_track.fused.unhit_near_recalled, 10U);
+  EXPECT_EQ(with_track.laser.unhit_near_recalled, 0U);
+  EXPECT_DOUBLE_EQ(with_track.stereo.unhit_near_recall, 1.0);
+  EXPECT_DOUBLE_EQ(with_track.laser.unhit_near_recall, 0.0);
+  EXPECT_NE(to_json(with_track, EvalParams{}).find("\"unhit_near_recall\": 1.000000, \"unhit_near_surface_cells\": 10"),
+            std::string::npos);
+  EvalParams within_8m;
+  within_8m.unhit_near_m = 8.0;
+  const EvalResult too_far = evaluate(root_ / "out", root_ / "sim", within_8m);
+  EXPECT_EQ(too_far.fused.unhit_near_surface_cells, 0U);
+  EXPECT_EQ(too_far.fused.unhit_surface_cells, 10U);
 }
 
 TEST_F(EvalFixture, ToleranceChangesTheMatch) {

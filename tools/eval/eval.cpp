@@ -309,6 +309,7 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   const int cols = t.labels.cols;
   cv::Mat region = cv::Mat::zeros(rows, cols, CV_8U);
   EvalResult r;
+  r.unhit_near_m = p.unhit_near_m;
   r.truth_resolution_m = t.geometry.resolution_m;
   r.map_resolution_m = mg.resolution_m;
   for (int y = 0; y < rows; ++y) {
@@ -357,6 +358,16 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
       o.stereo_recalled = stereo_unhit[id];
       o.fused_recalled = fused_unhit[id];
       r.unhit_obstacles.push_back(o);
+      if (o.closest_m >= 0.0 && o.closest_m <= p.unhit_near_m) {
+        for (auto [score, recalled] : {std::pair{&r.laser, o.laser_recalled}, std::pair{&r.stereo, o.stereo_recalled},
+                                       std::pair{&r.fused, o.fused_recalled}}) {
+          score->unhit_near_surface_cells += o.surface_cells;
+          score->unhit_near_recalled += recalled;
+        }
+      }
+    }
+    for (DetectionScore* score : {&r.laser, &r.stereo, &r.fused}) {
+      score->unhit_near_recall = ratio(score->unhit_near_recalled, score->unhit_near_surface_cells);
     }
   }
 
@@ -436,9 +447,11 @@ std::string detection_json(const DetectionScore& s) {
   return fmt::format(
       "{{\"recall\": {:.6f}, \"precision\": {:.6f}, \"unhit_recall\": {:.6f}, \"surface_cells\": {}, \"recalled\": {}, "
       "\"predicted\": {}, \"true_positive\": {}, \"false_positive\": {}, \"trail\": {}, \"unhit_surface_cells\": {}, "
-      "\"unhit_recalled\": {}}}",
+      "\"unhit_recalled\": {}, \"unhit_near_recall\": {:.6f}, \"unhit_near_surface_cells\": {}, "
+      "\"unhit_near_recalled\": {}}}",
       s.recall, s.precision, s.unhit_recall, s.surface_cells, s.recalled, s.predicted, s.true_positive,
-      s.false_positive, s.trail, s.unhit_surface_cells, s.unhit_recalled);
+      s.false_positive, s.trail, s.unhit_surface_cells, s.unhit_recalled, s.unhit_near_recall,
+      s.unhit_near_surface_cells, s.unhit_near_recalled);
 }
 }  // namespace
 
@@ -459,7 +472,7 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
   const LifelongScore& l = r.lifelong;
   return fmt::format(
       "{{\n  \"params\": {{\"occupied_threshold\": {}, \"observed_threshold\": {}, \"tolerance_m\": {}, "
-      "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}}},\n"
+      "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}, \"unhit_near_m\": {}}},\n"
       "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {},\n"
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
       "  \"lifelong\": {{\"sa\": {:.6f}, \"da\": {:.6f}, \"aa\": {:.6f}, \"static_cells\": {}, \"static_fo\": {}, "
@@ -467,7 +480,7 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       "\"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}},\n"
       "  \"unhit_obstacles\": [{}],\n"
       "  \"specificity\": {}\n}}\n",
-      p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, r.truth_resolution_m,
+      p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, p.unhit_near_m, r.truth_resolution_m,
       r.map_resolution_m, r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
       l.sa, l.da, l.aa, l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
       l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
@@ -482,11 +495,15 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
 std::string to_table(const EvalResult& r) {
   std::string t = fmt::format("evaluated region: {} truth cells ({} m; map {} m)\n", r.region_cells,
                               r.truth_resolution_m, r.map_resolution_m);
-  t += fmt::format("{:<8} {:>9} {:>10} {:>14} {:>10} {:>8}\n", "grid", "recall", "precision", "recall(unhit)",
-                   "predicted", "trail");
+  const std::string near = fmt::format("unhit<={:g}m", r.unhit_near_m);
+  t += fmt::format("{:<8} {:>9} {:>10} {:>14} {:>14} {:>10} {:>8}\n", "grid", "recall", "precision", "recall(unhit)",
+                   near, "predicted", "trail");
   auto row = [&](const char* name, const DetectionScore& s) {
-    t += fmt::format("{:<8} {:>8.1f}% {:>9.1f}% {:>13.1f}% {:>10} {:>8}\n", name, 100 * s.recall, 100 * s.precision,
-                     100 * s.unhit_recall, s.predicted, s.trail);
+    const std::string near_recall = s.unhit_near_surface_cells == 0
+                                        ? std::string("-")
+                                        : fmt::format("{:.1f}%", 100 * s.unhit_near_recall);
+    t += fmt::format("{:<8} {:>8.1f}% {:>9.1f}% {:>13.1f}% {:>14} {:>10} {:>8}\n", name, 100 * s.recall,
+                     100 * s.precision, 100 * s.unhit_recall, near_recall, s.predicted, s.trail);
   };
   row("laser", r.laser);
   row("stereo", r.stereo);

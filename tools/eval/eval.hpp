@@ -11,7 +11,12 @@
 //   sensor can see of an obstacle;
 // - recall: surface cells in the region with a predicted-occupied cell within tolerance_m; the
 //   unhit recall counts the same over the obstacles no laser point hit, and unhit_obstacles lists
-//   them one by one with the closest distance of the vehicle (vehicle.csv) to their cells;
+//   them one by one with the closest distance of the vehicle (vehicle.csv) to their cells; the
+//   near unhit recall counts only the unhit obstacles the vehicle came within unhit_near_m of
+//   (default 20 m: where the stereo model's depth error, Z²·σd/(f·b) with σd 0.25 px and the
+//   simulated XB3's f·b of 236 px·m, reaches the 0.5 m tolerance; an obstacle seen only from
+//   farther cannot be placed within tolerance by any camera of that baseline). Without
+//   vehicle.csv no obstacle is near;
 // - precision: predicted-occupied cells in the region within tolerance_m of a static-occupied cell,
 //   over those plus the ones near no occupied truth at all (false positives). Predicted-occupied
 //   cells near only moving-object cells (label 3) are counted apart as trail cells;
@@ -46,6 +51,7 @@ struct EvalParams {
   double tolerance_m = 0.5;          // distance within which a prediction matches the truth
   int min_seen_frames = 43;          // SA scores static cells observed in at least this many frames
   double min_seen_moving_s = 1.5;    // ... and in view at least this many speed-scaled seconds
+  double unhit_near_m = 20.0;        // the near unhit recall: obstacles the vehicle came within this of
 };
 
 struct DetectionScore {
@@ -61,6 +67,10 @@ struct DetectionScore {
   std::uint64_t unhit_surface_cells = 0;
   std::uint64_t unhit_recalled = 0;
   double unhit_recall = 0.0;
+  // The same over the unhit obstacles the vehicle came within unhit_near_m of.
+  std::uint64_t unhit_near_surface_cells = 0;
+  std::uint64_t unhit_near_recalled = 0;
+  double unhit_near_recall = 0.0;
 };
 
 struct LifelongScore {
@@ -105,6 +115,7 @@ SpecificityScore score_specificity(const std::filesystem::path& file);
 
 struct EvalResult {
   std::uint64_t region_cells = 0;
+  double unhit_near_m = 0.0;  // EvalParams::unhit_near_m, for the table's heading
   double truth_resolution_m = 0.0;
   double map_resolution_m = 0.0;
   DetectionScore laser;
