@@ -14,8 +14,7 @@
 #include <cstring>
 #include <thread>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include "src/parallel_chunks.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -474,20 +473,16 @@ void BlockMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& d
 
   // Prefilter in row stripes (each output row reads three input rows).
   const int pre_chunks = std::max(1, std::min(max_stripes_, h / kMinStripeRows));
-  tbb::parallel_for(tbb::blocked_range<int>(0, pre_chunks, 1), [&](const tbb::blocked_range<int>& r) {
-    for (int c = r.begin(); c < r.end(); ++c) {
-      const int a = h * c / pre_chunks, e = h * (c + 1) / pre_chunks;
-      prefilter(left, pre_left_, a, e);
-      prefilter(right, pre_right_, a, e);
-    }
+  detail::parallel_chunks(pre_chunks, [&](int c) {
+    const int a = h * c / pre_chunks, e = h * (c + 1) / pre_chunks;
+    prefilter(left, pre_left_, a, e);
+    prefilter(right, pre_right_, a, e);
   });
 
   const int rows = y_end - y_begin;
   const int stripes = std::max(1, std::min(max_stripes_, rows / kMinStripeRows));
-  tbb::parallel_for(tbb::blocked_range<int>(0, stripes, 1), [&](const tbb::blocked_range<int>& r) {
-    for (int s = r.begin(); s < r.end(); ++s) {
-      match_rows(s, y_begin + rows * s / stripes, y_begin + rows * (s + 1) / stripes, disparity);
-    }
+  detail::parallel_chunks(stripes, [&](int s) {
+    match_rows(s, y_begin + rows * s / stripes, y_begin + rows * (s + 1) / stripes, disparity);
   });
 
   if (params_.speckle_window > 0 && params_.speckle_range >= 0) filter_speckles(disparity);
