@@ -14,7 +14,7 @@
 #include <cstring>
 #include <thread>
 
-#include "src/parallel_chunks.hpp"
+#include "evigrid/parallel_chunks.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>

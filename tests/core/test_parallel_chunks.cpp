@@ -1,8 +1,8 @@
-// src/parallel_chunks.hpp: every chunk runs once, and under the tsan preset chunks that other
+// evigrid/parallel_chunks.hpp: every chunk runs once, and under the tsan preset chunks that other
 // threads steal read and write the caller's stack without a report (the annotations state oneTBB's
 // ordering; without them TSan reports these accesses in most runs and this test fails with its
 // exit code).
-#include "src/parallel_chunks.hpp"
+#include "evigrid/parallel_chunks.hpp"
 
 #include <array>
 #include <atomic>

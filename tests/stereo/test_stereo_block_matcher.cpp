@@ -34,8 +34,13 @@ cv::Mat opencv_bm(const DisparityParams& p, const cv::Mat& l, const cv::Mat& r) 
   bm->setSpeckleWindowSize(p.speckle_window);
   bm->setSpeckleRange(p.speckle_range);
   bm->setDisp12MaxDiff(-1);
+  // The reference runs on the calling thread: OpenCV's own threads (on libtbb, not instrumented)
+  // would only add reports under the tsan preset that TSan cannot order; the result is the same.
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(0);
   cv::Mat d;
   bm->compute(l, r, d);
+  cv::setNumThreads(threads);
   return d;
 }
 

@@ -1,5 +1,5 @@
 // The stereo renderer: box and cylinder faces are clipped, projected and scan-converted into a
-// z-buffer per band of rows (tbb::parallel_for over bands), the road plane is solved analytically per
+// z-buffer per band of rows (in parallel over bands), the road plane is solved analytically per
 // pixel, and only the visible surface of each pixel is shaded (deferred shading: one texture lookup
 // per pixel). Images are rectified pinhole views (the simulator writes rectified images).
 #include <algorithm>
@@ -7,9 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
+#include "evigrid/parallel_chunks.hpp"
 #include "tools/sim/render.hpp"
 #include "tools/sim/textures.hpp"
 
@@ -261,108 +259,107 @@ void render_rows(const Scene& s, double t_s, const Pose3& scene_camera, const Em
   const Texture& pavement = texture_for(Material::kPavement);
   const Vector3f road_rgb(0.36F, 0.36F, 0.38F), pave_rgb(0.58F, 0.56F, 0.52F), line_rgb(0.9F, 0.9F, 0.88F);
   const float ground_light = diffuse(-Vector3d::UnitZ());
-  tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
+  // One band per chunk (its own scratch rows): the bands are independent, the image the same for any
+  // thread count; parallel_chunks keeps the renderer checkable under ThreadSanitizer.
+  evigrid::detail::parallel_chunks(bands, [&](int band) {
     std::vector<const Face*> band_faces;
     std::vector<float> depth(static_cast<std::size_t>(k.width));
     std::vector<int> fid(static_cast<std::size_t>(k.width));
     std::vector<Vector3f> out_rgb(static_cast<std::size_t>(k.width));
     std::vector<float> out_depth(static_cast<std::size_t>(k.width));
     std::vector<int> out_id(static_cast<std::size_t>(k.width));
-    for (int band = range.begin(); band != range.end(); ++band) {
-      const int v0 = band * kBandRows;
-      const int v1 = std::min(k.height, v0 + kBandRows);
-      band_faces.clear();
-      for (const Face& f : faces) {
-        if (f.v_max >= v0 - 1 && f.v_min <= v1) band_faces.push_back(&f);
-      }
-      for (int v = v0; v < v1; ++v) {
-        std::fill(depth.begin(), depth.end(), std::numeric_limits<float>::infinity());
-        std::fill(fid.begin(), fid.end(), -1);
-        const double dv = (v - k.cy) / k.fy;
-        for (std::size_t fi = 0; fi < band_faces.size(); ++fi) {
-          const Face& f = *band_faces[fi];
-          if (v < f.v_min || v > f.v_max) continue;
-          double umin = std::numeric_limits<double>::infinity(), umax = -umin;
-          const std::size_t n = f.poly.size();
-          for (std::size_t i = 0; i < n; ++i) {
-            const Vector2d& a = f.poly[i];
-            const Vector2d& b = f.poly[(i + 1) % n];
-            if ((a.y() <= v && b.y() >= v) || (b.y() <= v && a.y() >= v)) {
-              double u;
-              if (std::abs(b.y() - a.y()) < 1e-12) {
-                umin = std::min({umin, a.x(), b.x()});
-                umax = std::max({umax, a.x(), b.x()});
-                continue;
-              }
-              u = a.x() + (v - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-              umin = std::min(umin, u);
-              umax = std::max(umax, u);
+    const int v0 = band * kBandRows;
+    const int v1 = std::min(k.height, v0 + kBandRows);
+    for (const Face& f : faces) {
+      if (f.v_max >= v0 - 1 && f.v_min <= v1) band_faces.push_back(&f);
+    }
+    for (int v = v0; v < v1; ++v) {
+      std::fill(depth.begin(), depth.end(), std::numeric_limits<float>::infinity());
+      std::fill(fid.begin(), fid.end(), -1);
+      const double dv = (v - k.cy) / k.fy;
+      for (std::size_t fi = 0; fi < band_faces.size(); ++fi) {
+        const Face& f = *band_faces[fi];
+        if (v < f.v_min || v > f.v_max) continue;
+        double umin = std::numeric_limits<double>::infinity(), umax = -umin;
+        const std::size_t n = f.poly.size();
+        for (std::size_t i = 0; i < n; ++i) {
+          const Vector2d& a = f.poly[i];
+          const Vector2d& b = f.poly[(i + 1) % n];
+          if ((a.y() <= v && b.y() >= v) || (b.y() <= v && a.y() >= v)) {
+            double u;
+            if (std::abs(b.y() - a.y()) < 1e-12) {
+              umin = std::min({umin, a.x(), b.x()});
+              umax = std::max({umax, a.x(), b.x()});
+              continue;
             }
-          }
-          if (!(umin <= umax)) continue;
-          const int ua = std::max(0, static_cast<int>(std::ceil(umin)));
-          const int ub = std::min(k.width - 1, static_cast<int>(std::floor(umax)));
-          const double nd0 = f.n.x() + f.n.z() * dv;
-          const double ndu = f.n.y() / k.fx;
-          for (int u = ua; u <= ub; ++u) {
-            const double nd = nd0 + ndu * (u - k.cx);
-            if (std::abs(nd) < 1e-12) continue;
-            const double lambda = f.c / nd;
-            if (lambda > kNear && lambda < depth[static_cast<std::size_t>(u)]) {
-              depth[static_cast<std::size_t>(u)] = static_cast<float>(lambda);
-              fid[static_cast<std::size_t>(u)] = static_cast<int>(&f - faces.data());
-            }
+            u = a.x() + (v - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
+            umin = std::min(umin, u);
+            umax = std::max(umax, u);
           }
         }
-        // Shade the visible surface of each pixel.
-        for (int u = 0; u < k.width; ++u) {
-          const auto iu = static_cast<std::size_t>(u);
-          const Vector3d d(1.0, du[iu], dv);
-          const int id = fid[iu];
-          if (id >= 0) {
-            const Face& f = faces[static_cast<std::size_t>(id)];
-            const double lambda = depth[iu];
-            const Vector3d p = lambda * d;
-            const Vector3d q = p - f.tex_o;
-            const double dn = d.norm();
-            const double cos_t = std::max(0.05, std::abs(f.n.dot(d)) / dn);
-            // Footprint λ‖d‖ / (fx·√cos_t) [m] decides the mip level (mip_level: same level).
-            const int level = mip_level(*f.mip, lambda * dn, cos_t);
-            const float tex = f.texture->sample_level(q.dot(f.tex_a), q.dot(f.tex_b), level);
-            out_rgb[iu] = Vector3f(f.rgb * tex);
-            out_depth[iu] = static_cast<float>(lambda);
-            out_id[iu] = f.object_id;
-            continue;
+        if (!(umin <= umax)) continue;
+        const int ua = std::max(0, static_cast<int>(std::ceil(umin)));
+        const int ub = std::min(k.width - 1, static_cast<int>(std::floor(umax)));
+        const double nd0 = f.n.x() + f.n.z() * dv;
+        const double ndu = f.n.y() / k.fx;
+        for (int u = ua; u <= ub; ++u) {
+          const double nd = nd0 + ndu * (u - k.cx);
+          if (std::abs(nd) < 1e-12) continue;
+          const double lambda = f.c / nd;
+          if (lambda > kNear && lambda < depth[static_cast<std::size_t>(u)]) {
+            depth[static_cast<std::size_t>(u)] = static_cast<float>(lambda);
+            fid[static_cast<std::size_t>(u)] = static_cast<int>(&f - faces.data());
           }
-          const Vector3d ds = r * d;
-          if (ds.z() > 1e-9 && cam_pos.z() < 0.0) {
-            const double lambda = -cam_pos.z() / ds.z();
-            const Vector3d p = cam_pos + lambda * ds;
-            const double dsn = ds.norm();
-            const double cos_t = ds.z() / dsn;
-            // Footprint λ‖ds‖ / (fx·√max(0.02, cos_t)) [m].
-            const double a = lambda * dsn;
-            const double c = std::max(0.02, cos_t);
-            const double off = std::abs(p.y() - s.road_axis_y_m);
-            Vector3f rgb;
-            if (off <= s.road_half_width_m) {
-              const bool line = off < 0.07 && std::fmod(std::abs(p.x()), 6.0) < 3.0;
-              rgb = (line ? line_rgb : road_rgb) * road.sample_level(p.x(), p.y(), mip_level(road_mip, a, c));
-            } else {
-              rgb = pave_rgb * pavement.sample_level(p.x(), p.y(), mip_level(pave_mip, a, c));
-            }
-            out_rgb[iu] = Vector3f(rgb * ground_light);
-            out_depth[iu] = static_cast<float>(lambda);
-            out_id[iu] = kGroundId;
-            continue;
-          }
-          const float up = static_cast<float>(std::clamp(-ds.z() / ds.norm(), 0.0, 1.0));
-          out_rgb[iu] = Vector3f(Vector3f(0.62F, 0.74F, 0.95F) * (0.95F - 0.2F * up));
-          out_depth[iu] = 0.0F;
-          out_id[iu] = kSkyId;
         }
-        emit(v, RowOut{out_rgb.data(), out_depth.data(), out_id.data()});
       }
+      // Shade the visible surface of each pixel.
+      for (int u = 0; u < k.width; ++u) {
+        const auto iu = static_cast<std::size_t>(u);
+        const Vector3d d(1.0, du[iu], dv);
+        const int id = fid[iu];
+        if (id >= 0) {
+          const Face& f = faces[static_cast<std::size_t>(id)];
+          const double lambda = depth[iu];
+          const Vector3d p = lambda * d;
+          const Vector3d q = p - f.tex_o;
+          const double dn = d.norm();
+          const double cos_t = std::max(0.05, std::abs(f.n.dot(d)) / dn);
+          // Footprint λ‖d‖ / (fx·√cos_t) [m] decides the mip level (mip_level: same level).
+          const int level = mip_level(*f.mip, lambda * dn, cos_t);
+          const float tex = f.texture->sample_level(q.dot(f.tex_a), q.dot(f.tex_b), level);
+          out_rgb[iu] = Vector3f(f.rgb * tex);
+          out_depth[iu] = static_cast<float>(lambda);
+          out_id[iu] = f.object_id;
+          continue;
+        }
+        const Vector3d ds = r * d;
+        if (ds.z() > 1e-9 && cam_pos.z() < 0.0) {
+          const double lambda = -cam_pos.z() / ds.z();
+          const Vector3d p = cam_pos + lambda * ds;
+          const double dsn = ds.norm();
+          const double cos_t = ds.z() / dsn;
+          // Footprint λ‖ds‖ / (fx·√max(0.02, cos_t)) [m].
+          const double a = lambda * dsn;
+          const double c = std::max(0.02, cos_t);
+          const double off = std::abs(p.y() - s.road_axis_y_m);
+          Vector3f rgb;
+          if (off <= s.road_half_width_m) {
+            const bool line = off < 0.07 && std::fmod(std::abs(p.x()), 6.0) < 3.0;
+            rgb = (line ? line_rgb : road_rgb) * road.sample_level(p.x(), p.y(), mip_level(road_mip, a, c));
+          } else {
+            rgb = pave_rgb * pavement.sample_level(p.x(), p.y(), mip_level(pave_mip, a, c));
+          }
+          out_rgb[iu] = Vector3f(rgb * ground_light);
+          out_depth[iu] = static_cast<float>(lambda);
+          out_id[iu] = kGroundId;
+          continue;
+        }
+        const float up = static_cast<float>(std::clamp(-ds.z() / ds.norm(), 0.0, 1.0));
+        out_rgb[iu] = Vector3f(Vector3f(0.62F, 0.74F, 0.95F) * (0.95F - 0.2F * up));
+        out_depth[iu] = 0.0F;
+        out_id[iu] = kSkyId;
+      }
+      emit(v, RowOut{out_rgb.data(), out_depth.data(), out_id.data()});
     }
   });
 }

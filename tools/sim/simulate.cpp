@@ -6,8 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
-
-#include <tbb/task_group.h>
+#include <exception>
+#include <thread>
+#include <utility>
 
 #include "drivers/record/robotcar_writer.hpp"
 #include "tools/sim/render.hpp"
@@ -48,6 +49,40 @@ InsPose ins_at(const Scene& s, std::int64_t t_us) {
   out.solution_good = true;
   return out;
 }
+
+/// One batch written on a thread of its own while the next pair renders. A plain thread, so that
+/// its start and join order the batch for ThreadSanitizer as well (it cannot see libtbb's task
+/// hand-over). wait() joins and rethrows what the write threw.
+class BackgroundWrite {
+ public:
+  BackgroundWrite() = default;
+  BackgroundWrite(const BackgroundWrite&) = delete;
+  BackgroundWrite& operator=(const BackgroundWrite&) = delete;
+  ~BackgroundWrite() {
+    if (thread_.joinable()) thread_.join();
+  }
+
+  template <class F>
+  void start(F write) {
+    wait();
+    thread_ = std::thread([this, write] {
+      try {
+        write();
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+    });
+  }
+
+  void wait() {
+    if (thread_.joinable()) thread_.join();
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  }
+
+ private:
+  std::thread thread_;
+  std::exception_ptr error_;
+};
 
 }  // namespace
 
@@ -102,8 +137,6 @@ SimSummary write_simulation(const Scene& scene, const std::filesystem::path& out
   LaserTruth laser_truth;
   StereoTruth stereo_truth;
   StereoPair pairs[2];
-  tbb::task_group tg;
-  bool writing = false;
 
   // Simulates INS rows and scans up to (excluding) time `until_us` relative to the start.
   auto advance_to = [&](std::int64_t until_us) {
@@ -133,6 +166,7 @@ SimSummary write_simulation(const Scene& scene, const std::filesystem::path& out
     for (const LaserScan& s : batch_scans) writer.write_ldmrs(s);
     if (pair != nullptr) writer.write_stereo(*pair);
   };
+  BackgroundWrite background;  // after what it writes: on unwinding it joins before they go
 
   int k = 0;
   for (std::int64_t ts = kStereoOffsetUs; ts <= dur_us; ts += stereo_period, ++k) {
@@ -141,17 +175,16 @@ SimSummary write_simulation(const Scene& scene, const std::filesystem::path& out
     render_stereo(scene, from_micros(t0 + ts), camera_rng, pair, &stereo_truth);
     pair.seq = stereo_seq++;
     truth.add_stereo(pair.stamp, stereo_truth);
-    if (writing) tg.wait();
+    background.wait();
     batch_ins.swap(pending_ins);
     pending_ins.clear();
     batch_scans.swap(pending_scans);
     pending_scans.clear();
-    tg.run([&flush_batch, &pair] { flush_batch(&pair); });
-    writing = true;
+    background.start([&flush_batch, &pair] { flush_batch(&pair); });
     ++summary.stereo_pairs;
     if (progress) progress(static_cast<double>(ts) / static_cast<double>(std::max<std::int64_t>(1, dur_us)), ts * 1e-6);
   }
-  if (writing) tg.wait();
+  background.wait();
   advance_to(dur_us + 1);
   batch_ins.swap(pending_ins);
   batch_scans.swap(pending_scans);
