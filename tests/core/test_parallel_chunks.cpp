@@ -1,11 +1,13 @@
-// evigrid/parallel_chunks.hpp: every chunk runs once, and under the tsan preset chunks that other
-// threads steal read and write the caller's stack without a report (the annotations state oneTBB's
-// ordering; without them TSan reports these accesses in most runs and this test fails with its
-// exit code).
+// evigrid/parallel_chunks.hpp: every chunk runs once. Under the tsan preset this binary switches the
+// chunks to their annotated parallel mode (EVIGRID_TSAN_PARALLEL_CHUNKS=1; without it they run in
+// order on the calling thread there): chunks that other threads steal read and write the caller's
+// stack without a report. Without the annotations TSan reports these accesses in most runs and
+// this test fails with its exit code. In other builds the variable changes nothing.
 #include "evigrid/parallel_chunks.hpp"
 
 #include <array>
 #include <atomic>
+#include <cstdlib>
 #include <numeric>
 #include <vector>
 
@@ -13,6 +15,9 @@
 
 namespace evigrid::detail {
 namespace {
+
+// Before any test starts a thread.
+const bool kParallelUnderTsan = setenv("EVIGRID_TSAN_PARALLEL_CHUNKS", "1", 1) == 0;
 
 // Frames in parallel, as the pipeline runs several stereo frames at once, each splitting its own
 // work: chunks are stolen across frames and threads.
@@ -39,6 +44,7 @@ void run_frames() {
 }
 
 TEST(ParallelChunks, EveryChunkRunsOnceAndSeesTheCallersData) {
+  ASSERT_TRUE(kParallelUnderTsan);
   for (int repeat = 0; repeat < 20; ++repeat) {  // often enough that chunks are stolen
     SCOPED_TRACE(repeat);
     run_frames();
