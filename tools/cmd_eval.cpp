@@ -50,7 +50,7 @@ void register_eval(CLI::App& app, Context& ctx) {
       const std::filesystem::path errors = std::filesystem::path(opts->out) / "eval_fused_errors.png";
       const eval::EvalResult r = eval::evaluate(opts->out, opts->truth, p, errors);
       spdlog::info("wrote {}", errors.string());
-      std::cout << eval::to_table(r);
+      std::cout << eval::to_table(r, p);
       const std::filesystem::path json = opts->json.empty() ? std::filesystem::path(opts->out) / "eval.json"
                                                             : std::filesystem::path(opts->json);
       const std::string text = eval::to_json(r, p);

@@ -42,10 +42,13 @@ extern "C" void __tsan_ignore_thread_end();    // NOLINT(bugprone-reserved-ident
 namespace evigrid::detail {
 
 #if defined(EVIGRID_TSAN_ANNOTATIONS)
-/// EVIGRID_TSAN_PARALLEL_CHUNKS=1 (read at every call: tests switch it).
+/// EVIGRID_TSAN_PARALLEL_CHUNKS=1, read at the first call (a test sets it before that).
 inline bool tsan_parallel_chunks() {
-  const char* v = std::getenv("EVIGRID_TSAN_PARALLEL_CHUNKS");
-  return v != nullptr && std::strcmp(v, "1") == 0;
+  static const bool parallel = [] {
+    const char* v = std::getenv("EVIGRID_TSAN_PARALLEL_CHUNKS");
+    return v != nullptr && std::strcmp(v, "1") == 0;
+  }();
+  return parallel;
 }
 #endif
 

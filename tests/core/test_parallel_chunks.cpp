@@ -16,7 +16,7 @@
 namespace evigrid::detail {
 namespace {
 
-// Before any test starts a thread.
+// Before the first parallel_chunks call (which reads it once) and before any test starts a thread.
 const bool kParallelUnderTsan = setenv("EVIGRID_TSAN_PARALLEL_CHUNKS", "1", 1) == 0;
 
 // Frames in parallel, as the pipeline runs several stereo frames at once, each splitting its own
@@ -45,6 +45,9 @@ void run_frames() {
 
 TEST(ParallelChunks, EveryChunkRunsOnceAndSeesTheCallersData) {
   ASSERT_TRUE(kParallelUnderTsan);
+#if defined(EVIGRID_TSAN_ANNOTATIONS)
+  ASSERT_TRUE(tsan_parallel_chunks()) << "under TSan this test is for the parallel mode";
+#endif
   for (int repeat = 0; repeat < 20; ++repeat) {  // often enough that chunks are stolen
     SCOPED_TRACE(repeat);
     run_frames();

@@ -167,8 +167,8 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
                       "\"stereo_recalled\": 10, \"fused_recalled\": 10, \"closest_m\": -1.00}"),
             std::string::npos)
       << json;
-  EXPECT_NE(to_table(r).find("fused"), std::string::npos);
-  EXPECT_NE(to_table(r).find("unhit obstacle 2 (gate)"), std::string::npos) << to_table(r);
+  EXPECT_NE(to_table(r, EvalParams{}).find("fused"), std::string::npos);
+  EXPECT_NE(to_table(r, EvalParams{}).find("unhit obstacle 2 (gate)"), std::string::npos) << to_table(r, EvalParams{});
 
   // With the vehicle track: the nearest of the obstacle's cells (truth x 40, y 7: northing 1008.1,
   // easting 2001.5) lies 8.1 m from the vehicle's one position.
@@ -181,7 +181,7 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
   // Without the track no obstacle counts as near; with it the obstacle (8.1 m) is within the
   // default 20 m, and the near recall is the obstacle's; within 8 m it is not near.
   EXPECT_EQ(r.fused.unhit_near_surface_cells, 0U);
-  EXPECT_NE(to_table(r).find("100.0%              -"), std::string::npos) << to_table(r);
+  EXPECT_NE(to_table(r, EvalParams{}).find("100.0%              -"), std::string::npos) << to_table(r, EvalParams{});
   EXPECT_EQ(with_track.fused.unhit_near_surface_cells, 10U);
   EXPECT_EQ(with_track.fused.unhit_near_recalled, 10U);
   EXPECT_EQ(with_track.laser.unhit_near_recalled, 0U);
@@ -194,6 +194,8 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
   const EvalResult too_far = evaluate(root_ / "out", root_ / "sim", within_8m);
   EXPECT_EQ(too_far.fused.unhit_near_surface_cells, 0U);
   EXPECT_EQ(too_far.fused.unhit_surface_cells, 10U);
+  EXPECT_NE(to_table(too_far, within_8m).find("unhit<=8m"), std::string::npos) << to_table(too_far, within_8m);
+  EXPECT_NE(to_table(with_track, EvalParams{}).find("unhit<=20m"), std::string::npos);
 }
 
 TEST_F(EvalFixture, ToleranceChangesTheMatch) {
@@ -323,7 +325,7 @@ TEST_F(EvalFixture, SpecificityComparesTheFusedGridWithBothSingleSensorGridsInEv
   EXPECT_EQ(r.specificity.fused_above_both, 2U);
   EXPECT_NE(to_json(r, EvalParams{}).find("\"specificity\": {\"frames\": 3, \"fused_above_both\": 2"),
             std::string::npos);
-  EXPECT_NE(to_table(r).find("in 2 of 3 frames"), std::string::npos) << to_table(r);
+  EXPECT_NE(to_table(r, EvalParams{}).find("in 2 of 3 frames"), std::string::npos) << to_table(r, EvalParams{});
   // A malformed row is named by file and line.
   std::ofstream(csv, std::ios::app) << "9,11,0.7,oops,0.8,10\n";
   try {

@@ -18,6 +18,7 @@
 #include "evigrid/stereo_disparity.hpp"
 #include "evigrid/stereo_prepare.hpp"
 #include "tests/stereo/stereo_test_scene.hpp"
+#include "tests/support/opencv_one_thread.hpp"
 #include "tools/sim/render.hpp"
 #include "tools/sim/scene.hpp"
 
@@ -34,13 +35,9 @@ cv::Mat opencv_bm(const DisparityParams& p, const cv::Mat& l, const cv::Mat& r) 
   bm->setSpeckleWindowSize(p.speckle_window);
   bm->setSpeckleRange(p.speckle_range);
   bm->setDisp12MaxDiff(-1);
-  // The reference runs on the calling thread: OpenCV's own threads (on libtbb, not instrumented)
-  // would only add reports under the tsan preset that TSan cannot order; the result is the same.
-  const int threads = cv::getNumThreads();
-  cv::setNumThreads(0);
   cv::Mat d;
+  const test::OpenCvOnOneThread one_thread;
   bm->compute(l, r, d);
-  cv::setNumThreads(threads);
   return d;
 }
 

@@ -18,6 +18,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "evigrid/stereo_prepare.hpp"
+#include "tests/support/opencv_one_thread.hpp"
 
 namespace evigrid {
 namespace {
@@ -82,12 +83,10 @@ cv::Mat render(const cv::Mat& k, const cv::Mat& d, const cv::Mat& r, const cv::M
 std::vector<cv::Point2d> dots(const cv::Mat& img) {
   cv::Mat mask = img > 120;
   cv::Mat labels, stats, centroids;
-  // On the calling thread: OpenCV's own threads (on libtbb, not instrumented) hand buffers between
-  // them in ways ThreadSanitizer cannot order, so the tsan preset would report them; same result.
-  const int threads = cv::getNumThreads();
-  cv::setNumThreads(0);
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  cv::setNumThreads(threads);
+  const int n = [&] {
+    const test::OpenCvOnOneThread one_thread;
+    return cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  }();
   std::vector<double> sw(static_cast<std::size_t>(n), 0.0), su(sw), sv(sw);
   for (int v = 0; v < img.rows; ++v) {
     for (int u = 0; u < img.cols; ++u) {

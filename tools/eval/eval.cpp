@@ -309,7 +309,6 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   const int cols = t.labels.cols;
   cv::Mat region = cv::Mat::zeros(rows, cols, CV_8U);
   EvalResult r;
-  r.unhit_near_m = p.unhit_near_m;
   r.truth_resolution_m = t.geometry.resolution_m;
   r.map_resolution_m = mg.resolution_m;
   for (int y = 0; y < rows; ++y) {
@@ -492,10 +491,10 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
           : std::string("null"));
 }
 
-std::string to_table(const EvalResult& r) {
+std::string to_table(const EvalResult& r, const EvalParams& params) {
   std::string t = fmt::format("evaluated region: {} truth cells ({} m; map {} m)\n", r.region_cells,
                               r.truth_resolution_m, r.map_resolution_m);
-  const std::string near = fmt::format("unhit<={:g}m", r.unhit_near_m);
+  const std::string near = fmt::format("unhit<={:g}m", params.unhit_near_m);
   t += fmt::format("{:<8} {:>9} {:>10} {:>14} {:>14} {:>10} {:>8}\n", "grid", "recall", "precision", "recall(unhit)",
                    near, "predicted", "trail");
   auto row = [&](const char* name, const DetectionScore& s) {

@@ -115,7 +115,6 @@ SpecificityScore score_specificity(const std::filesystem::path& file);
 
 struct EvalResult {
   std::uint64_t region_cells = 0;
-  double unhit_near_m = 0.0;  // EvalParams::unhit_near_m, for the table's heading
   double truth_resolution_m = 0.0;
   double map_resolution_m = 0.0;
   DetectionScore laser;
@@ -150,7 +149,7 @@ inline constexpr ErrorColour kErrorMissed{255, 0, 255};
 
 /// JSON with the documented field names.
 std::string to_json(const EvalResult& r, const EvalParams& params);
-/// A human-readable table.
-std::string to_table(const EvalResult& r);
+/// A human-readable table (`params` for the near radius in its heading).
+std::string to_table(const EvalResult& r, const EvalParams& params);
 
 }  // namespace evigrid::eval
