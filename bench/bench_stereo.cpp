@@ -235,6 +235,10 @@ void BM_ObstaclesUDisparity(benchmark::State& state) {
 void BM_Projection(benchmark::State& state) {
   StereoParams p = params_for(state);
   p.model.free_space = state.range(2) == 1;  // with the camera's free space (stereo_free_space())
+  if (state.range(2) == 2) {                 // see-through in 7 height slices and the peak spread
+    p.model.see_through_slices = 7;
+    p.model.peak_spread = true;
+  }
   StereoProcessor proc(p);
   EvidenceGrid sg(test::test_local_geometry());
   const StereoPair& in = input_pair();
@@ -247,7 +251,9 @@ void BM_Projection(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(cells = proc.project(sg));
   report_allocs(state, a0);
   state.counters["udisp_cells"] = cells;
-  state.SetLabel(p.model.free_space ? "with free space" : "seed's model");
+  state.SetLabel(p.model.free_space            ? "with free space"
+                 : p.model.see_through_slices > 0 ? "see-through (7 slices), peak spread"
+                                                  : "seed's model");
 }
 
 void BM_WholeChain(benchmark::State& state) {
@@ -277,13 +283,16 @@ BENCHMARK(BM_BlockMatchers)->Args({1, 0})->Args({1, 1})->Args({2, 0})->Args({2, 
 BENCHMARK(BM_VDisparity)->Apply(sizes);
 BENCHMARK(BM_GroundFit)->Apply(sizes);
 BENCHMARK(BM_ObstaclesUDisparity)->Apply(sizes);
-// U-disparity → SG, without and with the camera's free space (stereo.model.free_space).
-// Arguments: input width, matcher (0: evigrid BM), free space.
+// U-disparity → SG: the seed's model, with the camera's free space (stereo.model.free_space),
+// with see-through and peak spread (stereo.model.see_through_slices 7, peak_spread).
+// Arguments: input width, matcher (0: evigrid BM), 0 / 1 free space / 2 see-through.
 BENCHMARK(BM_Projection)
     ->Args({640, 0, 0})
     ->Args({640, 0, 1})
+    ->Args({640, 0, 2})
     ->Args({1280, 0, 0})
     ->Args({1280, 0, 1})
+    ->Args({1280, 0, 2})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WholeChain)->Apply(sizes_and_matchers);
 

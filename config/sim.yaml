@@ -232,6 +232,15 @@ stereo:
     free_confidence: 0.7   # m(F) of a cell seen through at every obstacle height
     free_margin_px: 0.25   # a ray frees what lies this much disparity in front of its pixel [px]
     free_min_rays: 3       # pixels of a column beyond a point before it counts as crossed
+    # Two options against evidence in front of a surface (README "Camera see-through and peak
+    # spread (options)", which measures them on the default drive): peak_spread puts each
+    # U-disparity cell's conf x tanh(alpha_a x pixels) in the window's peak cell and that times the
+    # Gaussian's ratio to its peak elsewhere (the seed spreads the pixel count, so a cell 2 sigma in
+    # front of a tall facade still saturates); see_through_slices N > 0 cuts the obstacle heights
+    # into N slices and multiplies a cell's m(O) by the share of its evidence, slice by slice, that
+    # the same frame's rays at that height did not pass through to a farther pixel (0: off).
+    peak_spread: false
+    see_through_slices: 0
 
 grid:
   # Local grid in the vehicle frame (x forward, y right), shared by the laser, stereo and fused

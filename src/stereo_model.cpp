@@ -205,10 +205,15 @@ GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const 
   return g;
 }
 
+namespace {
+/// peak_spread: evidence of one landing or of a cell kept below 1 (atanh stays finite).
+constexpr double kMaxPeakEvidence = 0.999999;
+}  // namespace
+
 int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& ground, const StereoModelParams& params,
                              int num_disparities, int row_begin, int row_end, cv::Mat& ground_mask,
                              cv::Mat& obstacle_mask, cv::Mat& ucount, cv::Mat& usum, cv::Mat* uband,
-                             double f_times_b) {
+                             double f_times_b, std::span<std::int32_t> uslice) {
   ground_mask.create(disparity16.size(), CV_8UC1);
   if (uband != nullptr) {
     uband->create(num_disparities, disparity16.cols, CV_32SC1);
@@ -225,6 +230,11 @@ int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& groun
   zero(usum);
   row_begin = std::clamp(row_begin, 0, disparity16.rows);
   row_end = std::clamp(row_end, row_begin, disparity16.rows);
+  const int slices = params.see_through_slices;
+  const bool sliced = slices > 0 && uslice.size() == static_cast<std::size_t>(num_disparities) *
+                                                        static_cast<std::size_t>(disparity16.cols) *
+                                                        static_cast<std::size_t>(slices);
+  if (sliced) std::fill(uslice.begin(), uslice.end(), 0);
 
   const auto h = static_cast<float>(ground.height_m);
   const auto min_h = static_cast<float>(params.min_height_m);
@@ -232,6 +242,7 @@ int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& groun
   const auto dmin = static_cast<float>(params.udisp_min_disparity);
   const auto dmax = static_cast<float>(std::min(params.udisp_max_disparity, num_disparities - 1));
   constexpr float kInvScale = 1.0F / kDisparityScale;
+  const float slices_per_m = sliced ? static_cast<float>(slices) / (max_h - min_h) : 0.0F;
   int obstacles = 0;
   for (int v = row_begin; v < row_end; ++v) {
     const auto dg = static_cast<float>(ground.disparity_at(v));
@@ -252,6 +263,11 @@ int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& groun
           const int bin = static_cast<int>(d + 0.5F);
           ++ucount.ptr<std::int32_t>(bin)[u];
           usum.ptr<float>(bin)[u] += d;
+          if (sliced) {
+            const int k = std::clamp(static_cast<int>((height - min_h) * slices_per_m), 0, slices - 1);
+            ++uslice[(static_cast<std::size_t>(bin) * static_cast<std::size_t>(disparity16.cols) +
+                      static_cast<std::size_t>(u)) * static_cast<std::size_t>(slices) + static_cast<std::size_t>(k)];
+          }
           if (uband != nullptr) {
             const double range = split ? f_times_b / d : 0.0;
             const bool seen_by_laser = !split || band.contains(height, range) ||
@@ -281,9 +297,14 @@ ProjectedCell project_gd(const ScaledCamera& cam, double u, double d) {
 int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const ScaledCamera& cam,
                         const Pose3& camera_to_vehicle, const StereoModelParams& params,
                         const GridGeometry& geometry, std::span<float> c_total, const cv::Mat* uband,
-                        std::span<float> c_band) {
+                        std::span<float> c_band, std::span<const std::int32_t> uslice, std::span<float> c_slice) {
   if (c_total.size() != geometry.cells()) return 0;
   const bool banded = uband != nullptr && c_band.size() == c_total.size() && uband->size() == ucount.size();
+  const auto slices = static_cast<std::size_t>(std::max(params.see_through_slices, 0));
+  const bool sliced = slices > 0 && c_slice.size() == slices * c_total.size() &&
+                      uslice.size() == static_cast<std::size_t>(ucount.rows) * static_cast<std::size_t>(ucount.cols) * slices;
+  if (sliced) std::fill(c_slice.begin(), c_slice.end(), 0.0F);
+  const bool peak = params.peak_spread;
   const Eigen::Matrix2d r2 = camera_to_vehicle.linear().topLeftCorner<2, 2>();
   const double su2 = params.sigma_u_px * params.sigma_u_px;
   const double sd2 = params.sigma_d_px * params.sigma_d_px;
@@ -328,8 +349,23 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
         }
       }
       if (!(total > 0.0)) continue;
-      const double scale = static_cast<double>(cnt[u]) / total;  // I_obst(U_i): the bin's pixels
-      const double band_scale = in_band != nullptr ? static_cast<double>(in_band[u]) / total : 0.0;
+      // The seed: I_obst(U_i) (the bin's pixels) spread with weights summing to 1. peak_spread:
+      // tanh(α_a·pixels) at the peak weight, in proportion elsewhere, as −ln(1 − v) so that the
+      // landings in a cell add up as independent evidence.
+      double scale = static_cast<double>(cnt[u]) / total;
+      if (peak) {
+        double w_peak = 0.0;
+        for (int q = 0; q < idx; ++q) w_peak = std::max(w_peak, w[static_cast<std::size_t>(q)]);
+        scale = std::tanh(params.alpha_a * cnt[u]) / w_peak;
+      }
+      // In-band share: the seed's path as it always was (in-band pixels over the window's weights).
+      const double band_scale = in_band == nullptr ? 0.0
+                                : peak             ? static_cast<double>(in_band[u]) / cnt[u]
+                                                   : static_cast<double>(in_band[u]) / total;
+      const std::int32_t* slice_counts =
+          sliced ? &uslice[(static_cast<std::size_t>(bin) * static_cast<std::size_t>(ucount.cols) +
+                            static_cast<std::size_t>(u)) * slices]
+                 : nullptr;
       idx = 0;
       for (int dx = -hf; dx <= hf; ++dx) {
         for (int dy = -hl; dy <= hl; ++dy, ++idx) {
@@ -337,11 +373,33 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
           if (ix < 0 || iy < 0 || ix >= geometry.width || iy >= geometry.height) continue;
           const std::size_t cell = static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
                                    static_cast<std::size_t>(ix);
-          c_total[cell] += static_cast<float>(w[static_cast<std::size_t>(idx)] * scale);
-          if (in_band != nullptr) c_band[cell] += static_cast<float>(w[static_cast<std::size_t>(idx)] * band_scale);
+          const double e = w[static_cast<std::size_t>(idx)] * scale;
+          const double add = peak ? -std::log1p(-std::min(e, kMaxPeakEvidence)) : e;
+          c_total[cell] += static_cast<float>(add);
+          if (in_band != nullptr) {
+            c_band[cell] += static_cast<float>((peak ? add : w[static_cast<std::size_t>(idx)]) * band_scale);
+          }
+          if (slice_counts != nullptr) {
+            for (std::size_t sl = 0; sl < slices; ++sl) {
+              if (slice_counts[sl] > 0) {
+                c_slice[sl * c_total.size() + cell] += static_cast<float>(e * slice_counts[sl] / cnt[u]);
+              }
+            }
+          }
         }
       }
       ++projected;
+    }
+  }
+  if (peak) {
+    // −ln Π(1 − v) back to the count the seed's tanh turns into 1 − Π(1 − v).
+    for (std::size_t i = 0; i < c_total.size(); ++i) {
+      const float l = c_total[i];
+      if (!(l > 0.0F)) continue;
+      const double v = std::min(-std::expm1(-static_cast<double>(l)), kMaxPeakEvidence);
+      const auto c = static_cast<float>(std::atanh(v) / params.alpha_a);
+      if (banded) c_band[i] = c_band[i] / l * c;
+      c_total[i] = c;
     }
   }
   return projected;
@@ -462,6 +520,130 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
     }
   }
   return static_cast<int>(std::count_if(free_mass.begin(), free_mass.end(), [](float m) { return m > 0.0F; }));
+}
+
+int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, const ScaledCamera& cam,
+                       const Pose3& camera_to_vehicle, const StereoModelParams& params,
+                       const GridGeometry& geometry, int row_begin, int row_end, std::vector<std::int32_t>& columns,
+                       std::span<float> share) {
+  const int slices = params.see_through_slices;
+  const std::size_t cells = geometry.cells();
+  std::fill(share.begin(), share.end(), 0.0F);
+  if (slices <= 0 || share.size() != static_cast<std::size_t>(slices) * cells || disparity16.empty() ||
+      !(ground.height_m > 0.0)) {
+    return 0;
+  }
+  row_begin = std::clamp(row_begin, 0, disparity16.rows);
+  row_end = std::clamp(row_end, row_begin, disparity16.rows);
+  const int width = disparity16.cols;
+  const double fb = cam.f_px * cam.baseline_m;
+  const auto [near_m, far_m] = u_disparity_range(cam, params);
+  const double step = 0.5 * geometry.resolution_m;  // as stereo_free_space()
+  if (!(far_m >= near_m) || row_end == row_begin) return 0;
+  const int samples = static_cast<int>(std::floor((far_m - near_m) / step)) + 1;
+  const auto stride = static_cast<std::size_t>(samples) + 1;
+  // Per column and slice two difference arrays (crossed, measured) over the samples.
+  const std::size_t per_column = static_cast<std::size_t>(slices) * 2 * stride;
+  columns.assign(static_cast<std::size_t>(width) * per_column, 0);
+  const auto sample_range = [&](double d_lo, double d_hi, int& k0, int& k1) {
+    if (!(d_hi >= d_lo) || !(d_hi > 0.0)) return false;
+    const double z_lo = fb / d_hi;
+    const double z_hi = d_lo > 0.0 ? fb / d_lo : std::numeric_limits<double>::infinity();
+    k0 = std::max(0, static_cast<int>(std::ceil((z_lo - near_m) / step)));
+    const double k_hi = std::floor((z_hi - near_m) / step);
+    k1 = k_hi >= samples - 1 ? samples - 1 : static_cast<int>(k_hi);
+    return k0 <= k1;
+  };
+  const double h = ground.height_m;
+  const double slice_m = (params.max_height_m - params.min_height_m) / slices;
+  constexpr float kInvScale = 1.0F / kDisparityScale;
+  for (int v = row_begin; v < row_end; ++v) {
+    const double dg = ground.disparity_at(v);
+    const auto* row = disparity16.ptr<std::int16_t>(v);
+    for (int k = 0; k < slices; ++k) {
+      // Row v's ray is at a height in slice k where d_g(v) lies between D·(1 − top/h) and
+      // D·(1 − bottom/h): an interval of D, so of samples.
+      const double bottom = params.min_height_m + k * slice_m;
+      double w_lo = 0.0;
+      double w_hi = std::numeric_limits<double>::infinity();
+      bound_disparity(1.0 - (bottom + slice_m) / h, dg, true, w_lo, w_hi);
+      bound_disparity(1.0 - bottom / h, dg, false, w_lo, w_hi);
+      int m0 = 0, m1 = -1;
+      if (!sample_range(w_lo, w_hi, m0, m1)) continue;
+      for (int u = 0; u < width; ++u) {
+        const std::int16_t raw = row[u];
+        if (!disparity_valid(raw)) continue;  // no disparity: neither measured nor crossed
+        auto* crossed = &columns[static_cast<std::size_t>(u) * per_column + static_cast<std::size_t>(k) * 2 * stride];
+        auto* measured = crossed + stride;
+        ++measured[m0];
+        --measured[m1 + 1];
+        const double d = static_cast<double>(raw) * kInvScale;
+        int c0 = 0, c1 = -1;
+        if (sample_range(std::max(w_lo, d + params.free_margin_px), w_hi, c0, c1)) {
+          ++crossed[c0];
+          --crossed[c1 + 1];
+        }
+      }
+    }
+  }
+  for (int u = 0; u < width; ++u) {
+    const double ray_y = (u - cam.cx_px) / cam.f_px;
+    for (int k = 0; k < slices; ++k) {
+      const auto* crossed_diff = &columns[static_cast<std::size_t>(u) * per_column + static_cast<std::size_t>(k) * 2 * stride];
+      const auto* measured_diff = crossed_diff + stride;
+      int crossed = 0;
+      int measured = 0;
+      for (int q = 0; q < samples; ++q) {
+        crossed += crossed_diff[q];
+        measured += measured_diff[q];
+        if (measured < params.free_min_rays || crossed == 0) continue;
+        const double z = near_m + q * step;
+        const Eigen::Vector3d p = camera_to_vehicle * Eigen::Vector3d(z, ray_y * z, 0.0);
+        const std::int64_t ix = GridGeometry::axis_cell(p.x(), geometry.origin_x_m, geometry.resolution_m);
+        const std::int64_t iy = GridGeometry::axis_cell(p.y(), geometry.origin_y_m, geometry.resolution_m);
+        if (ix < 0 || iy < 0 || ix >= geometry.width || iy >= geometry.height) continue;
+        float& m = share[static_cast<std::size_t>(k) * cells +
+                         static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
+                         static_cast<std::size_t>(ix)];
+        m = std::max(m, static_cast<float>(crossed) / static_cast<float>(measured));
+      }
+    }
+  }
+  int seen = 0;
+  for (std::size_t i = 0; i < cells; ++i) {
+    for (int k = 0; k < slices; ++k) {
+      if (share[static_cast<std::size_t>(k) * cells + i] > 0.0F) {
+        ++seen;
+        break;
+      }
+    }
+  }
+  return seen;
+}
+
+void discount_seen_through(std::span<const float> c_slice, std::span<const float> share,
+                           const StereoModelParams& params, std::span<float> c_total, std::span<float> c_band) {
+  const auto slices = static_cast<std::size_t>(std::max(params.see_through_slices, 0));
+  const std::size_t cells = c_total.size();
+  if (slices == 0 || c_slice.size() != slices * cells || share.size() != slices * cells) return;
+  const bool banded = c_band.size() == cells;
+  for (std::size_t i = 0; i < cells; ++i) {
+    const float c = c_total[i];
+    if (!(c > 0.0F)) continue;
+    double kept = 0.0;
+    double all = 0.0;
+    for (std::size_t k = 0; k < slices; ++k) {
+      const double e = c_slice[k * cells + i];
+      kept += e * (1.0 - std::clamp(static_cast<double>(share[k * cells + i]), 0.0, 1.0));
+      all += e;
+    }
+    if (!(all > 0.0)) continue;
+    // m(O) = conf·tanh(α_a·c) times the kept share, as the count that gives it.
+    const double v = std::tanh(params.alpha_a * c) * (kept / all);
+    const auto discounted = static_cast<float>(std::atanh(std::min(v, kMaxPeakEvidence)) / params.alpha_a);
+    if (banded) c_band[i] = c_band[i] * (discounted / c);
+    c_total[i] = discounted;
+  }
 }
 
 int fill_stereo_grid(std::span<const float> c_total, const StereoModelParams& params, EvidenceGrid& sg,

@@ -34,6 +34,11 @@ StereoProcessor::StereoProcessor(const StereoParams& params, RemapTables maps)
   ucount_.create(nd, cam.width, CV_32SC1);
   usum_.create(nd, cam.width, CV_32FC1);
   uband_.create(nd, cam.width, CV_32SC1);
+  if (params.model.see_through_slices > 0) {
+    uslice_.assign(static_cast<std::size_t>(nd) * static_cast<std::size_t>(cam.width) *
+                       static_cast<std::size_t>(params.model.see_through_slices),
+                   0);
+  }
   ground_ = ground_line_from_mounting(cam, params.camera.nominal_height_m, params.camera.nominal_pitch_rad);
 }
 
@@ -75,7 +80,7 @@ const GroundLine& StereoProcessor::estimate_ground() {
 int StereoProcessor::detect_obstacles() {
   return classify_and_u_disparity(disparity_, ground_, params_.model, params_.disparity.num_disparities, row_begin(),
                                   row_end(), ground_mask_, obstacle_mask_, ucount_, usum_, &uband_,
-                                  processing_camera().f_px * processing_camera().baseline_m);
+                                  processing_camera().f_px * processing_camera().baseline_m, uslice_);
 }
 
 int StereoProcessor::project(EvidenceGrid& sg) {
@@ -86,12 +91,20 @@ int StereoProcessor::project(EvidenceGrid& sg) {
     hidden_.resize(n);
     in_view_.resize(n);
     free_.resize(n);
+    const auto slices = static_cast<std::size_t>(std::max(params_.model.see_through_slices, 0));
+    c_slice_.resize(slices * n);
+    see_through_.resize(slices * n);
     stereo_view_mask(processing_camera(), params_.camera.camera_to_vehicle, params_.model, sg.geometry(), in_view_);
   }
   std::fill(c_total_.begin(), c_total_.end(), 0.0F);
   std::fill(c_band_.begin(), c_band_.end(), 0.0F);
   const int cells = project_u_disparity(ucount_, usum_, processing_camera(), params_.camera.camera_to_vehicle,
-                                        params_.model, sg.geometry(), c_total_, &uband_, c_band_);
+                                        params_.model, sg.geometry(), c_total_, &uband_, c_band_, uslice_, c_slice_);
+  if (params_.model.see_through_slices > 0) {
+    stereo_see_through(disparity_, ground_, processing_camera(), params_.camera.camera_to_vehicle, params_.model,
+                       sg.geometry(), row_begin(), row_end(), see_columns_, see_through_);
+    discount_seen_through(c_slice_, see_through_, params_.model, c_total_, c_band_);
+  }
   std::span<const float> free_mass;
   if (params_.model.free_space) {
     stereo_free_space(disparity_, ground_, ucount_, processing_camera(), params_.camera.camera_to_vehicle,

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -65,10 +66,13 @@ GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const 
 /// With `uband`, also counts per (d, u) the obstacle pixels inside params.laser_band (height at
 /// the pixel's range f·b/d within the band, or under it unless params.hidden_below_band; every
 /// obstacle pixel when the band is disabled).
+/// With params.see_through_slices = N > 0 and `uslice` of num_disparities × width × N entries,
+/// also counts per (d, u) the obstacle pixels in each height slice (uslice[(d·width + u)·N + k],
+/// slice k = [min + k·s, min + (k+1)·s), s = (max_height_m − min_height_m)/N).
 int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& ground, const StereoModelParams& params,
                              int num_disparities, int row_begin, int row_end, cv::Mat& ground_mask,
                              cv::Mat& obstacle_mask, cv::Mat& ucount, cv::Mat& usum, cv::Mat* uband = nullptr,
-                             double f_times_b = 0.0);
+                             double f_times_b = 0.0, std::span<std::int32_t> uslice = {});
 
 /// G_D of the seed (Sec. III-B-3) for a left-image column u and disparity d > 0, in the left
 /// camera frame (x forward, y right): forward = f·b/d, lateral = (u − u0)·b/d. The seed writes
@@ -91,10 +95,38 @@ ProjectedCell project_gd(const ScaledCamera& cam, double u, double d);
 /// Returns the number of U-disparity cells projected.
 /// With `uband` and a `c_band` of the same size as c_total, the in-band count of each U-disparity
 /// cell is spread with the same weights into c_band (so c_band ≤ c_total cell by cell).
+/// With params.peak_spread, a U-disparity cell of n pixels gives each window cell the evidence
+/// v = tanh(α_a·n)·w/w_peak (w_peak the largest weight of its window), cells combine them as
+/// independent (1 − Π(1 − v)), and c_total ends holding atanh(v)/α_a, the count for which the
+/// seed's conf·tanh(α_a·C_total) (fill_stereo_grid) gives conf·v; c_band keeps its share of it.
+/// With `uslice` (classify_and_u_disparity) and `c_slice` (N × c_total.size()), the evidence of
+/// each height slice k is spread likewise into c_slice[k·cells + cell] (same units within a cell:
+/// only its shares are used, discount_seen_through()).
 int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const ScaledCamera& cam,
                         const Pose3& camera_to_vehicle, const StereoModelParams& params,
                         const GridGeometry& geometry, std::span<float> c_total, const cv::Mat* uband = nullptr,
-                        std::span<float> c_band = {});
+                        std::span<float> c_band = {}, std::span<const std::int32_t> uslice = {},
+                        std::span<float> c_slice = {});
+
+/// Camera see-through per height slice (params.see_through_slices = N > 0): for each grid cell
+/// and slice k, the largest share, over the points of each image column's ray in the cell
+/// (sampled every half cell within the U-disparity range), of the rows whose ray passes that point
+/// at a height in slice k and whose pixel lies beyond it (disparity at most D − free_margin_px),
+/// among those rows with a disparity; 0 where fewer than free_min_rays rows have one. Same
+/// difference-array count as stereo_free_space(), one per slice, and no exception for obstacle
+/// bins (a surface's own cell is not seen through at its own heights: its rows end there).
+/// `columns` is scratch (resized once); share has N × geometry.cells() entries, overwritten.
+/// Returns the cells with a non-zero share in some slice.
+int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, const ScaledCamera& cam,
+                       const Pose3& camera_to_vehicle, const StereoModelParams& params,
+                       const GridGeometry& geometry, int row_begin, int row_end, std::vector<std::int32_t>& columns,
+                       std::span<float> share);
+
+/// m(O) of each cell times the share of its slice evidence not seen through,
+/// Σ_k c_slice_k·(1 − share_k) / Σ_k c_slice_k, written back as the count that gives it
+/// (c_total = atanh(tanh(α_a·c_total)·factor)/α_a); c_band scales with c_total.
+void discount_seen_through(std::span<const float> c_slice, std::span<const float> share,
+                           const StereoModelParams& params, std::span<float> c_total, std::span<float> c_band);
 
 /// Camera free space (params.free_space; the seed's stereo model has none): every valid pixel's
 /// ray saw nothing between the camera and its own depth. Along image column u, at the forward

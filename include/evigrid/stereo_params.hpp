@@ -177,6 +177,18 @@ struct StereoModelParams {
   double free_confidence = 0.7;  // m(F) of a cell every obstacle height of which a ray crossed
   double free_margin_px = 0.5;   // a ray frees what lies this much disparity in front of its pixel
   int free_min_rays = 3;         // pixels beyond a point of a column before it counts as crossed
+
+  // --- two options beyond the seed against evidence in front of a surface (README "Camera
+  // see-through and peak spread (options)"; stereo_model.hpp).
+  /// Each U-disparity cell puts conf·tanh(α_a·its pixels) in the window cell at the Gaussian's
+  /// peak and that times the Gaussian's ratio to its peak elsewhere (cells combined as independent
+  /// evidence), instead of the seed's C_total = Σ pixels·weight / Σ weights through tanh: a cell
+  /// 2σ in front of a facade column of tens of pixels no longer saturates.
+  bool peak_spread = false;
+  /// 0: off. N: the obstacle heights [min_height_m, max_height_m] in N slices; a cell's m(O) is
+  /// multiplied by the share of its evidence, slice by slice, that the frame's own rays at that
+  /// height did not pass through to a farther pixel (the camera saw through it there).
+  int see_through_slices = 0;
 };
 
 struct StereoParams {

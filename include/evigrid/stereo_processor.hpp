@@ -99,6 +99,11 @@ class StereoProcessor {
   std::vector<std::uint8_t> in_view_;      // likewise: stereo_view_mask() of the grid
   std::vector<float> free_;                // likewise: stereo_free_space() (model.free_space)
   cv::Mat free_columns_;                   // its scratch: the disparities column by column
+  // model.see_through_slices: per-slice U-disparity counts (sized at construction), per-slice
+  // evidence and see-through shares (per SG cell, like c_total_), stereo_see_through()'s scratch.
+  std::vector<std::int32_t> uslice_;
+  std::vector<float> c_slice_, see_through_;
+  std::vector<std::int32_t> see_columns_;
   GroundLine ground_;
   int valid_disparities_ = 0;
   int occupied_cells_ = 0;

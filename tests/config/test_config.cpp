@@ -77,6 +77,24 @@ TEST(Config, CameraFreeSpaceKeysAreRead) {
             std::string::npos);
 }
 
+TEST(Config, SeeThroughAndPeakSpreadKeysAreRead) {
+  Config off = default_config();
+  EXPECT_FALSE(off.stereo.model.peak_spread);
+  EXPECT_EQ(off.stereo.model.see_through_slices, 0);
+  ConfigNode ok = parse_yaml("stereo:\n  model:\n    peak_spread: true\n    see_through_slices: 7\n", "t.yaml");
+  Config cfg = default_config();
+  read_config(ok, cfg);
+  EXPECT_TRUE(cfg.stereo.model.peak_spread);
+  EXPECT_EQ(cfg.stereo.model.see_through_slices, 7);
+  for (const char* bad : {"stereo:\n  model:\n    see_through_slices: 33\n", "stereo:\n  model:\n    see_through_slices: -1\n",
+                          "stereo:\n  model:\n    see_through_slices: 2.5\n", "stereo:\n  model:\n    peak_spread: maybe\n"}) {
+    const std::string e = error_of(bad);
+    EXPECT_TRUE(e.find("stereo.model.see_through_slices") != std::string::npos ||
+                e.find("stereo.model.peak_spread") != std::string::npos)
+        << bad << " -> " << e;
+  }
+}
+
 TEST(Config, ValuesOverrideDefaults) {
   ConfigNode root = parse_yaml("general:\n  threads: 3\n  log_level: warn\n", "t.yaml");
   Config cfg = default_config();

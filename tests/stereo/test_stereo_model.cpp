@@ -622,5 +622,154 @@ TEST(StereoFreeSpace, RaysUnderAnOpenDoorDoNotClearIt) {
   expect_normalised(r.sg);
 }
 
+// --- see-through and peak spread (stereo.model.see_through_slices, peak_spread) ---------------
+
+/// The model's steps on a hand-made disparity image (half-resolution XB3 camera, nominal ground).
+struct SlicedRun {
+  EvidenceGrid sg{local_geometry()};
+  std::vector<float> c_total, share;
+};
+
+SlicedRun run_model_on(const cv::Mat& disp, const ScaledCamera& cam, const GroundLine& ground,
+                       const StereoModelParams& mp) {
+  SlicedRun r;
+  const GridGeometry g = local_geometry();
+  const int nd = 32;
+  const auto slices = static_cast<std::size_t>(std::max(mp.see_through_slices, 0));
+  cv::Mat gm, om, uc, us, ub;
+  std::vector<std::int32_t> uslice(static_cast<std::size_t>(nd) * static_cast<std::size_t>(cam.width) * slices);
+  classify_and_u_disparity(disp, ground, mp, nd, 0, disp.rows, gm, om, uc, us, &ub, cam.f_px * cam.baseline_m, uslice);
+  r.c_total.assign(g.cells(), 0.0F);
+  std::vector<float> c_band(g.cells(), 0.0F), c_slice(slices * g.cells()), hidden(g.cells());
+  project_u_disparity(uc, us, cam, Pose3::Identity(), mp, g, r.c_total, &ub, c_band, uslice, c_slice);
+  if (slices > 0) {
+    r.share.assign(slices * g.cells(), 0.0F);
+    std::vector<std::int32_t> columns;
+    stereo_see_through(disp, ground, cam, Pose3::Identity(), mp, g, 0, disp.rows, columns, r.share);
+    discount_seen_through(c_slice, r.share, mp, r.c_total, c_band);
+  }
+  fill_stereo_grid(r.c_total, mp, r.sg, c_band, hidden);
+  return r;
+}
+
+/// A textured wall 20 m ahead (columns ±60 px about the centre, obstacle heights 0.3–3.4 m) with,
+/// in its middle 41 columns, every third row of 0.5–3.0 m matched 3 m too near (17 m): the
+/// depth error's tail a facade leaves in front of itself, frame after frame.
+cv::Mat wall_with_smear(const ScaledCamera& cam, const GroundLine& ground, bool smear) {
+  cv::Mat disp(cam.height, cam.width, CV_16SC1, cv::Scalar(-16));
+  const double fb = cam.f_px * cam.baseline_m;
+  const double d_wall = fb / 20.0, d_smear = fb / 17.0;
+  const double h = ground.height_m;
+  const int uc = static_cast<int>(cam.cx_px);
+  for (int v = 0; v < cam.height; ++v) {
+    const double height = h * (d_wall - ground.disparity_at(v)) / d_wall;
+    if (height < 0.3 || height > 3.4) continue;
+    for (int u = uc - 60; u <= uc + 60; ++u) {
+      const bool ghost = smear && std::abs(u - uc) <= 20 && v % 3 == 0 && height >= 0.5 && height <= 3.0;
+      disp.at<std::int16_t>(v, u) = static_cast<std::int16_t>(std::lround((ghost ? d_smear : d_wall) * 16.0));
+    }
+  }
+  return disp;
+}
+
+TEST(StereoSeeThrough, AGhostInFrontOfAWallIsSeenThroughTheWallIsNot) {
+  const ScaledCamera cam = scale_camera(test::test_camera(1280, 1.8, 0.0), 0.5);
+  const GroundLine ground = ground_line_from_mounting(cam, 1.8, 0.0);
+  StereoModelParams mp;
+  const SlicedRun seed = run_model_on(wall_with_smear(cam, ground, true), cam, ground, mp);
+  mp.see_through_slices = 7;
+  const SlicedRun r = run_model_on(wall_with_smear(cam, ground, true), cam, ground, mp);
+  const auto max_occ_in = [](const EvidenceGrid& sg, double x0, double x1) {
+    double best = 0.0;
+    test::for_cells_in(sg, x0, x1, -1.0, 1.0, [&](const Bba& m) { best = std::max<double>(best, m.occ); });
+    return best;
+  };
+  // The seed's model takes the ghost for an obstacle at 17 m.
+  EXPECT_GT(max_occ_in(seed.sg, 16.0, 18.0), 0.5);
+  // Two of every three rows at the ghost's heights pass through it to the wall: its m(O) keeps
+  // about a third (the window's spread of the wall adds a little there).
+  EXPECT_LT(max_occ_in(r.sg, 16.0, 18.0), 0.5 * max_occ_in(seed.sg, 16.0, 18.0));
+  EXPECT_GT(max_occ_in(r.sg, 16.0, 18.0), 0.05) << "only what was seen through is taken away";
+  // No ray passes the wall: it keeps its evidence.
+  EXPECT_GT(occ_in(r.sg, 19.0, 21.5, -1.5, 1.5), 0.95 * occ_in(seed.sg, 19.0, 21.5, -1.5, 1.5));
+  EXPECT_GT(max_occ_in(r.sg, 19.0, 21.5), 0.5);
+  // Without the ghost, see-through changes next to nothing.
+  StereoModelParams off;
+  const SlicedRun clean_seed = run_model_on(wall_with_smear(cam, ground, false), cam, ground, off);
+  const SlicedRun clean = run_model_on(wall_with_smear(cam, ground, false), cam, ground, mp);
+  EXPECT_GT(occ_in(clean.sg, 15.0, 25.0, -3.0, 3.0), 0.97 * occ_in(clean_seed.sg, 15.0, 25.0, -3.0, 3.0));
+  // Shares are shares, the masses stay a BBA.
+  for (const float sh : r.share) ASSERT_TRUE(sh >= 0.0F && sh <= 1.0F);
+  expect_normalised(r.sg);
+}
+
+TEST(StereoSeeThrough, SlicesOffIsTheSeedsModelBitForBit) {
+  // The processor with see_through_slices 0 and peak_spread false is the seed's path: the same SG
+  // and C_total as before the options existed (checked against a run through the free functions
+  // without the new arguments).
+  const ScaledCamera cam = scale_camera(test::test_camera(1280, 1.8, 0.0), 0.5);
+  const GroundLine ground = ground_line_from_mounting(cam, 1.8, 0.0);
+  const cv::Mat disp = wall_with_smear(cam, ground, true);
+  StereoModelParams mp;
+  const SlicedRun a = run_model_on(disp, cam, ground, mp);
+  const GridGeometry g = local_geometry();
+  cv::Mat gm, om, uc, us, ub;
+  classify_and_u_disparity(disp, ground, mp, 32, 0, disp.rows, gm, om, uc, us, &ub, cam.f_px * cam.baseline_m);
+  std::vector<float> c_total(g.cells(), 0.0F), c_band(g.cells(), 0.0F), hidden(g.cells());
+  project_u_disparity(uc, us, cam, Pose3::Identity(), mp, g, c_total, &ub, c_band);
+  EXPECT_EQ(c_total, a.c_total);
+}
+
+TEST(StereoPeakSpread, ThePeakCellGetsTheSeedsActivationOfTheLandingsPixels) {
+  // One U-disparity cell of n pixels: with peak_spread the peak cell's m(O) is conf·tanh(α_a·n)
+  // whatever the window, and the other cells follow the Gaussian's ratio to the peak, so a cell
+  // the seed's spread saturates (n·w/Σw large) stays small when w is small.
+  const ScaledCamera cam = scale_camera(test::test_camera(1280, 1.8, 0.0), 0.5);
+  const GridGeometry g = local_geometry();
+  StereoModelParams mp;  // config/sim.yaml's errors and window: the tail of a 20 m landing is short
+  mp.udisp_min_count = 1;
+  mp.sigma_u_px = 2.0;
+  mp.sigma_d_px = 0.25;
+  mp.window_forward_cells = 7;
+  mp.window_lateral_cells = 3;
+  for (const int n : {3, 60}) {
+    cv::Mat uc(32, cam.width, CV_32SC1, cv::Scalar(0)), us(32, cam.width, CV_32FC1, cv::Scalar(0));
+    const int u = static_cast<int>(cam.cx_px) + 40;
+    uc.at<std::int32_t>(6, u) = n;
+    us.at<float>(6, u) = 6.0F * static_cast<float>(n);
+    cv::Mat ub = uc.clone();  // every pixel in band
+    const auto sg_of = [&](bool peak, std::vector<float>& c_band) {
+      StereoModelParams q = mp;
+      q.peak_spread = peak;
+      std::vector<float> c(g.cells(), 0.0F), hidden(g.cells());
+      c_band.assign(g.cells(), 0.0F);
+      project_u_disparity(uc, us, cam, Pose3::Identity(), q, g, c, &ub, c_band);
+      EvidenceGrid sg(g);
+      fill_stereo_grid(c, q, sg, c_band, hidden);
+      int off_band = 0;  // all pixels in band: c_band equals C_total cell by cell
+      for (std::size_t i = 0; i < c.size(); ++i) off_band += std::abs(c_band[i] - c[i]) > 1e-4F * std::max(1.0F, c[i]);
+      EXPECT_EQ(off_band, 0) << (peak ? "peak" : "seed");
+      return sg;
+    };
+    std::vector<float> band_seed, band_peak;
+    const EvidenceGrid seed = sg_of(false, band_seed);
+    const EvidenceGrid peak = sg_of(true, band_peak);
+    const double expected = mp.confidence * std::tanh(mp.alpha_a * n);
+    EXPECT_NEAR(max_occ(peak), expected, 2e-4) << n << " pixels";
+    int seed_strong = 0, peak_strong = 0;
+    for (std::size_t i = 0; i < g.cells(); ++i) {
+      ASSERT_LE(peak.at(i).occ, expected + 2e-4);
+      seed_strong += seed.at(i).occ > 0.5 * expected ? 1 : 0;
+      peak_strong += peak.at(i).occ > 0.5 * expected ? 1 : 0;
+    }
+    if (n == 60) {
+      // The seed's spread of 60 pixels (a facade column at 20 m is ~70 rows) puts more than half
+      // its peak in more cells than the Gaussian's half-peak area.
+      EXPECT_GT(seed_strong, peak_strong + 3) << seed_strong << " vs " << peak_strong;
+    }
+    EXPECT_GE(peak_strong, 1);
+  }
+}
+
 }  // namespace
 }  // namespace evigrid
