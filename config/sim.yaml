@@ -238,9 +238,11 @@ stereo:
     # Gaussian's ratio to its peak elsewhere (the seed spreads the pixel count, so a cell 2 sigma in
     # front of a tall facade still saturates); see_through_slices N > 0 cuts the obstacle heights
     # into N slices and multiplies a cell's m(O) by the share of its evidence, slice by slice, that
-    # the same frame's rays at that height did not pass through to a farther pixel (0: off).
+    # the same frame's rays at that height did not pass through to a farther pixel (0: off); a ray
+    # passes a point see_through_margin_px of disparity and one grid cell short of its pixel.
     peak_spread: false
     see_through_slices: 0
+    see_through_margin_px: 0.1
 
 grid:
   # Local grid in the vehicle frame (x forward, y right), shared by the laser, stereo and fused

@@ -579,7 +579,12 @@ int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, con
         --measured[m1 + 1];
         const double d = static_cast<double>(raw) * kInvScale;
         int c0 = 0, c1 = -1;
-        if (sample_range(std::max(w_lo, d + params.free_margin_px), w_hi, c0, c1)) {
+        // The ray passes the points at least see_through_margin_px of disparity and one cell
+        // short of its pixel: a surface's rows never see through the cell they end in.
+        const double z_short = fb / d - geometry.resolution_m;
+        const double d_min = std::max(d + params.see_through_margin_px,
+                                      z_short > 0.0 ? fb / z_short : std::numeric_limits<double>::infinity());
+        if (sample_range(std::max(w_lo, d_min), w_hi, c0, c1)) {
           ++crossed[c0];
           --crossed[c1 + 1];
         }

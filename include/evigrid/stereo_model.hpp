@@ -111,8 +111,9 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
 /// Camera see-through per height slice (params.see_through_slices = N > 0): for each grid cell
 /// and slice k, the largest share, over the points of each image column's ray in the cell
 /// (sampled every half cell within the U-disparity range), of the rows whose ray passes that point
-/// at a height in slice k and whose pixel lies beyond it (disparity at most D − free_margin_px),
-/// among those rows with a disparity; 0 where fewer than free_min_rays rows have one. Same
+/// at a height in slice k and whose pixel lies beyond it (by see_through_margin_px of disparity
+/// and by one cell, geometry.resolution_m, of depth), among those rows with a disparity; 0 where
+/// fewer than free_min_rays rows have one. Same
 /// difference-array count as stereo_free_space(), one per slice, and no exception for obstacle
 /// bins (a surface's own cell is not seen through at its own heights: its rows end there).
 /// `columns` is scratch (resized once); share has N × geometry.cells() entries, overwritten.

@@ -189,6 +189,9 @@ struct StereoModelParams {
   /// multiplied by the share of its evidence, slice by slice, that the frame's own rays at that
   /// height did not pass through to a farther pixel (the camera saw through it there).
   int see_through_slices = 0;
+  /// A row's ray passes the points at least this much disparity and one grid cell in front of its
+  /// pixel: its own surface's cell is never seen through, a ghost a cell in front of it is.
+  double see_through_margin_px = 0.1;
 };
 
 struct StereoParams {

@@ -652,13 +652,13 @@ SlicedRun run_model_on(const cv::Mat& disp, const ScaledCamera& cam, const Groun
   return r;
 }
 
-/// A textured wall 20 m ahead (columns ±60 px about the centre, obstacle heights 0.3–3.4 m) with,
-/// in its middle 41 columns, every third row of 0.5–3.0 m matched 3 m too near (17 m): the
-/// depth error's tail a facade leaves in front of itself, frame after frame.
+/// A textured wall 20.2 m ahead (the middle of a grid cell; columns ±60 px about the centre,
+/// obstacle heights 0.3–3.4 m) with, in its middle 41 columns, every third row of 0.5–3.0 m
+/// matched 3 m too near (17.2 m): the depth error's tail a facade leaves in front of itself.
 cv::Mat wall_with_smear(const ScaledCamera& cam, const GroundLine& ground, bool smear) {
   cv::Mat disp(cam.height, cam.width, CV_16SC1, cv::Scalar(-16));
   const double fb = cam.f_px * cam.baseline_m;
-  const double d_wall = fb / 20.0, d_smear = fb / 17.0;
+  const double d_wall = fb / 20.2, d_smear = fb / 17.2;
   const double h = ground.height_m;
   const int uc = static_cast<int>(cam.cx_px);
   for (int v = 0; v < cam.height; ++v) {
@@ -684,23 +684,36 @@ TEST(StereoSeeThrough, AGhostInFrontOfAWallIsSeenThroughTheWallIsNot) {
     test::for_cells_in(sg, x0, x1, -1.0, 1.0, [&](const Bba& m) { best = std::max<double>(best, m.occ); });
     return best;
   };
-  // The seed's model takes the ghost for an obstacle at 17 m.
-  EXPECT_GT(max_occ_in(seed.sg, 16.0, 18.0), 0.5);
+  // The seed's model takes the ghost for an obstacle at 17.2 m.
+  EXPECT_GT(max_occ_in(seed.sg, 16.4, 18.0), 0.5);
   // Two of every three rows at the ghost's heights pass through it to the wall: its m(O) keeps
-  // about a third (the window's spread of the wall adds a little there).
-  EXPECT_LT(max_occ_in(r.sg, 16.0, 18.0), 0.5 * max_occ_in(seed.sg, 16.0, 18.0));
-  EXPECT_GT(max_occ_in(r.sg, 16.0, 18.0), 0.05) << "only what was seen through is taken away";
-  // No ray passes the wall: it keeps its evidence.
-  EXPECT_GT(occ_in(r.sg, 19.0, 21.5, -1.5, 1.5), 0.95 * occ_in(seed.sg, 19.0, 21.5, -1.5, 1.5));
-  EXPECT_GT(max_occ_in(r.sg, 19.0, 21.5), 0.5);
-  // Without the ghost, see-through changes next to nothing.
+  // about a third.
+  EXPECT_LT(max_occ_in(r.sg, 16.4, 18.0), 0.5 * max_occ_in(seed.sg, 16.4, 18.0));
+  EXPECT_GT(max_occ_in(r.sg, 16.4, 18.0), 0.05) << "only what was seen through is taken away";
+  // The wall's own cells (its rows end in them) and those behind it (no row passes the wall)
+  // keep their evidence.
+  EXPECT_GT(occ_in(r.sg, 20.0, 20.4, -1.5, 1.5), 0.95 * occ_in(seed.sg, 20.0, 20.4, -1.5, 1.5));
+  EXPECT_GT(occ_in(r.sg, 20.4, 22.0, -1.5, 1.5), 0.95 * occ_in(seed.sg, 20.4, 22.0, -1.5, 1.5));
+  EXPECT_GT(max_occ_in(r.sg, 20.0, 20.4), 0.5);
+  // Even with no disparity margin: a ray passes only what lies a whole cell short of its pixel, so
+  // the wall's rows never see through the wall's own cell (the points of it in front of the wall).
+  StereoModelParams no_margin = mp;
+  no_margin.see_through_margin_px = 0.0;
+  const SlicedRun r0 = run_model_on(wall_with_smear(cam, ground, true), cam, ground, no_margin);
+  EXPECT_GT(occ_in(r0.sg, 20.0, 20.4, -1.5, 1.5), 0.95 * occ_in(seed.sg, 20.0, 20.4, -1.5, 1.5));
+  EXPECT_LT(max_occ_in(r0.sg, 16.4, 18.0), 0.5 * max_occ_in(seed.sg, 16.4, 18.0));
+  // Without the ghost: the wall keeps its cells, and the spread of its evidence more than a cell
+  // in front of it, which every row at those heights passed, is taken away too.
   StereoModelParams off;
   const SlicedRun clean_seed = run_model_on(wall_with_smear(cam, ground, false), cam, ground, off);
   const SlicedRun clean = run_model_on(wall_with_smear(cam, ground, false), cam, ground, mp);
-  EXPECT_GT(occ_in(clean.sg, 15.0, 25.0, -3.0, 3.0), 0.97 * occ_in(clean_seed.sg, 15.0, 25.0, -3.0, 3.0));
+  EXPECT_GT(occ_in(clean.sg, 20.0, 20.4, -3.0, 3.0), 0.95 * occ_in(clean_seed.sg, 20.0, 20.4, -3.0, 3.0));
+  EXPECT_GT(occ_in(clean_seed.sg, 18.4, 19.6, -3.0, 3.0), 1.0) << "the seed's spread in front of the wall";
+  EXPECT_LT(occ_in(clean.sg, 18.4, 19.6, -3.0, 3.0), 0.5 * occ_in(clean_seed.sg, 18.4, 19.6, -3.0, 3.0));
   // Shares are shares, the masses stay a BBA.
   for (const float sh : r.share) ASSERT_TRUE(sh >= 0.0F && sh <= 1.0F);
   expect_normalised(r.sg);
+  expect_normalised(clean.sg);
 }
 
 TEST(StereoSeeThrough, SlicesOffIsTheSeedsModelBitForBit) {
