@@ -81,11 +81,16 @@ TEST(Config, SeeThroughAndPeakSpreadKeysAreRead) {
   Config off = default_config();
   EXPECT_FALSE(off.stereo.model.peak_spread);
   EXPECT_EQ(off.stereo.model.see_through_slices, 0);
-  ConfigNode ok = parse_yaml("stereo:\n  model:\n    peak_spread: true\n    see_through_slices: 7\n", "t.yaml");
+  EXPECT_DOUBLE_EQ(off.stereo.model.see_through_margin_px, 0.1);
+  ConfigNode ok = parse_yaml(
+      "stereo:\n  model:\n    peak_spread: true\n    see_through_slices: 7\n    see_through_margin_px: 0.05\n", "t.yaml");
   Config cfg = default_config();
   read_config(ok, cfg);
   EXPECT_TRUE(cfg.stereo.model.peak_spread);
   EXPECT_EQ(cfg.stereo.model.see_through_slices, 7);
+  EXPECT_DOUBLE_EQ(cfg.stereo.model.see_through_margin_px, 0.05);
+  EXPECT_NE(error_of("stereo:\n  model:\n    see_through_margin_px: -0.1\n").find("stereo.model.see_through_margin_px"),
+            std::string::npos);
   for (const char* bad : {"stereo:\n  model:\n    see_through_slices: 33\n", "stereo:\n  model:\n    see_through_slices: -1\n",
                           "stereo:\n  model:\n    see_through_slices: 2.5\n", "stereo:\n  model:\n    peak_spread: maybe\n"}) {
     const std::string e = error_of(bad);
