@@ -631,6 +631,7 @@ void discount_seen_through(std::span<const float> c_slice, std::span<const float
   const auto slices = static_cast<std::size_t>(std::max(params.see_through_slices, 0));
   const std::size_t cells = c_total.size();
   if (slices == 0 || c_slice.size() != slices * cells || share.size() != slices * cells) return;
+  if (!(params.alpha_a > 0.0)) return;  // m(O) = conf·tanh(0) = 0 everywhere: nothing to discount
   const bool banded = c_band.size() == cells;
   for (std::size_t i = 0; i < cells; ++i) {
     const float c = c_total[i];
