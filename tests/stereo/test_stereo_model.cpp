@@ -720,6 +720,7 @@ TEST(StereoSeeThrough, AGhostInFrontOfAWallIsSeenThroughTheWallIsNot) {
   none.peak_spread = true;
   const SlicedRun z = run_model_on(wall_with_smear(cam, ground, true), cam, ground, none);
   EXPECT_EQ(max_occ(z.sg), 0.0);
+  for (const float c : z.c_total) ASSERT_TRUE(std::isfinite(c));
   expect_normalised(z.sg);
 }
 
