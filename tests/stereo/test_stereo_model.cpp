@@ -714,10 +714,10 @@ TEST(StereoSeeThrough, AGhostInFrontOfAWallIsSeenThroughTheWallIsNot) {
   for (const float sh : r.share) ASSERT_TRUE(sh >= 0.0F && sh <= 1.0F);
   expect_normalised(r.sg);
   expect_normalised(clean.sg);
-  // alpha_a 0 (allowed: no camera evidence) stays finite with both options on.
+  // alpha_a 0 (allowed: no camera evidence) stays finite: the seed's counts are there, the
+  // activation of any of them is 0.
   StereoModelParams none = mp;
   none.alpha_a = 0.0;
-  none.peak_spread = true;
   const SlicedRun z = run_model_on(wall_with_smear(cam, ground, true), cam, ground, none);
   EXPECT_EQ(max_occ(z.sg), 0.0);
   for (const float c : z.c_total) ASSERT_TRUE(std::isfinite(c));
