@@ -415,6 +415,48 @@ DepthRange u_disparity_range(const ScaledCamera& cam, const StereoModelParams& p
   return {fb / std::max(1, p.udisp_max_disparity), std::min(fb / std::max(1, p.udisp_min_disparity), p.max_range_m)};
 }
 
+/// The points every half cell (of the grid) along each image column's ray, within the
+/// U-disparity range: where stereo_free_space() and stereo_see_through() count the rows.
+struct RaySamples {
+  double fb = 0.0, near_m = 0.0, step = 0.0;
+  int samples = 0;
+
+  /// The samples whose disparity f·b/z lies in [d_lo, d_hi]: [k0, k1]; false when there are none.
+  bool range(double d_lo, double d_hi, int& k0, int& k1) const {
+    // D in [d_lo, d_hi] ⇔ z = f·b/D in [f·b/d_hi, f·b/d_lo].
+    if (!(d_hi >= d_lo) || !(d_hi > 0.0)) return false;
+    const double z_lo = fb / d_hi;
+    const double z_hi = d_lo > 0.0 ? fb / d_lo : std::numeric_limits<double>::infinity();
+    k0 = std::max(0, static_cast<int>(std::ceil((z_lo - near_m) / step)));
+    const double k_hi = std::floor((z_hi - near_m) / step);
+    k1 = k_hi >= samples - 1 ? samples - 1 : static_cast<int>(k_hi);
+    return k0 <= k1;
+  }
+  [[nodiscard]] double depth(int k) const { return near_m + k * step; }
+};
+
+/// No samples (samples = 0) when the U-disparity range is empty.
+RaySamples ray_samples(const ScaledCamera& cam, const StereoModelParams& params, const GridGeometry& geometry) {
+  RaySamples r;
+  r.fb = cam.f_px * cam.baseline_m;
+  const auto [near_m, far_m] = u_disparity_range(cam, params);
+  r.near_m = near_m;
+  r.step = 0.5 * geometry.resolution_m;
+  if (far_m >= near_m) r.samples = static_cast<int>(std::floor((far_m - near_m) / r.step)) + 1;
+  return r;
+}
+
+/// The grid cell (index) of column u's ray at depth z, or -1 outside the grid.
+std::int64_t ray_cell(const ScaledCamera& cam, const Pose3& camera_to_vehicle, const GridGeometry& geometry, int u,
+                      double z) {
+  const double ray_y = (u - cam.cx_px) / cam.f_px;
+  const Eigen::Vector3d p = camera_to_vehicle * Eigen::Vector3d(z, ray_y * z, 0.0);
+  const std::int64_t ix = GridGeometry::axis_cell(p.x(), geometry.origin_x_m, geometry.resolution_m);
+  const std::int64_t iy = GridGeometry::axis_cell(p.y(), geometry.origin_y_m, geometry.resolution_m);
+  if (ix < 0 || iy < 0 || ix >= geometry.width || iy >= geometry.height) return -1;
+  return iy * geometry.width + ix;
+}
+
 /// Narrows [lo, hi] to the D with k·D ≤ g (at_most) or k·D ≥ g (!at_most); empties it (hi < 0)
 /// when no D qualifies.
 void bound_disparity(double k, double g, bool at_most, double& lo, double& hi) {
@@ -442,11 +484,10 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
   row_end = std::clamp(row_end, row_begin, disparity16.rows);
   const int width = disparity16.cols;
   const double fb = cam.f_px * cam.baseline_m;
-  const auto [near_m, far_m] = u_disparity_range(cam, params);
   // Samples along every column's ray: z_k = near + k·step, half a cell apart.
-  const double step = 0.5 * geometry.resolution_m;
-  if (!(far_m >= near_m) || row_end == row_begin) return 0;
-  const int samples = static_cast<int>(std::floor((far_m - near_m) / step)) + 1;
+  const RaySamples rays = ray_samples(cam, params, geometry);
+  if (rays.samples == 0 || row_end == row_begin) return 0;
+  const int samples = rays.samples;
   // Row v at sample k counts as crossed when the point lies between min_height_m and max_height_m
   // above the ground on v's ray (d_g(v) ≥ D·(1 − max/h) and d_g(v) ≤ D·(1 − min/h)) and v's pixel
   // lies beyond it (d ≤ D − margin). Each condition bounds D on one side, so the samples where a
@@ -458,16 +499,6 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
   const double h = ground.height_m;
   const double k_top = 1.0 - params.max_height_m / h;
   const double k_bottom = 1.0 - params.min_height_m / h;
-  const auto sample_range = [&](double d_lo, double d_hi, int& k0, int& k1) {
-    // D in [d_lo, d_hi] ⇔ z = f·b/D in [f·b/d_hi, f·b/d_lo].
-    if (!(d_hi >= d_lo) || !(d_hi > 0.0)) return false;
-    const double z_lo = fb / d_hi;
-    const double z_hi = d_lo > 0.0 ? fb / d_lo : std::numeric_limits<double>::infinity();
-    k0 = std::max(0, static_cast<int>(std::ceil((z_lo - near_m) / step)));
-    const double k_hi = std::floor((z_hi - near_m) / step);
-    k1 = k_hi >= samples - 1 ? samples - 1 : static_cast<int>(k_hi);
-    return k0 <= k1;
-  };
   constexpr float kInvScale = 1.0F / kDisparityScale;
   for (int v = row_begin; v < row_end; ++v) {
     const double dg = ground.disparity_at(v);
@@ -476,7 +507,7 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
     bound_disparity(k_top, dg, true, w_lo, w_hi);      // D·k_top ≤ d_g(v)
     bound_disparity(k_bottom, dg, false, w_lo, w_hi);  // D·k_bottom ≥ d_g(v)
     int m0 = 0, m1 = -1;
-    const bool in_band = sample_range(w_lo, w_hi, m0, m1);
+    const bool in_band = rays.range(w_lo, w_hi, m0, m1);
     if (!in_band) continue;
     const auto* row = disparity16.ptr<std::int16_t>(v);
     for (int u = 0; u < width; ++u) {
@@ -488,7 +519,7 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
       --measured[m1 + 1];
       const double d = static_cast<double>(raw) * kInvScale;
       int c0 = 0, c1 = -1;
-      if (sample_range(std::max(w_lo, d + params.free_margin_px), w_hi, c0, c1)) {
+      if (rays.range(std::max(w_lo, d + params.free_margin_px), w_hi, c0, c1)) {
         ++crossed[c0];
         --crossed[c1 + 1];
       }
@@ -498,24 +529,20 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
   for (int u = 0; u < width; ++u) {
     const auto* crossed_diff = columns.ptr<std::int32_t>(u);
     const auto* measured_diff = crossed_diff + stride;
-    const double ray_y = (u - cam.cx_px) / cam.f_px;
     int crossed = 0;
     int measured = 0;
     for (int k = 0; k < samples; ++k) {
       crossed += crossed_diff[k];
       measured += measured_diff[k];
       if (crossed < params.free_min_rays) continue;  // a crossed row is a measured one: measured ≥ crossed
-      const double z = near_m + k * step;
+      const double z = rays.depth(k);
       const double disparity = fb / z;
       const int bin = static_cast<int>(disparity + 0.5);
       if (bin < ucount.rows && ucount.ptr<std::int32_t>(bin)[u] >= params.udisp_min_count) continue;
       const double share = static_cast<double>(crossed) / measured;
-      const Eigen::Vector3d p = camera_to_vehicle * Eigen::Vector3d(z, ray_y * z, 0.0);
-      const std::int64_t ix = GridGeometry::axis_cell(p.x(), geometry.origin_x_m, geometry.resolution_m);
-      const std::int64_t iy = GridGeometry::axis_cell(p.y(), geometry.origin_y_m, geometry.resolution_m);
-      if (ix < 0 || iy < 0 || ix >= geometry.width || iy >= geometry.height) continue;
-      float& m = free_mass[static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
-                           static_cast<std::size_t>(ix)];
+      const std::int64_t cell = ray_cell(cam, camera_to_vehicle, geometry, u, z);
+      if (cell < 0) continue;
+      float& m = free_mass[static_cast<std::size_t>(cell)];
       m = std::max(m, conf * static_cast<float>(share));
     }
   }
@@ -537,23 +564,13 @@ int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, con
   row_end = std::clamp(row_end, row_begin, disparity16.rows);
   const int width = disparity16.cols;
   const double fb = cam.f_px * cam.baseline_m;
-  const auto [near_m, far_m] = u_disparity_range(cam, params);
-  const double step = 0.5 * geometry.resolution_m;  // as stereo_free_space()
-  if (!(far_m >= near_m) || row_end == row_begin) return 0;
-  const int samples = static_cast<int>(std::floor((far_m - near_m) / step)) + 1;
+  const RaySamples rays = ray_samples(cam, params, geometry);
+  if (rays.samples == 0 || row_end == row_begin) return 0;
+  const int samples = rays.samples;
   const auto stride = static_cast<std::size_t>(samples) + 1;
   // Per column and slice two difference arrays (crossed, measured) over the samples.
   const std::size_t per_column = static_cast<std::size_t>(slices) * 2 * stride;
   columns.assign(static_cast<std::size_t>(width) * per_column, 0);
-  const auto sample_range = [&](double d_lo, double d_hi, int& k0, int& k1) {
-    if (!(d_hi >= d_lo) || !(d_hi > 0.0)) return false;
-    const double z_lo = fb / d_hi;
-    const double z_hi = d_lo > 0.0 ? fb / d_lo : std::numeric_limits<double>::infinity();
-    k0 = std::max(0, static_cast<int>(std::ceil((z_lo - near_m) / step)));
-    const double k_hi = std::floor((z_hi - near_m) / step);
-    k1 = k_hi >= samples - 1 ? samples - 1 : static_cast<int>(k_hi);
-    return k0 <= k1;
-  };
   const double h = ground.height_m;
   const double slice_m = (params.max_height_m - params.min_height_m) / slices;
   constexpr float kInvScale = 1.0F / kDisparityScale;
@@ -569,7 +586,7 @@ int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, con
       bound_disparity(1.0 - (bottom + slice_m) / h, dg, true, w_lo, w_hi);
       bound_disparity(1.0 - bottom / h, dg, false, w_lo, w_hi);
       int m0 = 0, m1 = -1;
-      if (!sample_range(w_lo, w_hi, m0, m1)) continue;
+      if (!rays.range(w_lo, w_hi, m0, m1)) continue;
       for (int u = 0; u < width; ++u) {
         const std::int16_t raw = row[u];
         if (!disparity_valid(raw)) continue;  // no disparity: neither measured nor crossed
@@ -584,7 +601,7 @@ int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, con
         const double z_short = fb / d - geometry.resolution_m;
         const double d_min = std::max(d + params.see_through_margin_px,
                                       z_short > 0.0 ? fb / z_short : std::numeric_limits<double>::infinity());
-        if (sample_range(std::max(w_lo, d_min), w_hi, c0, c1)) {
+        if (rays.range(std::max(w_lo, d_min), w_hi, c0, c1)) {
           ++crossed[c0];
           --crossed[c1 + 1];
         }
@@ -592,7 +609,6 @@ int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, con
     }
   }
   for (int u = 0; u < width; ++u) {
-    const double ray_y = (u - cam.cx_px) / cam.f_px;
     for (int k = 0; k < slices; ++k) {
       const auto* crossed_diff = &columns[static_cast<std::size_t>(u) * per_column + static_cast<std::size_t>(k) * 2 * stride];
       const auto* measured_diff = crossed_diff + stride;
@@ -602,14 +618,9 @@ int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, con
         crossed += crossed_diff[q];
         measured += measured_diff[q];
         if (measured < params.free_min_rays || crossed == 0) continue;
-        const double z = near_m + q * step;
-        const Eigen::Vector3d p = camera_to_vehicle * Eigen::Vector3d(z, ray_y * z, 0.0);
-        const std::int64_t ix = GridGeometry::axis_cell(p.x(), geometry.origin_x_m, geometry.resolution_m);
-        const std::int64_t iy = GridGeometry::axis_cell(p.y(), geometry.origin_y_m, geometry.resolution_m);
-        if (ix < 0 || iy < 0 || ix >= geometry.width || iy >= geometry.height) continue;
-        float& m = share[static_cast<std::size_t>(k) * cells +
-                         static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
-                         static_cast<std::size_t>(ix)];
+        const std::int64_t cell = ray_cell(cam, camera_to_vehicle, geometry, u, rays.depth(q));
+        if (cell < 0) continue;
+        float& m = share[static_cast<std::size_t>(k) * cells + static_cast<std::size_t>(cell)];
         m = std::max(m, static_cast<float>(crossed) / static_cast<float>(measured));
       }
     }
