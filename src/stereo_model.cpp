@@ -208,6 +208,8 @@ GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const 
 namespace {
 /// peak_spread: evidence of one landing or of a cell kept below 1 (atanh stays finite).
 constexpr double kMaxPeakEvidence = 0.999999;
+/// see_through_slices: the most height slices (the config's limit).
+constexpr int kMaxSeeThroughSlices = 32;
 }  // namespace
 
 int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& ground, const StereoModelParams& params,
@@ -574,54 +576,84 @@ int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, con
   const double h = ground.height_m;
   const double slice_m = (params.max_height_m - params.min_height_m) / slices;
   constexpr float kInvScale = 1.0F / kDisparityScale;
+  // Per row, each slice's interval of samples (where the row's ray is at a height in the slice)
+  // is the same in every column; per pixel, the last sample its ray passes is one index.
+  struct SliceRange {
+    double w_lo = 0.0, w_hi = 0.0;
+    int m0 = 0, m1 = -1;
+    bool any = false;
+  };
+  std::array<SliceRange, kMaxSeeThroughSlices> ranges{};
+  const int used = std::min(slices, kMaxSeeThroughSlices);
   for (int v = row_begin; v < row_end; ++v) {
     const double dg = ground.disparity_at(v);
-    const auto* row = disparity16.ptr<std::int16_t>(v);
-    for (int k = 0; k < slices; ++k) {
+    bool any = false;
+    for (int k = 0; k < used; ++k) {
       // Row v's ray is at a height in slice k where d_g(v) lies between D·(1 − top/h) and
       // D·(1 − bottom/h): an interval of D, so of samples.
+      SliceRange& r = ranges[static_cast<std::size_t>(k)];
       const double bottom = params.min_height_m + k * slice_m;
-      double w_lo = 0.0;
-      double w_hi = std::numeric_limits<double>::infinity();
-      bound_disparity(1.0 - (bottom + slice_m) / h, dg, true, w_lo, w_hi);
-      bound_disparity(1.0 - bottom / h, dg, false, w_lo, w_hi);
-      int m0 = 0, m1 = -1;
-      if (!rays.range(w_lo, w_hi, m0, m1)) continue;
-      for (int u = 0; u < width; ++u) {
-        const std::int16_t raw = row[u];
-        if (!disparity_valid(raw)) continue;  // no disparity: neither measured nor crossed
-        auto* crossed = &columns[static_cast<std::size_t>(u) * per_column + static_cast<std::size_t>(k) * 2 * stride];
+      r.w_lo = 0.0;
+      r.w_hi = std::numeric_limits<double>::infinity();
+      bound_disparity(1.0 - (bottom + slice_m) / h, dg, true, r.w_lo, r.w_hi);
+      bound_disparity(1.0 - bottom / h, dg, false, r.w_lo, r.w_hi);
+      r.any = rays.range(r.w_lo, r.w_hi, r.m0, r.m1);
+      any = any || r.any;
+    }
+    if (!any) continue;
+    const auto* row = disparity16.ptr<std::int16_t>(v);
+    for (int u = 0; u < width; ++u) {
+      const std::int16_t raw = row[u];
+      if (!disparity_valid(raw)) continue;  // no disparity: neither measured nor crossed
+      const double d = static_cast<double>(raw) * kInvScale;
+      // The ray passes the points at least see_through_margin_px of disparity and one cell
+      // short of its pixel: a surface's rows never see through the cell they end in.
+      const double z_short = fb / d - geometry.resolution_m;
+      const double d_min = std::max(d + params.see_through_margin_px,
+                                    z_short > 0.0 ? fb / z_short : std::numeric_limits<double>::infinity());
+      // The last sample at or before f·b/d_min (rays.range() with d_lo = d_min).
+      const double q_hi = std::floor((fb / d_min - rays.near_m) / rays.step);
+      const int q_short = q_hi >= samples - 1 ? samples - 1 : static_cast<int>(q_hi);
+      auto* column = &columns[static_cast<std::size_t>(u) * per_column];
+      for (int k = 0; k < used; ++k) {
+        const SliceRange& r = ranges[static_cast<std::size_t>(k)];
+        if (!r.any) continue;
+        auto* crossed = column + static_cast<std::size_t>(k) * 2 * stride;
         auto* measured = crossed + stride;
-        ++measured[m0];
-        --measured[m1 + 1];
-        const double d = static_cast<double>(raw) * kInvScale;
-        int c0 = 0, c1 = -1;
-        // The ray passes the points at least see_through_margin_px of disparity and one cell
-        // short of its pixel: a surface's rows never see through the cell they end in.
-        const double z_short = fb / d - geometry.resolution_m;
-        const double d_min = std::max(d + params.see_through_margin_px,
-                                      z_short > 0.0 ? fb / z_short : std::numeric_limits<double>::infinity());
-        if (rays.range(std::max(w_lo, d_min), w_hi, c0, c1)) {
-          ++crossed[c0];
-          --crossed[c1 + 1];
+        ++measured[r.m0];
+        --measured[r.m1 + 1];
+        // Crossed: the slice's samples up to the last one the ray passes.
+        int c1 = r.m1;
+        if (r.w_lo < d_min) {
+          if (!(r.w_hi >= d_min)) continue;
+          c1 = q_short;
         }
+        if (r.m0 > c1) continue;
+        ++crossed[r.m0];
+        --crossed[c1 + 1];
       }
     }
   }
+  // Running sums along each column, all slices at once: a sample's grid cell is found once.
+  std::array<int, kMaxSeeThroughSlices> crossed{};
+  std::array<int, kMaxSeeThroughSlices> measured{};
   for (int u = 0; u < width; ++u) {
-    for (int k = 0; k < slices; ++k) {
-      const auto* crossed_diff = &columns[static_cast<std::size_t>(u) * per_column + static_cast<std::size_t>(k) * 2 * stride];
-      const auto* measured_diff = crossed_diff + stride;
-      int crossed = 0;
-      int measured = 0;
-      for (int q = 0; q < samples; ++q) {
-        crossed += crossed_diff[q];
-        measured += measured_diff[q];
-        if (measured < params.free_min_rays || crossed == 0) continue;
-        const std::int64_t cell = ray_cell(cam, camera_to_vehicle, geometry, u, rays.depth(q));
+    const auto* column = &columns[static_cast<std::size_t>(u) * per_column];
+    crossed.fill(0);
+    measured.fill(0);
+    for (int q = 0; q < samples; ++q) {
+      std::int64_t cell = -2;  // not looked up yet
+      for (int k = 0; k < used; ++k) {
+        const auto* crossed_diff = column + static_cast<std::size_t>(k) * 2 * stride;
+        int& c = crossed[static_cast<std::size_t>(k)];
+        int& m = measured[static_cast<std::size_t>(k)];
+        c += crossed_diff[q];
+        m += crossed_diff[stride + static_cast<std::size_t>(q)];
+        if (m < params.free_min_rays || c == 0) continue;
+        if (cell == -2) cell = ray_cell(cam, camera_to_vehicle, geometry, u, rays.depth(q));
         if (cell < 0) continue;
-        float& m = share[static_cast<std::size_t>(k) * cells + static_cast<std::size_t>(cell)];
-        m = std::max(m, static_cast<float>(crossed) / static_cast<float>(measured));
+        float& sh = share[static_cast<std::size_t>(k) * cells + static_cast<std::size_t>(cell)];
+        sh = std::max(sh, static_cast<float>(c) / static_cast<float>(m));
       }
     }
   }
