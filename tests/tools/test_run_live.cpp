@@ -4,17 +4,13 @@
 // Vision cameras (127.0.0.1 and 127.0.0.2, a texture and the same texture shifted: a constant
 // disparity). The process is stopped by SIGINT as a user would: frames in flight finish, the
 // outputs are written, exit status 0. The written map must hold the scene.
-#include <fcntl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,6 +20,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "tests/drivers/gige/gige_test_support.hpp"
+#include "tests/support/files.hpp"
 #include "tools/emulator/ldmrs_emulator.hpp"
 #include "tools/output/npy.hpp"
 #include "tools/output/raster_geometry.hpp"
@@ -87,47 +84,6 @@ Csv count_trajectory(const fs::path& file) {
   return c;
 }
 
-/// Starts argv (argv[0] a path) with stdout and stderr in `log`; the child's pid, -1 on failure.
-/// Everything the child needs is built before fork(): the test has threads (emulator, cameras),
-/// so the child calls only async-signal-safe functions until execv.
-pid_t spawn_logged(const std::vector<std::string>& argv, const fs::path& log) {
-  std::vector<char*> args;
-  args.reserve(argv.size() + 1);
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const std::string log_path = log.string();
-  const pid_t pid = ::fork();
-  if (pid != 0) return pid;
-  const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd >= 0) {
-    ::dup2(fd, STDOUT_FILENO);
-    ::dup2(fd, STDERR_FILENO);
-    ::close(fd);
-  }
-  ::execv(args[0], args.data());
-  ::_exit(127);
-}
-
-/// The child's exit status once it exits; -1 when killed by a signal, or SIGKILLed after `limit`.
-int wait_exit(pid_t pid, std::chrono::seconds limit) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  int status = 0;
-  while (::waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string read_file(const fs::path& file) {
-  std::ifstream in(file);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 TEST(RunLive, EmulatorAndFakeCamerasAreMappedUntilSigint) {
   EVIGRID_RUN_IN_NETNS();
   emulator::EmulatorOptions eo;  // 12.5 Hz, room scene
@@ -148,8 +104,8 @@ TEST(RunLive, EmulatorAndFakeCamerasAreMappedUntilSigint) {
   const std::vector<std::string> args{EVIGRID_CLI, "run", "--config", cfg.string(), "--ldmrs",
                                       "127.0.0.1:" + std::to_string(emu.port()), "--camera", "127.0.0.1,127.0.0.2",
                                       "--out", out_dir.string()};
-  const pid_t pid = spawn_logged(args, log);
-  ASSERT_GT(pid, 0) << "cannot start " << EVIGRID_CLI;
+  ChildProcess run(args, log.string());
+  ASSERT_GT(run.pid(), 0) << "cannot start " << EVIGRID_CLI;
   // SIGINT once the sensors have delivered enough data to the running process (not after a fixed
   // time: start-up under a sanitizer takes seconds of its own), bounded by 90 s. 85 scans: the
   // room's pillar (y = 6 m - 0.1 m per scan) crosses the forward axis in scans 56-64 and is 2.1 m
@@ -162,9 +118,8 @@ TEST(RunLive, EmulatorAndFakeCamerasAreMappedUntilSigint) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   const std::uint64_t scans_at_sigint = emu.scans_sent();
-  ::kill(pid, SIGINT);
-  const int rc = wait_exit(pid, std::chrono::seconds(60));
-  const std::string out = read_file(log);
+  const int rc = run.interrupt_and_wait(std::chrono::seconds(60));
+  const std::string out = test::file_bytes(log);
   ASSERT_GE(scans_at_sigint, kScans) << "the emulator served too few scans in 90 s\n" << out;
   ASSERT_EQ(rc, 0) << out;
   EXPECT_GE(emu.connections(), 1U);

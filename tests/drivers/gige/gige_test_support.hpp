@@ -84,13 +84,17 @@ class FakeCamera {
 };
 
 /// A child process (argv[0] looked up in PATH), killed (SIGKILL) and reaped on destruction.
+/// With `log`, its stdout and stderr go to that file (created or truncated).
 class ChildProcess {
  public:
-  explicit ChildProcess(std::vector<std::string> argv);
+  explicit ChildProcess(std::vector<std::string> argv, const std::string& log = "");
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
   void kill();
+  /// Sends SIGINT (as Ctrl-C) and waits up to `limit` for the exit: its exit status, or -1 when
+  /// it ended by a signal or did not end in time (then it is SIGKILLed).
+  int interrupt_and_wait(std::chrono::seconds limit);
   [[nodiscard]] pid_t pid() const { return pid_; }
 
  private:
