@@ -206,10 +206,9 @@ GroundLine fit_ground_line(const cv::Mat& vdisp, const ScaledCamera& cam, const 
 }
 
 namespace {
-/// peak_spread: evidence of one landing or of a cell kept below 1 (atanh stays finite).
-constexpr double kMaxPeakEvidence = 0.999999;
-/// see_through_slices: the most height slices (the config's limit).
-constexpr int kMaxSeeThroughSlices = 32;
+/// Evidence of a landing or a cell (peak_spread) and a see-through discounted one kept below 1,
+/// so that the count atanh(v)/α_a that gives it stays finite.
+constexpr double kMaxEvidence = 0.999999;
 }  // namespace
 
 int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& ground, const StereoModelParams& params,
@@ -376,7 +375,7 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
           const std::size_t cell = static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
                                    static_cast<std::size_t>(ix);
           const double e = w[static_cast<std::size_t>(idx)] * scale;
-          const double add = peak ? -std::log1p(-std::min(e, kMaxPeakEvidence)) : e;
+          const double add = peak ? -std::log1p(-std::min(e, kMaxEvidence)) : e;
           c_total[cell] += static_cast<float>(add);
           if (in_band != nullptr) {
             c_band[cell] += static_cast<float>((peak ? add : w[static_cast<std::size_t>(idx)]) * band_scale);
@@ -398,7 +397,7 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
     for (std::size_t i = 0; i < c_total.size(); ++i) {
       const float l = c_total[i];
       if (!(l > 0.0F)) continue;
-      const double v = std::min(-std::expm1(-static_cast<double>(l)), kMaxPeakEvidence);
+      const double v = std::min(-std::expm1(-static_cast<double>(l)), kMaxEvidence);
       const auto c = static_cast<float>(std::atanh(v) / params.alpha_a);
       if (banded) c_band[i] = c_band[i] / l * c;
       c_total[i] = c;
@@ -428,11 +427,15 @@ struct RaySamples {
     // D in [d_lo, d_hi] ⇔ z = f·b/D in [f·b/d_hi, f·b/d_lo].
     if (!(d_hi >= d_lo) || !(d_hi > 0.0)) return false;
     const double z_lo = fb / d_hi;
-    const double z_hi = d_lo > 0.0 ? fb / d_lo : std::numeric_limits<double>::infinity();
     k0 = std::max(0, static_cast<int>(std::ceil((z_lo - near_m) / step)));
-    const double k_hi = std::floor((z_hi - near_m) / step);
-    k1 = k_hi >= samples - 1 ? samples - 1 : static_cast<int>(k_hi);
+    k1 = last_at_or_before(d_lo);
     return k0 <= k1;
+  }
+  /// The last sample at or before depth f·b/d (d ≤ 0: the last one); negative before the first.
+  [[nodiscard]] int last_at_or_before(double d) const {
+    const double z = d > 0.0 ? fb / d : std::numeric_limits<double>::infinity();
+    const double k = std::floor((z - near_m) / step);
+    return k >= samples - 1 ? samples - 1 : static_cast<int>(k);
   }
   [[nodiscard]] double depth(int k) const { return near_m + k * step; }
 };
@@ -446,6 +449,16 @@ RaySamples ray_samples(const ScaledCamera& cam, const StereoModelParams& params,
   r.step = 0.5 * geometry.resolution_m;
   if (far_m >= near_m) r.samples = static_cast<int>(std::floor((far_m - near_m) / r.step)) + 1;
   return r;
+}
+
+/// The rows [row_begin, row_end) clamped to the image and its columns' ray samples; false when
+/// there is no row or no sample to count.
+bool rows_and_rays(const cv::Mat& disparity16, const ScaledCamera& cam, const StereoModelParams& params,
+                   const GridGeometry& geometry, int& row_begin, int& row_end, RaySamples& rays) {
+  row_begin = std::clamp(row_begin, 0, disparity16.rows);
+  row_end = std::clamp(row_end, row_begin, disparity16.rows);
+  rays = ray_samples(cam, params, geometry);
+  return rays.samples > 0 && row_end > row_begin;
 }
 
 /// The grid cell (index) of column u's ray at depth z, or -1 outside the grid.
@@ -482,13 +495,11 @@ int stereo_free_space(const cv::Mat& disparity16, const GroundLine& ground, cons
                       std::span<float> free_mass) {
   std::fill(free_mass.begin(), free_mass.end(), 0.0F);
   if (free_mass.size() != geometry.cells() || disparity16.empty() || !(ground.height_m > 0.0)) return 0;
-  row_begin = std::clamp(row_begin, 0, disparity16.rows);
-  row_end = std::clamp(row_end, row_begin, disparity16.rows);
-  const int width = disparity16.cols;
-  const double fb = cam.f_px * cam.baseline_m;
   // Samples along every column's ray: z_k = near + k·step, half a cell apart.
-  const RaySamples rays = ray_samples(cam, params, geometry);
-  if (rays.samples == 0 || row_end == row_begin) return 0;
+  RaySamples rays;
+  if (!rows_and_rays(disparity16, cam, params, geometry, row_begin, row_end, rays)) return 0;
+  const int width = disparity16.cols;
+  const double fb = rays.fb;
   const int samples = rays.samples;
   // Row v at sample k counts as crossed when the point lies between min_height_m and max_height_m
   // above the ground on v's ray (d_g(v) ≥ D·(1 − max/h) and d_g(v) ≤ D·(1 − min/h)) and v's pixel
@@ -562,12 +573,10 @@ int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, con
       !(ground.height_m > 0.0)) {
     return 0;
   }
-  row_begin = std::clamp(row_begin, 0, disparity16.rows);
-  row_end = std::clamp(row_end, row_begin, disparity16.rows);
+  RaySamples rays;
+  if (!rows_and_rays(disparity16, cam, params, geometry, row_begin, row_end, rays)) return 0;
   const int width = disparity16.cols;
-  const double fb = cam.f_px * cam.baseline_m;
-  const RaySamples rays = ray_samples(cam, params, geometry);
-  if (rays.samples == 0 || row_end == row_begin) return 0;
+  const double fb = rays.fb;
   const int samples = rays.samples;
   const auto stride = static_cast<std::size_t>(samples) + 1;
   // Per column and slice two difference arrays (crossed, measured) over the samples.
@@ -611,9 +620,7 @@ int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, con
       const double z_short = fb / d - geometry.resolution_m;
       const double d_min = std::max(d + params.see_through_margin_px,
                                     z_short > 0.0 ? fb / z_short : std::numeric_limits<double>::infinity());
-      // The last sample at or before f·b/d_min (rays.range() with d_lo = d_min).
-      const double q_hi = std::floor((fb / d_min - rays.near_m) / rays.step);
-      const int q_short = q_hi >= samples - 1 ? samples - 1 : static_cast<int>(q_hi);
+      const int q_short = rays.last_at_or_before(d_min);
       auto* column = &columns[static_cast<std::size_t>(u) * per_column];
       for (int k = 0; k < used; ++k) {
         const SliceRange& r = ranges[static_cast<std::size_t>(k)];
@@ -689,7 +696,7 @@ void discount_seen_through(std::span<const float> c_slice, std::span<const float
     if (!(all > 0.0)) continue;
     // m(O) = conf·tanh(α_a·c) times the kept share, as the count that gives it.
     const double v = std::tanh(params.alpha_a * c) * (kept / all);
-    const auto discounted = static_cast<float>(std::atanh(std::min(v, kMaxPeakEvidence)) / params.alpha_a);
+    const auto discounted = static_cast<float>(std::atanh(std::min(v, kMaxEvidence)) / params.alpha_a);
     if (banded) c_band[i] = c_band[i] * (discounted / c);
     c_total[i] = discounted;
   }

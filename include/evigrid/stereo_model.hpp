@@ -117,8 +117,8 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
 /// difference-array count as stereo_free_space(), one per slice, and no exception for obstacle
 /// bins (a surface's own cell is not seen through at its own heights: its rows end there).
 /// `columns` is scratch (resized once); share has N × geometry.cells() entries, overwritten.
-/// At most 32 slices are counted (the config's limit). Returns the cells with a non-zero share
-/// in some slice.
+/// At most kMaxSeeThroughSlices slices are counted (the config's limit). Returns the cells with
+/// a non-zero share in some slice.
 int stereo_see_through(const cv::Mat& disparity16, const GroundLine& ground, const ScaledCamera& cam,
                        const Pose3& camera_to_vehicle, const StereoModelParams& params,
                        const GridGeometry& geometry, int row_begin, int row_end, std::vector<std::int32_t>& columns,

@@ -118,6 +118,9 @@ struct LaserBand {
   }
 };
 
+/// StereoModelParams::see_through_slices: the most height slices (the config refuses more).
+inline constexpr int kMaxSeeThroughSlices = 32;
+
 struct StereoModelParams {
   // --- frame checks: a frame failing them is skipped (counted by the caller), SG stays vacuous.
   double min_texture_stddev = 2.0;   // grey-level standard deviation of the left image
@@ -188,7 +191,7 @@ struct StereoModelParams {
   /// 0: off. N: the obstacle heights [min_height_m, max_height_m] in N slices; a cell's m(O) is
   /// multiplied by the share of its evidence, slice by slice, that the frame's own rays at that
   /// height did not pass through to a farther pixel (the camera saw through it there).
-  int see_through_slices = 0;
+  int see_through_slices = 0;  // at most kMaxSeeThroughSlices
   /// A row's ray passes the points at least this much disparity and one grid cell in front of its
   /// pixel: its own surface's cell is never seen through, a ghost a cell in front of it is.
   double see_through_margin_px = 0.1;

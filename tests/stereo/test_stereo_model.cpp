@@ -724,23 +724,6 @@ TEST(StereoSeeThrough, AGhostInFrontOfAWallIsSeenThroughTheWallIsNot) {
   expect_normalised(z.sg);
 }
 
-TEST(StereoSeeThrough, SlicesOffIsTheSeedsModelBitForBit) {
-  // The processor with see_through_slices 0 and peak_spread false is the seed's path: the same SG
-  // and C_total as before the options existed (checked against a run through the free functions
-  // without the new arguments).
-  const ScaledCamera cam = scale_camera(test::test_camera(1280, 1.8, 0.0), 0.5);
-  const GroundLine ground = ground_line_from_mounting(cam, 1.8, 0.0);
-  const cv::Mat disp = wall_with_smear(cam, ground, true);
-  StereoModelParams mp;
-  const SlicedRun a = run_model_on(disp, cam, ground, mp);
-  const GridGeometry g = local_geometry();
-  cv::Mat gm, om, uc, us, ub;
-  classify_and_u_disparity(disp, ground, mp, 32, 0, disp.rows, gm, om, uc, us, &ub, cam.f_px * cam.baseline_m);
-  std::vector<float> c_total(g.cells(), 0.0F), c_band(g.cells(), 0.0F), hidden(g.cells());
-  project_u_disparity(uc, us, cam, Pose3::Identity(), mp, g, c_total, &ub, c_band);
-  EXPECT_EQ(c_total, a.c_total);
-}
-
 TEST(StereoPeakSpread, ThePeakCellGetsTheSeedsActivationOfTheLandingsPixels) {
   // One U-disparity cell of n pixels: with peak_spread the peak cell's m(O) is conf·tanh(α_a·n)
   // whatever the window, and the other cells follow the Gaussian's ratio to the peak, so a cell

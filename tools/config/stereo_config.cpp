@@ -147,7 +147,7 @@ void read_stereo_model(ConfigNode node, StereoModelParams& p, int num_disparitie
   node.get("free_margin_px", p.free_margin_px, 0.0, 16.0);
   node.get("free_min_rays", p.free_min_rays, 1, 100000);
   node.get("peak_spread", p.peak_spread);
-  node.get("see_through_slices", p.see_through_slices, 0, 32);
+  node.get("see_through_slices", p.see_through_slices, 0, kMaxSeeThroughSlices);
   node.get("see_through_margin_px", p.see_through_margin_px, 0.0, 16.0);
   node.finish();
 }
