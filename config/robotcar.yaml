@@ -63,6 +63,10 @@ eval:
   # 20 m the stereo depth error Z^2 * sigma_d / (f * b) (0.25 px, the XB3's 236 px m) reaches
   # tolerance_m, so an obstacle seen only from farther cannot be placed within tolerance.
   unhit_near_m: 20.0
+  # Of the moving-object cells ending FO, those the truth saw in fewer sensor frames than this after
+  # the object left (truth_seen_vacated_frames.png) are counted apart (dynamic_fo_unseen): no
+  # sensor saw them empty long enough to release them (lifelong.release_s 0.3 s at 28.5 frames/s).
+  min_seen_vacated_frames: 9
 
 replay:
   # Folder holding extrinsics/*.txt and models/*.txt (+ *_distortion_lut.bin). Empty: the log folder

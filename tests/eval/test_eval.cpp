@@ -276,6 +276,44 @@ TEST_F(EvalFixture, MovingObjectCellsBesideStaticStructureAreNotScoredForDa) {
   EXPECT_EQ(t.lifelong.dynamic_fo, 2U);           // x 33 (0.4 m away) is scored and FO
 }
 
+TEST_F(EvalFixture, FoMovingObjectCellsNoSensorSawEmptyAreCountedApart) {
+  // The moving object's footprint (truth x 10..13, y 8..11 = map x 5..6, y 4..5) ends FO in map
+  // cells (5, 4) and (6, 5): 8 truth cells. Without truth_seen_vacated_frames.png the split is
+  // unknown. With it, the truth cells of map cell (5, 4) seen empty in 20 frames after the object
+  // left and those of (6, 5) in 3: with min_seen_vacated_frames 9 the 4 of (6, 5) are counted
+  // apart, with 2 none, with 21 all 8. DA counts all 8 either way.
+  for (auto [x, y] : {std::pair{5, 4}, std::pair{6, 5}}) {
+    occupy(fused_, x, y);
+    states_.at<std::uint8_t>(y, x) = 4;
+  }
+  write_map();
+  const EvalResult before = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_FALSE(before.lifelong.vacated_known);
+  EXPECT_EQ(before.lifelong.dynamic_fo, 8U);
+  EXPECT_EQ(before.lifelong.dynamic_fo_unseen, 0U);
+  EXPECT_NE(to_json(before, EvalParams{}).find("\"dynamic_fo_unseen\": null"), std::string::npos);
+
+  cv::Mat vacated(20, 50, CV_16U, cv::Scalar(0));
+  vacated(cv::Rect(10, 8, 2, 2)) = 20;
+  vacated(cv::Rect(12, 10, 2, 2)) = 3;
+  cv::imwrite((root_ / "sim" / "ground_truth" / "truth_seen_vacated_frames.png").string(), vacated);
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_TRUE(r.lifelong.vacated_known);
+  EXPECT_EQ(r.lifelong.dynamic_fo, 8U);
+  EXPECT_EQ(r.lifelong.dynamic_fo_unseen, 4U);
+  EXPECT_DOUBLE_EQ(r.lifelong.da, before.lifelong.da);
+  EXPECT_NE(to_json(r, EvalParams{}).find("\"dynamic_fo_unseen\": 4,"), std::string::npos);
+  EXPECT_NE(to_table(r, EvalParams{}).find("of the 8 moving-object cells FO, 4 were seen in fewer than 9"),
+            std::string::npos)
+      << to_table(r, EvalParams{});
+  EvalParams low;
+  low.min_seen_vacated_frames = 2;
+  EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", low).lifelong.dynamic_fo_unseen, 0U);
+  EvalParams high;
+  high.min_seen_vacated_frames = 21;
+  EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", high).lifelong.dynamic_fo_unseen, 8U);
+}
+
 TEST_F(EvalFixture, UnobservedCellsAreNotScored) {
   fused_ = masses(0.0F);
   for (std::size_t i = 0; i < fused_.size() / 4; ++i) {

@@ -127,7 +127,7 @@ TEST(SimTruth, FilesDecodeAndAgreeWithTheScene) {
   write_simulation(scene, dir);
   const fs::path gt = dir / "ground_truth";
   for (const char* f : {"truth_geometry.json", "truth_labels.png", "truth_obstacle_ids.png", "truth_seen_frames.png",
-                        "truth_seen_moving_ms.png", "obstacles.csv", "objects.csv", "vehicle.csv", "README.txt"}) {
+                        "truth_seen_moving_ms.png", "truth_seen_vacated_frames.png", "obstacles.csv", "objects.csv", "vehicle.csv", "README.txt"}) {
     EXPECT_TRUE(fs::exists(gt / f)) << f;
   }
   const output::RasterGeometry g = output::read_geometry_json(gt / "truth_geometry.json");
@@ -218,6 +218,65 @@ TEST(SimTruth, SeenMovingTimeCountsTheTimeInViewAtSpeed) {
   }
   EXPECT_GT(seen_cells, 1000);
   fs::remove_all(dir);
+}
+
+TEST(SimTruth, SeenVacatedFramesCountOnlyObservationsAfterTheObjectLeftForGood) {
+  // Scenario "empty" (the ego drives north at 3 m/s) with a 1 m box that crosses 12 m ahead of
+  // the start from 3.5 m left to the lane in the first second, then stays there, and a wall 8 m
+  // behind it. The laser rays to the wall cross the box's start cells after it left; the cells it
+  // ends in (its face towards the scanner, hit in every scan) never emptied: 0.
+  Scene scene = scene_from_options(small("empty", 1, 2.0));
+  SceneObject box;
+  box.id = static_cast<int>(scene.objects.size()) + 1;
+  box.cls = ObjectClass::kBox;
+  box.dynamic = true;
+  Primitive part;
+  part.centre_m = Eigen::Vector3d(0.0, 0.0, -0.9);
+  part.half_m = Eigen::Vector3d(0.5, 0.5, 0.9);
+  box.parts = {part};
+  const double x = scene.ego.x_m.front() + 12.0;
+  const double y0 = scene.ego.y_m.front() - 3.5;
+  const double y1 = scene.ego.y_m.front();
+  box.trajectory = {{0.0, {x, y0, 0.0}}, {1.0, {x, y1, 0.0}}};
+  box.pose = box.trajectory.front().pose;
+  box.length_m = box.width_m = 1.0;
+  box.height_m = 1.8;
+  scene.objects.push_back(box);
+  SceneObject wall;
+  wall.id = box.id + 1;
+  wall.cls = ObjectClass::kWall;
+  Primitive slab;
+  slab.centre_m = Eigen::Vector3d(0.0, 0.0, -2.0);
+  slab.half_m = Eigen::Vector3d(0.25, 15.0, 2.0);
+  wall.parts = {slab};
+  wall.pose = {x + 8.0, y1, 0.0};
+  scene.objects.push_back(wall);
+  TruthAccumulator truth(scene);
+  Rng rng(3);
+  LaserScan scan;
+  LaserTruth lt;
+  for (std::int64_t t = 3000; t <= static_cast<std::int64_t>(scene.duration_s * 1e6); t += 80000) {
+    simulate_ldmrs(scene, scene.start + Micros{t}, rng, scan, &lt);
+    truth.add_scan(scene.start + Micros{t}, scan, lt);
+  }
+  const auto cell = [&](double cx, double cy) {
+    const auto ix = static_cast<std::size_t>(std::floor((cx - scene.truth_min_x_m) / scene.truth_resolution_m));
+    const auto iy = static_cast<std::size_t>(std::floor((cy - scene.truth_min_y_m) / scene.truth_resolution_m));
+    return iy * static_cast<std::size_t>(truth.width()) + ix;
+  };
+  const std::vector<std::uint8_t> labels = truth.labels();
+  const std::vector<std::uint16_t>& vacated = truth.seen_vacated_frames();
+  ASSERT_EQ(vacated.size(), labels.size());
+  const std::size_t start = cell(x - 0.45, y0 - 0.3);
+  const std::size_t end = cell(x - 0.45, y1);
+  EXPECT_EQ(labels[start], 3);
+  EXPECT_EQ(labels[end], 3);
+  EXPECT_GT(vacated[start], 5) << "the start cells are in the fan for the whole drive after the box left";
+  EXPECT_LT(vacated[start], truth.seen_frames()[start]) << "frames that saw the box there do not count";
+  EXPECT_EQ(vacated[end], 0) << "the box never left its last cells";
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] != 3) ASSERT_EQ(vacated[i], 0) << "cell " << i << " never held a moving object";
+  }
 }
 
 TEST(SimTruth, UrbanDoorAndGateArmAreNeverHitBicyclesRarely) {

@@ -186,6 +186,7 @@ struct TruthLayers {
   cv::Mat ids;      // CV_16U
   cv::Mat seen;     // CV_16U, sensor frames that observed the cell
   cv::Mat seen_moving_ms;  // CV_16U, speed-scaled milliseconds in view (empty when not read)
+  cv::Mat seen_vacated;    // CV_16U, frames that saw a moving-object cell after it emptied (empty: no file)
   cv::Mat surface;  // CV_8U, 1 on static surface cells
   cv::Mat unhit_surface;
   cv::Mat dist_static;   // to label 2
@@ -207,6 +208,10 @@ TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) 
                                "regenerate it, or set eval.min_seen_moving_s: 0 to score SA by frames alone)");
     }
     t.seen_moving_ms = read_png(f, CV_16U, t.geometry);
+  }
+  // Written since 2026-12-18; an older drive's truth is scored without it (dynamic_fo_unseen unknown).
+  if (const std::filesystem::path f = dir / "truth_seen_vacated_frames.png"; std::filesystem::exists(f)) {
+    t.seen_vacated = read_png(f, CV_16U, t.geometry);
   }
   t.obstacles = read_obstacles(dir / "obstacles.csv");
   const auto& obstacles = t.obstacles;
@@ -395,11 +400,17 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
           ++l.dynamic_near_static;
         } else {
           ++l.dynamic_cells;
-          l.dynamic_fo += state == kStateFo ? 1 : 0;
+          if (state == kStateFo) {
+            ++l.dynamic_fo;
+            if (!t.seen_vacated.empty() && t.seen_vacated.at<std::uint16_t>(y, x) < p.min_seen_vacated_frames) {
+              ++l.dynamic_fo_unseen;
+            }
+          }
         }
       }
     }
   }
+  l.vacated_known = !t.seen_vacated.empty();
   l.sa = ratio(l.static_fo, l.static_cells);
   l.da = l.dynamic_cells == 0 ? 1.0 : ratio(l.dynamic_cells - l.dynamic_fo, l.dynamic_cells);
   l.aa = std::sqrt(l.sa * l.da);
@@ -471,18 +482,20 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
   const LifelongScore& l = r.lifelong;
   return fmt::format(
       "{{\n  \"params\": {{\"occupied_threshold\": {}, \"observed_threshold\": {}, \"tolerance_m\": {}, "
-      "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}, \"unhit_near_m\": {}}},\n"
+      "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}, \"unhit_near_m\": {}, \"min_seen_vacated_frames\": {}}},\n"
       "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {},\n"
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
       "  \"lifelong\": {{\"sa\": {:.6f}, \"da\": {:.6f}, \"aa\": {:.6f}, \"static_cells\": {}, \"static_fo\": {}, "
-      "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_near_static\": {}, "
+      "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_fo_unseen\": {}, "
+      "\"dynamic_near_static\": {}, "
       "\"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}},\n"
       "  \"unhit_obstacles\": [{}],\n"
       "  \"specificity\": {}\n}}\n",
-      p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, p.unhit_near_m, r.truth_resolution_m,
+      p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, p.unhit_near_m,
+      p.min_seen_vacated_frames, r.truth_resolution_m,
       r.map_resolution_m, r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
       l.sa, l.da, l.aa, l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
-      l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
+      l.vacated_known ? fmt::format("{}", l.dynamic_fo_unseen) : std::string("null"), l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
       l.state_counts[2], l.state_counts[3], l.state_counts[4], unhit_json(r.unhit_obstacles),
       r.specificity.present
           ? fmt::format("{{\"frames\": {}, \"fused_above_both\": {}, \"min_margin\": {:.6f}, \"min_margin_frame\": {}}}",
@@ -514,6 +527,10 @@ std::string to_table(const EvalResult& r, const EvalParams& params) {
   const LifelongScore& l = r.lifelong;
   t += fmt::format("life-long: SA {:.1f}% ({} of {} static cells seen long enough FO)  DA {:.1f}% ({} of {} moving-object cells FO)  AA {:.1f}%\n",
                    100 * l.sa, l.static_fo, l.static_cells, 100 * l.da, l.dynamic_fo, l.dynamic_cells, 100 * l.aa);
+  if (l.vacated_known && l.dynamic_fo > 0) {
+    t += fmt::format("  of the {} moving-object cells FO, {} were seen in fewer than {} sensor frames after the object left them\n",
+                     l.dynamic_fo, l.dynamic_fo_unseen, params.min_seen_vacated_frames);
+  }
   t += fmt::format("  not scored: {} static cells seen too briefly, {} moving-object cells within tolerance of static\n",
                    l.static_cells_short, l.dynamic_near_static);
   t += fmt::format("states in region: U {}  CF {}  CU {}  CO {}  FO {}\n", l.state_counts[0], l.state_counts[1],

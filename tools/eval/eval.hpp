@@ -35,7 +35,12 @@
 //   moving-object cell within tolerance_m of static structure is not scored (counted in
 //   dynamic_near_static): at that distance the detection scores above already count an occupied
 //   prediction as the static obstacle, and a map cell covering a pole and the pavement beside it
-//   cannot be both; AA = √(SA·DA).
+//   cannot be both; AA = √(SA·DA). Of the moving-object cells ending FO, dynamic_fo_unseen counts
+//   those the truth saw in fewer than min_seen_vacated_frames sensor frames after the last moving
+//   object left them (truth_seen_vacated_frames.png): no sensor saw them empty long enough to
+//   release them (default 9: lifelong.release_s 0.3 s at the simulator's 28.5 frames/s), so such
+//   a cell tells of what the sensors never saw, not of evidence the mapping ignored. It does not
+//   change DA; without the file it is unknown (vacated_known false, JSON null).
 #pragma once
 
 #include <cstdint>
@@ -52,6 +57,7 @@ struct EvalParams {
   int min_seen_frames = 43;          // SA scores static cells observed in at least this many frames
   double min_seen_moving_s = 1.5;    // ... and in view at least this many speed-scaled seconds
   double unhit_near_m = 20.0;        // the near unhit recall: obstacles the vehicle came within this of
+  int min_seen_vacated_frames = 9;   // a moving-object cell seen empty in fewer frames: dynamic_fo_unseen
 };
 
 struct DetectionScore {
@@ -80,6 +86,8 @@ struct LifelongScore {
   std::uint64_t dynamic_cells = 0;       // moving-object cells in the region, away from static
   std::uint64_t dynamic_fo = 0;          // must be 0: a moving object never ends FO
   std::uint64_t dynamic_near_static = 0; // moving-object cells within tolerance_m of static, unscored
+  bool vacated_known = false;            // truth_seen_vacated_frames.png was there
+  std::uint64_t dynamic_fo_unseen = 0;   // of dynamic_fo: seen empty in < min_seen_vacated_frames frames
   double sa = 0.0;
   double da = 0.0;
   double aa = 0.0;

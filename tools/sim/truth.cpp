@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -50,6 +51,8 @@ TruthAccumulator::TruthAccumulator(const Scene& scene) : scene_(scene) {
   last_frame_.assign(n, 0);
   last_seen_s_.assign(n, -1e9);
   seen_moving_s_.assign(n, 0.0F);
+  vacated_s_.assign(n, -std::numeric_limits<double>::infinity());
+  seen_vacated_.assign(n, 0);
   for (const SceneObject& o : scene.objects) {
     ObstacleTruth t;
     t.id = o.id;
@@ -69,10 +72,17 @@ TruthAccumulator::TruthAccumulator(const Scene& scene) : scene_(scene) {
     if (o.dynamic) continue;
     rasterise(o, o.pose, [&](long c) { static_id_[static_cast<std::size_t>(c)] = static_cast<std::uint16_t>(o.id); });
   }
+  // A cell is vacated one sample step after the last sample that covers it.
+  constexpr double kStep = 0.1;
   for (const SceneObject& o : scene.objects) {
     if (!o.dynamic) continue;
-    for (double t = 0.0; t <= scene.duration_s + 1e-9; t += 0.1) {
-      rasterise(o, object_pose(o, t), [&](long c) { moving_id_[static_cast<std::size_t>(c)] = static_cast<std::uint16_t>(o.id); });
+    for (int k = 0; k * kStep <= scene.duration_s + 1e-9; ++k) {
+      const double t = k * kStep;
+      rasterise(o, object_pose(o, t), [&](long c) {
+        const auto i = static_cast<std::size_t>(c);
+        vacated_s_[i] = std::max(vacated_s_[i], t + kStep);
+        moving_id_[i] = static_cast<std::uint16_t>(o.id);
+      });
     }
   }
 }
@@ -120,6 +130,7 @@ void TruthAccumulator::mark_seen(long cell, std::uint32_t frame, double t_s, dou
   if (last_frame_[i] == frame) return;
   last_frame_[i] = frame;
   if (seen_[i] < 65535) ++seen_[i];
+  if (moving_id_[i] != 0 && t_s >= vacated_s_[i] && seen_vacated_[i] < 65535) ++seen_vacated_[i];
   if (seen_id != kSeesAll && static_id_[i] != 0 && seen_id != static_id_[i]) return;
   const double gap = std::clamp(t_s - last_seen_s_[i], 0.0, kTruthMaxCellGapS);
   last_seen_s_[i] = t_s;
@@ -233,6 +244,8 @@ void TruthAccumulator::write(const std::filesystem::path& dir) const {
     moving_ms[i] = static_cast<std::uint16_t>(std::min(65535.0, std::round(1000.0 * seen_moving_s_[i])));
   }
   write_png(dir / "truth_seen_moving_ms.png", cv::Mat(height_, width_, CV_16UC1, moving_ms.data()));
+  std::vector<std::uint16_t> vacated = seen_vacated_;
+  write_png(dir / "truth_seen_vacated_frames.png", cv::Mat(height_, width_, CV_16UC1, vacated.data()));
 
   std::ostringstream obs;
   obs << "id,class,dynamic,height_band,laser_hits\n";
@@ -294,7 +307,11 @@ void TruthAccumulator::write(const std::filesystem::path& dir) const {
             "                       the cell's previous observing frame (at most 250 ms) times min(1, ego speed / 3 m/s),\n"
             "                       so standing still adds nothing; a laser ray whose 2-D path crosses a static\n"
             "                       obstacle's cell without hitting it (passing over or under) adds nothing there\n"
-            "                       (at most 65535).\n\n"
+            "                       (at most 65535).\n"
+            "  truth_seen_vacated_frames.png uint16: on cells a moving object covered (label 3, or a static\n"
+            "                       obstacle's cell it crossed), the number of sensor frames that observed the cell\n"
+            "                       after the last moving object had left it for good (0: no sensor saw it empty\n"
+            "                       again, so no evidence could have told a mapper that it emptied).\n\n"
             "Tables (CSV with a header line):\n"
             "  obstacles.csv  id,class,dynamic,height_band,laser_hits — one row per obstacle. height_band is a\n"
             "                 bit mask relative to the LD-MRS planes at the obstacle's range whenever its reference\n"

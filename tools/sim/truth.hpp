@@ -2,7 +2,9 @@
 // SIMDIR/ground_truth/ in the team's format (tools/sim/README.md, team notes):
 //   truth_geometry.json, truth_labels.png (uint8 0 unobserved, 1 free, 2 static occupied, 3 moving
 //   object at some time and never static), truth_obstacle_ids.png (uint16), truth_seen_frames.png
-//   (uint16: sensor frames that observed the cell), obstacles.csv, objects.csv, vehicle.csv, README.txt.
+//   (uint16: sensor frames that observed the cell), truth_seen_moving_ms.png,
+//   truth_seen_vacated_frames.png (uint16: frames that observed a moving-object cell after the
+//   last moving object left it), obstacles.csv, objects.csv, vehicle.csv, README.txt.
 #pragma once
 
 #include <cstdint>
@@ -56,6 +58,9 @@ class TruthAccumulator {
   /// Per cell, as truth_seen_frames.png and truth_seen_moving_ms.png (in seconds) would hold them now.
   [[nodiscard]] const std::vector<std::uint16_t>& seen_frames() const { return seen_; }
   [[nodiscard]] const std::vector<float>& seen_moving_s() const { return seen_moving_s_; }
+  /// Per cell, as truth_seen_vacated_frames.png would hold it now: sensor frames that observed a
+  /// moving-object cell after the last moving object had left it (0 elsewhere).
+  [[nodiscard]] const std::vector<std::uint16_t>& seen_vacated_frames() const { return seen_vacated_; }
   [[nodiscard]] std::vector<ObstacleTruth> obstacles() const { return obstacles_; }
 
   /// Writes every ground-truth file under `dir` (created). Throws std::runtime_error naming the file.
@@ -82,6 +87,8 @@ class TruthAccumulator {
   std::vector<std::uint16_t> seen_;
   std::vector<double> last_seen_s_;    // scene time of the cell's previous observing frame
   std::vector<float> seen_moving_s_;   // speed-scaled seconds in view (truth_seen_moving_ms.png)
+  std::vector<double> vacated_s_;      // scene time from which no moving object covers the cell again
+  std::vector<std::uint16_t> seen_vacated_;  // observing frames from then on (truth_seen_vacated_frames.png)
   std::vector<std::uint32_t> last_frame_;
   std::uint32_t frame_ = 0;
   std::vector<ObstacleTruth> obstacles_;  // index = object index in scene.objects
