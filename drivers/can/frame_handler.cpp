@@ -23,17 +23,35 @@ void CanFrameHandler::handle(const CanFrame& frame) {
       }
       return;
     }
+    if (!frame.extended && frame.id == config_.ldmrs_base_id + kLdmrsErrorOffset) {
+      count_fault(short_frames_, source_,
+                  fmt::format("LD-MRS status frame 0x{:03X} with {} data bytes{} (8 expected): skipped", frame.id,
+                              frame.len, frame.remote ? " (remote request)" : ""));
+      return;
+    }
   }
   if (!config_.odometry.enabled) return;
   bool updated = false;
+  // A frame with a configured id that does not hold the signal's bytes is counted, not ignored:
+  // a DLC change on the vehicle bus must not silently stop the odometry.
+  const auto wanted = [&](const SignalSpec& spec, const char* what) {
+    if (frame.remote || frame.id != spec.id || frame.extended != spec.extended) return;
+    count_fault(short_frames_, source_,
+                fmt::format("{} frame 0x{:X} with {} data bytes: the signal needs bytes {}..{}; skipped", what,
+                            frame.id, frame.len, spec.start_byte, spec.start_byte + spec.length_bytes - 1));
+  };
   if (auto v = decode_signal(frame, config_.odometry.speed)) {
     speed_mps_ = *v;
     updated = true;
+  } else {
+    wanted(config_.odometry.speed, "speed");
   }
   if (config_.odometry.use_yaw_rate) {
     if (auto w = decode_signal(frame, config_.odometry.yaw_rate)) {
       yaw_rate_radps_ = *w;
       updated = true;
+    } else {
+      wanted(config_.odometry.yaw_rate, "yaw-rate");
     }
   }
   // Publish on every update once each wanted signal has been seen: the latest of both.
@@ -76,6 +94,7 @@ CanCounters CanFrameHandler::counters() const {
   c.error_frames = error_frames_.count();
   c.ldmrs_status_frames = ldmrs_status_.count();
   c.ego_motion_sent = ego_motion_sent_.load(std::memory_order_relaxed);
+  c.short_frames = short_frames_.count();
   return c;
 }
 

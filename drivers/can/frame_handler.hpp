@@ -23,6 +23,7 @@ struct CanCounters {
   std::uint64_t error_frames = 0;      // CAN bus error frames
   std::uint64_t ldmrs_status_frames = 0;  // LD-MRS error/warning frames with a bit set
   std::uint64_t ego_motion_sent = 0;
+  std::uint64_t short_frames = 0;      // a configured id (odometry signal, LD-MRS status) without its bytes
 };
 
 class CanFrameHandler {
@@ -54,6 +55,7 @@ class CanFrameHandler {
   std::atomic<std::uint64_t> ego_motion_sent_{0};
   RateLimitedCounter error_frames_;
   RateLimitedCounter ldmrs_status_;
+  RateLimitedCounter short_frames_;
 };
 
 }  // namespace evigrid::drivers::can

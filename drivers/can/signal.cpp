@@ -36,9 +36,10 @@ std::optional<double> decode_signal(const CanFrame& frame, const SignalSpec& spe
   return v * spec.scale + spec.offset;
 }
 
-void encode_signal(CanFrame& frame, const SignalSpec& spec, double value) {
+bool encode_signal(CanFrame& frame, const SignalSpec& spec, double value) {
   const int bits = spec.length_bytes * 8;
   const double scaled = std::round((value - spec.offset) / spec.scale);
+  if (std::isnan(scaled)) return false;  // (±inf saturates below; NaN would make the cast undefined)
   std::uint64_t raw = 0;
   if (spec.is_signed) {
     const double hi = bits >= 64 ? 9.2e18 : std::ldexp(1.0, bits - 1) - 1.0;
@@ -57,6 +58,7 @@ void encode_signal(CanFrame& frame, const SignalSpec& spec, double value) {
                                                                : spec.start_byte + spec.length_bytes - 1 - i;
     frame.data[static_cast<std::size_t>(byte_index)] = static_cast<std::uint8_t>((raw >> shift) & 0xFFU);
   }
+  return true;
 }
 
 }  // namespace evigrid::drivers::can

@@ -32,6 +32,7 @@ std::optional<std::int64_t> decode_raw(const CanFrame& frame, const SignalSpec& 
 /// The physical value raw·scale + offset; nullopt if the frame does not carry the signal.
 std::optional<double> decode_signal(const CanFrame& frame, const SignalSpec& spec);
 /// Writes value into the frame's field (rounding (value − offset)/scale, saturating to the range).
-void encode_signal(CanFrame& frame, const SignalSpec& spec, double value);
+/// false (and the frame left as it was) for a value that is not finite: NaN has no raw value.
+bool encode_signal(CanFrame& frame, const SignalSpec& spec, double value);
 
 }  // namespace evigrid::drivers::can

@@ -64,6 +64,8 @@ struct LdmrsClient::Atomics {
   RateLimitedCounter gap_events;
   RateLimitedCounter data_timeouts;
   RateLimitedCounter publisher_refused;
+  RateLimitedCounter bad_tick_scale;
+  RateLimitedCounter scans_before_parameters;
   std::array<RateLimitedCounter, kErrorWarningBits> bits;
 };
 
@@ -83,6 +85,15 @@ class LdmrsClient::Session {
       const MountingConfig& m = cfg_.mounting;
       conv_.mounting = pose_from_xyzrpy(m.x_m, m.y_m, m.z_m, m.roll_rad, m.pitch_rad, m.yaw_rad);
     }
+    // Scans can arrive during start-up (a sensor still measuring from before a reconnect). They
+    // need the beam tilt and upside-down mode: the ones the last start-up read, or, when this
+    // client has never read them, none — such scans are discarded and counted, not converted
+    // with a tilt of 0.
+    if (c_.last_tilt_) {
+      conv_.beam_tilt_rad = c_.last_tilt_->first;
+      conv_.upside_down = c_.last_tilt_->second;
+    }
+    conversion_known_ = !cfg_.read_beam_tilt || c_.last_tilt_.has_value();
   }
 
   [[nodiscard]] bool stopping() const { return st_.stop_requested() || publisher_closed_; }
@@ -106,6 +117,12 @@ class LdmrsClient::Session {
         info.upside_down_supported = true;
         info.upside_down = p->value != 0;
       }
+      // From here on, scans (even those dispatched while the next commands wait for replies)
+      // convert with what this sensor said.
+      conv_.beam_tilt_rad = info.beam_tilt_rad;
+      conv_.upside_down = info.upside_down;
+      c_.last_tilt_ = std::pair{info.beam_tilt_rad, info.upside_down};
+      conversion_known_ = true;
     }
     if (cfg_.sync_clock) {
       const Ntp64 now = to_ntp(c_.clock_());
@@ -123,8 +140,6 @@ class LdmrsClient::Session {
                                                   : static_cast<std::uint16_t>(kOutputScansAndErrors | kOutputErrorBit);
     if (!checked(encode_set_parameter(param::kDataOutputFlags, flags), "Set data output flags")) return false;
     if (!checked(encode_start_measure(), "Start Measure")) return false;
-    conv_.beam_tilt_rad = info.beam_tilt_rad;
-    conv_.upside_down = info.upside_down;
     {
       std::lock_guard lock(c_.info_mutex_);
       c_.info_ = info;
@@ -333,6 +348,19 @@ class LdmrsClient::Session {
     }
     const ScanHeader& h = v->header;
     last_scan_ = SteadyClock::now();
+    if (h.ticks_per_rotation != kTicksPerRotation) {
+      // Every LD-MRS sends 11520 (§5, parameter 0x1105 is read-only): another value is a corrupt
+      // header, and its angles would be nonsense.
+      count_fault(a_.bad_tick_scale, source_,
+                  "scan " + std::to_string(h.scan_number) + " gives " + std::to_string(h.ticks_per_rotation) +
+                      " angle ticks per rotation (the LD-MRS has " + std::to_string(kTicksPerRotation) + "): discarded");
+      return;
+    }
+    if (!conversion_known_) {
+      count_fault(a_.scans_before_parameters, source_,
+                  "scan received before the sensor's beam tilt and upside-down mode were read: discarded");
+      return;
+    }
     const Timestamp host_rx = c_.clock_();
     const std::uint64_t jumps_before = mapper_.jumps();
     mapper_.update(to_timestamp(h.end_time), host_rx);
@@ -383,6 +411,7 @@ class LdmrsClient::Session {
   StreamDecoder decoder_;
   TimeMapper mapper_;
   ConversionParams conv_;
+  bool conversion_known_ = false;  // conv_ holds this sensor's beam tilt and upside-down mode
   std::string source_;
   bool waiting_ = false;
   std::uint16_t waiting_id_ = 0;
@@ -480,6 +509,8 @@ ClientCounters LdmrsClient::counters() const {
   r.data_timeouts = a.data_timeouts.count();
   r.clock_jumps = a.clock_jumps.load();
   r.publisher_refused = a.publisher_refused.count();
+  r.bad_tick_scale = a.bad_tick_scale.count();
+  r.scans_before_parameters = a.scans_before_parameters.count();
   for (std::size_t i = 0; i < r.bits.size(); ++i) r.bits[i] = a.bits[i].count();
   return r;
 }

@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "drivers/common/driver_log.hpp"
 #include "drivers/ldmrs/ldmrs_config.hpp"
@@ -42,6 +43,8 @@ struct ClientCounters {
   std::uint64_t data_timeouts = 0;       // measuring but no scan for data_timeout_s
   std::uint64_t clock_jumps = 0;
   std::uint64_t publisher_refused = 0;   // acquire() returned nullptr
+  std::uint64_t bad_tick_scale = 0;      // scans whose header gives other than 11520 ticks per rotation: discarded
+  std::uint64_t scans_before_parameters = 0;  // scans before this sensor's beam tilt / upside-down were read: discarded
   std::array<std::uint64_t, kErrorWarningBits> bits{};  // per named error/warning bit
 };
 
@@ -99,6 +102,9 @@ class LdmrsClient {
   std::atomic<std::int64_t> clock_offset_us_{0};
   mutable std::mutex info_mutex_;
   SensorInfo info_;
+  // The beam tilt and upside-down mode the last start-up read (driver thread only): a reconnect's
+  // session converts with them until it has read them again, as the sensor may still be measuring.
+  std::optional<std::pair<double, bool>> last_tilt_;
 };
 
 }  // namespace evigrid::drivers::ldmrs

@@ -139,6 +139,10 @@ TEST(CanSection, RefusesBadSignals) {
             std::string::npos);
   EXPECT_NE(error_of("can:\n  odometry:\n    speed:\n      scale: 0\n").find("can.odometry.speed.scale"),
             std::string::npos);
+  EXPECT_NE(error_of("can:\n  odometry:\n    speed:\n      offset: .nan\n").find("can.odometry.speed.offset"),
+            std::string::npos);
+  EXPECT_NE(error_of("can:\n  odometry:\n    yaw_rate:\n      offset: .inf\n").find("must be a finite number"),
+            std::string::npos);
   EXPECT_NE(error_of("can:\n  odometry:\n    yaw_rate:\n      byte_order: middle\n").find("not one of"),
             std::string::npos);
   EXPECT_NE(error_of("can:\n  odometry:\n    yaw_rate:\n      start_byte: 63\n      length_bytes: 2\n")

@@ -21,6 +21,7 @@ void read_signal(ConfigNode node, drivers::can::SignalSpec& s) {
   node.get("scale", s.scale);
   if (!(s.scale != 0.0) || !std::isfinite(s.scale)) node.fail("scale", "must be a finite non-zero number");
   node.get("offset", s.offset);
+  if (!std::isfinite(s.offset)) node.fail("offset", "must be a finite number");
   node.finish();
 }
 }  // namespace

@@ -266,6 +266,7 @@ void LdmrsEmulator::serve(const std::stop_token& st, const ld::Socket& conn) {
     h.start_time = ld::to_ntp(t_end - seconds_to_micros(sweep_s));
     h.start_angle_ticks = start;
     h.end_angle_ticks = end;
+    if (hits(f.bad_ticks_every, k)) h.ticks_per_rotation = 1;
     out.clear();
     if (hits(f.garbage_every, k)) append_garbage(out, f.garbage_bytes, k);
     const std::size_t msg_at = out.size();

@@ -2,7 +2,11 @@
 #include "tools/run/live_mapping.hpp"
 
 #include <chrono>
+#include <cstdint>
+#include <initializer_list>
 #include <memory>
+#include <string>
+#include <utility>
 #include <stdexcept>
 #include <thread>
 
@@ -16,6 +20,73 @@
 #include "tools/run/stereo_rectification.hpp"
 
 namespace evigrid::cli {
+
+namespace {
+
+/// "name value" for the first entry and every non-zero one after it: what a driver delivered and
+/// every fault it counted, in one line (so a count is not only readable by a test).
+std::string summary(std::initializer_list<std::pair<const char*, std::uint64_t>> fields) {
+  std::string out;
+  bool first = true;
+  for (const auto& [name, value] : fields) {
+    if (!first && value == 0) continue;
+    out += fmt::format("{}{} {}", out.empty() ? "" : ", ", value, name);
+    first = false;
+  }
+  return out;
+}
+
+void log_driver_counters(const drivers::ldmrs::LdmrsClient* ldmrs, const drivers::gige::StereoDriver* camera,
+                         const drivers::can::SocketCanDriver* can) {
+  if (ldmrs != nullptr) {
+    const drivers::ldmrs::ClientCounters c = ldmrs->counters();
+    std::uint64_t bits = 0;
+    for (const std::uint64_t b : c.bits) bits += b;
+    spdlog::info("LD-MRS: {}", summary({{"scans", c.scans},
+                                        {"reconnects", c.reconnects},
+                                        {"connect failures", c.connect_failures},
+                                        {"connection drops", c.connection_drops},
+                                        {"start-up failures", c.startup_failures},
+                                        {"bytes skipped (resync)", c.bytes_skipped},
+                                        {"malformed", c.malformed},
+                                        {"unknown messages", c.unknown_types},
+                                        {"error/warning messages", c.error_messages},
+                                        {"error/warning bits", bits},
+                                        {"failed commands", c.command_failures},
+                                        {"reply timeouts", c.reply_timeouts},
+                                        {"unexpected replies", c.unexpected_replies},
+                                        {"scans missing by number", c.scan_gaps},
+                                        {"data timeouts", c.data_timeouts},
+                                        {"clock jumps", c.clock_jumps},
+                                        {"scans with a bad tick scale", c.bad_tick_scale},
+                                        {"scans before the beam tilt was read", c.scans_before_parameters},
+                                        {"scans refused by the pipeline", c.publisher_refused}}));
+  }
+  if (camera != nullptr) {
+    const drivers::gige::StereoDriverCounters c = camera->counters();
+    spdlog::info("camera: {}", summary({{"pairs", c.pairs},
+                                        {"incomplete buffers", c.dropped_incomplete},
+                                        {"unpaired frames", c.dropped_unpaired},
+                                        {"bad frames", c.dropped_bad_frame},
+                                        {"missing packets", c.missing_packets},
+                                        {"resend requests", c.resend_requests},
+                                        {"cameras lost", c.cameras_lost},
+                                        {"reopens", c.reopens},
+                                        {"reopen failures", c.reopen_failures},
+                                        {"stream opens with short socket buffers", c.socket_buffers_short}}));
+  }
+  if (can != nullptr) {
+    const drivers::can::CanCounters c = can->counters();
+    spdlog::info("CAN: {}", summary({{"frames", c.frames},
+                                     {"read errors", can->read_errors()},
+                                     {"bus error frames", c.error_frames},
+                                     {"LD-MRS status frames with a bit set", c.ldmrs_status_frames},
+                                     {"frames too short for their signal", c.short_frames},
+                                     {"odometry not published (no slot)", c.odometry_dropped}}));
+  }
+}
+
+}  // namespace
 
 int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   config::Config cfg = cfg_in;
@@ -86,6 +157,7 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   });
   p.wait();
   stopper.join();
+  log_driver_counters(ldmrs.get(), camera.get(), can.get());
   attached.release();
   session.finish();
   return 0;

@@ -2,8 +2,10 @@
 // frame handler's odometry, and the error for a missing interface.
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <thread>
 #include <vector>
 
@@ -114,6 +116,11 @@ TEST(CanSignal, EncodeDecodeRoundTripSaturates) {
   EXPECT_NEAR(*decode_signal(f, s), -1.234, 1e-9);
   encode_signal(f, s, 1e9);
   EXPECT_DOUBLE_EQ(*decode_signal(f, s), 32.767);
+  // NaN has no raw value: refused, the frame left as it was (the cast would be undefined).
+  EXPECT_FALSE(encode_signal(f, s, std::nan("")));
+  EXPECT_DOUBLE_EQ(*decode_signal(f, s), 32.767);
+  EXPECT_TRUE(encode_signal(f, s, -std::numeric_limits<double>::infinity()));
+  EXPECT_DOUBLE_EQ(*decode_signal(f, s), -32.768);
 }
 
 TEST(LdmrsCan, DecodesStatusRegistersLittleEndian) {
@@ -199,6 +206,28 @@ TEST_F(CandumpLog, DefaultDecodesLdmrsEgoFramesAndCountsStatus) {
   EXPECT_EQ(handler.counters().ldmrs_status_frames, 1U);
   ASSERT_TRUE(handler.last_ldmrs_status());
   EXPECT_FALSE(any_bit(*handler.last_ldmrs_status()));
+}
+
+TEST_F(CandumpLog, FramesWithAConfiguredIdButTooFewBytesAreCounted) {
+  // The default signals: speed in bytes 1..2 of 0x303, yaw rate in bytes 1..2 of 0x306, LD-MRS
+  // status 8 bytes on 0x50F. A 2-byte speed frame, a 1-byte yaw-rate frame and a 3-byte status
+  // frame decode nothing; each is counted (a DLC change on the bus must not silently stop the
+  // odometry); an unrelated id is not.
+  const auto file = write(
+      "(5.000000) can0 303#02FF\n"
+      "(5.010000) can0 306#02\n"
+      "(5.020000) can0 50F#000102\n"
+      "(5.030000) can0 123#02\n"
+      "(5.040000) can0 303#02012C\n"
+      "(5.050000) can0 306#02FC18\n");
+  RecordingPublisher<Odometry> out;
+  CanFrameHandler handler(CanConfig{}, &out, "test");
+  read_candump_log(file, "", [&](const CanFrame& f) { handler.handle(f); });
+  EXPECT_EQ(handler.counters().short_frames, 3U);
+  EXPECT_EQ(handler.counters().ldmrs_status_frames, 0U);
+  EXPECT_FALSE(handler.last_ldmrs_status());
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_DOUBLE_EQ(out.messages()[0]->speed_mps, 3.0);
 }
 
 TEST_F(CandumpLog, EgoMotionIsSentWhenConfiguredAndRateLimited) {

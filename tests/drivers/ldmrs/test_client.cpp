@@ -219,6 +219,40 @@ TEST(LdmrsClientEmulator, DroppedConnectionIsReconnectedWithoutLosingScans) {
   EXPECT_EQ(c.unexpected_replies, 0U);
 }
 
+TEST(LdmrsClientEmulator, ScansDuringAReconnectsStartUpKeepTheBeamTilt) {
+  // A tilted 8-layer-style unit (beam tilt −0.01 rad) that keeps measuring across two drops: the
+  // scans dispatched while the second and third start-up wait for their replies are converted
+  // with the tilt the first start-up read, as every other scan (they were converted untilted).
+  EmulatorOptions o = fast_emulator(35);
+  o.parameters[param::kBeamTilt] = param_from_int16(-100);
+  o.faults.drop_after = 10;
+  o.faults.drop_count = 2;
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 35; }));
+  ConversionParams tilted;
+  tilted.beam_tilt_rad = -0.01;
+  std::vector<WirePoint> expected;
+  for (const auto& m : link.rec.messages()) {
+    link.emu.scan_points(m->scan_number, expected);
+    ASSERT_EQ(m->points.size(), expected.size());
+    const LaserPoint want = to_laser_point(expected[0], m->scan_flags, kTicksPerRotation, tilted);
+    ASSERT_FLOAT_EQ(m->points[0].z_m, want.z_m) << "scan " << m->scan_number;
+  }
+  EXPECT_EQ(link.client->counters().scans_before_parameters, 0U);
+  EXPECT_EQ(link.client->counters().scans, 35U);
+}
+
+TEST(LdmrsClientEmulator, AScanHeaderWithAnotherTickScaleIsDiscardedAndCounted) {
+  EmulatorOptions o = fast_emulator(12);
+  o.faults.bad_ticks_every = 4;  // scans 4, 8, 12
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.client->counters().bad_tick_scale >= 3 && link.rec.size() >= 9; }));
+  const ClientCounters c = link.client->counters();
+  EXPECT_EQ(c.bad_tick_scale, 3U);
+  EXPECT_EQ(c.scans, 9U);
+  for (const auto& m : link.rec.messages()) EXPECT_NE(m->scan_number % 4, 0) << m->scan_number;
+}
+
 TEST(LdmrsClientEmulator, RestartedEmulatorOnTheSamePortIsReconnectedTo) {
   auto first = std::make_unique<LdmrsEmulator>(fast_emulator(0));
   first->start();

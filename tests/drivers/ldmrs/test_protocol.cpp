@@ -386,6 +386,11 @@ TEST(LdmrsGeometry, AnglesFromTicksAreSignedAndNormalised) {
   EXPECT_NEAR(angle_from_ticks(-5760), std::numbers::pi, 1e-12);
   EXPECT_NEAR(angle_from_ticks(6000), angle_from_ticks(6000 - 11520), 1e-12);
   EXPECT_EQ(ticks_from_angle(angle_from_ticks(-1919)), -1919);
+  // A corrupt tick scale (1 per rotation) still gives an angle in (−π, π], in constant time.
+  EXPECT_NEAR(angle_from_ticks(3, 1), 0.0, 1e-9);
+  EXPECT_NEAR(angle_from_ticks(32767, 4), std::numbers::pi / 2.0 * 3.0 - 2.0 * std::numbers::pi, 1e-9);
+  EXPECT_NEAR(angle_from_ticks(-1, 2), std::numbers::pi, 1e-12);
+  EXPECT_NEAR(angle_from_ticks(1, 2), std::numbers::pi, 1e-12);
 }
 
 TEST(LdmrsGeometry, PointToTheLeftAndUpFlipsToRobotCarFrame) {
