@@ -141,14 +141,20 @@ CandumpStats read_candump_log(const std::filesystem::path& file, const std::stri
   CandumpStats stats;
   std::string line;
   std::optional<Timestamp> previous;
+  // Each malformed line is counted; the first kLoggedMalformed are logged one by one (a file of
+  // garbage must not flood the log), the rest in one line at the end.
+  constexpr std::uint64_t kLoggedMalformed = 20;
+  std::string first_error;
   while (std::getline(in, line)) {
     ++stats.lines;
     if (line.empty() || line.find_first_not_of(" \t\r") == std::string::npos) continue;
     std::string error;
     auto frame = parse_candump_line(line, &error);
     if (!frame) {
-      ++stats.malformed;
-      spdlog::warn("{}:{}: skipped malformed candump line: {}", file.string(), stats.lines, error);
+      if (stats.malformed == 0) first_error = fmt::format("line {}: {}", stats.lines, error);
+      if (++stats.malformed <= kLoggedMalformed) {
+        spdlog::warn("{}:{}: skipped malformed candump line: {}", file.string(), stats.lines, error);
+      }
       continue;
     }
     if (!interface.empty()) {
@@ -167,6 +173,16 @@ CandumpStats read_candump_log(const std::filesystem::path& file, const std::stri
     on_frame(*frame);
   }
   if (in.bad()) throw std::runtime_error(file.string() + ": read error after line " + std::to_string(stats.lines));
+  if (stats.malformed > kLoggedMalformed) {
+    spdlog::warn("{}: {} malformed lines skipped in all ({} logged above)", file.string(), stats.malformed,
+                 kLoggedMalformed);
+  }
+  // Not one line parsed: this is not a candump -l log (another format, or a damaged file), and
+  // an odometry stream read from it would silently be empty.
+  if (stats.malformed > 0 && stats.frames == 0 && stats.other_interface == 0) {
+    throw std::runtime_error(file.string() + ": no line is a candump -l frame (" + std::to_string(stats.malformed) +
+                             " malformed; first at " + first_error + ")");
+  }
   return stats;
 }
 

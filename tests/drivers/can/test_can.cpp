@@ -262,6 +262,26 @@ TEST_F(CandumpLog, MissingFileIsAnErrorNamingIt) {
   }
 }
 
+TEST_F(CandumpLog, AFileWithNoCandumpLineIsAnErrorOneWithSomeIsNot) {
+  const auto garbage = write("timestamp,id,data\n1.0,0x303,02012C\n2.0,0x306,02FC18\n");
+  try {
+    read_candump_log(garbage, "", [](const CanFrame&) {});
+    FAIL() << "a CSV file is not a candump log";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(garbage.string()), std::string::npos) << what;
+    EXPECT_NE(what.find("3 malformed; first at line 1"), std::string::npos) << what;
+  }
+  std::string mixed;
+  for (int i = 0; i < 30; ++i) mixed += "junk line\n";
+  mixed += "(5.000000) can0 303#02012C\n";
+  const CandumpStats stats = read_candump_log(write(mixed), "", [](const CanFrame&) {});
+  EXPECT_EQ(stats.malformed, 30U);
+  EXPECT_EQ(stats.frames, 1U);
+  // Frames of other interfaces only: parsed, not malformed, so no error.
+  EXPECT_EQ(read_candump_log(write("(5.0) can1 303#02012C\n"), "can0", [](const CanFrame&) {}).other_interface, 1U);
+}
+
 CanFrame stamped(CanFrame f, std::int64_t us) {
   f.stamp = from_micros(us);
   return f;
