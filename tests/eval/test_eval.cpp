@@ -321,7 +321,16 @@ TEST_F(EvalFixture, UnobservedCellsAreNotScored) {
     fused_[4 * i + 3] = 1.0F;  // vacuous: never observed
   }
   write_map();
-  EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", EvalParams{}).region_cells, 0U);
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(r.region_cells, 0U);
+  // Nothing to score is not a score of 0 (nor a DA of 100 %): null in the JSON, "-" in the table.
+  const std::string json = to_json(r, EvalParams{});
+  EXPECT_NE(json.find("\"fused\": {\"recall\": null, \"precision\": null, \"unhit_recall\": null"), std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"sa\": null, \"da\": null, \"aa\": null"), std::string::npos) << json;
+  const std::string table = to_table(r, EvalParams{});
+  EXPECT_NE(table.find("life-long: SA - (0 of 0"), std::string::npos) << table;
+  EXPECT_EQ(table.find("0.0%"), std::string::npos) << table;
 }
 
 TEST_F(EvalFixture, MissingOrMismatchedFilesAreNamed) {

@@ -453,15 +453,21 @@ SpecificityScore score_specificity(const std::filesystem::path& file) {
 }
 
 namespace {
+/// A ratio for the JSON: null when nothing was there to score (a 0 would read as a total failure).
+std::string ratio_json(double value, std::uint64_t denominator) {
+  return denominator == 0 ? std::string("null") : fmt::format("{:.6f}", value);
+}
+
 std::string detection_json(const DetectionScore& s) {
   return fmt::format(
-      "{{\"recall\": {:.6f}, \"precision\": {:.6f}, \"unhit_recall\": {:.6f}, \"surface_cells\": {}, \"recalled\": {}, "
+      "{{\"recall\": {}, \"precision\": {}, \"unhit_recall\": {}, \"surface_cells\": {}, \"recalled\": {}, "
       "\"predicted\": {}, \"true_positive\": {}, \"false_positive\": {}, \"trail\": {}, \"unhit_surface_cells\": {}, "
-      "\"unhit_recalled\": {}, \"unhit_near_recall\": {:.6f}, \"unhit_near_surface_cells\": {}, "
+      "\"unhit_recalled\": {}, \"unhit_near_recall\": {}, \"unhit_near_surface_cells\": {}, "
       "\"unhit_near_recalled\": {}}}",
-      s.recall, s.precision, s.unhit_recall, s.surface_cells, s.recalled, s.predicted, s.true_positive,
-      s.false_positive, s.trail, s.unhit_surface_cells, s.unhit_recalled, s.unhit_near_recall,
-      s.unhit_near_surface_cells, s.unhit_near_recalled);
+      ratio_json(s.recall, s.surface_cells), ratio_json(s.precision, s.true_positive + s.false_positive),
+      ratio_json(s.unhit_recall, s.unhit_surface_cells), s.surface_cells, s.recalled, s.predicted, s.true_positive,
+      s.false_positive, s.trail, s.unhit_surface_cells, s.unhit_recalled,
+      ratio_json(s.unhit_near_recall, s.unhit_near_surface_cells), s.unhit_near_surface_cells, s.unhit_near_recalled);
 }
 }  // namespace
 
@@ -485,7 +491,7 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}, \"unhit_near_m\": {}, \"min_seen_vacated_frames\": {}}},\n"
       "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {},\n"
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
-      "  \"lifelong\": {{\"sa\": {:.6f}, \"da\": {:.6f}, \"aa\": {:.6f}, \"static_cells\": {}, \"static_fo\": {}, "
+      "  \"lifelong\": {{\"sa\": {}, \"da\": {}, \"aa\": {}, \"static_cells\": {}, \"static_fo\": {}, "
       "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_fo_unseen\": {}, "
       "\"dynamic_near_static\": {}, "
       "\"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}},\n"
@@ -494,7 +500,8 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, p.unhit_near_m,
       p.min_seen_vacated_frames, r.truth_resolution_m,
       r.map_resolution_m, r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
-      l.sa, l.da, l.aa, l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
+      ratio_json(l.sa, l.static_cells), ratio_json(l.da, l.dynamic_cells),
+      ratio_json(l.aa, std::min(l.static_cells, l.dynamic_cells)), l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
       l.vacated_known ? fmt::format("{}", l.dynamic_fo_unseen) : std::string("null"), l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
       l.state_counts[2], l.state_counts[3], l.state_counts[4], unhit_json(r.unhit_obstacles),
       r.specificity.present
@@ -510,12 +517,15 @@ std::string to_table(const EvalResult& r, const EvalParams& params) {
   const std::string near = fmt::format("unhit<={:g}m", params.unhit_near_m);
   t += fmt::format("{:<8} {:>9} {:>10} {:>14} {:>14} {:>10} {:>8}\n", "grid", "recall", "precision", "recall(unhit)",
                    near, "predicted", "trail");
+  // "-" where nothing was there to score.
+  const auto percent = [](double value, std::uint64_t denominator) {
+    return denominator == 0 ? std::string("-") : fmt::format("{:.1f}%", 100 * value);
+  };
   auto row = [&](const char* name, const DetectionScore& s) {
-    const std::string near_recall = s.unhit_near_surface_cells == 0
-                                        ? std::string("-")
-                                        : fmt::format("{:.1f}%", 100 * s.unhit_near_recall);
-    t += fmt::format("{:<8} {:>8.1f}% {:>9.1f}% {:>13.1f}% {:>14} {:>10} {:>8}\n", name, 100 * s.recall,
-                     100 * s.precision, 100 * s.unhit_recall, near_recall, s.predicted, s.trail);
+    t += fmt::format("{:<8} {:>9} {:>10} {:>14} {:>14} {:>10} {:>8}\n", name, percent(s.recall, s.surface_cells),
+                     percent(s.precision, s.true_positive + s.false_positive),
+                     percent(s.unhit_recall, s.unhit_surface_cells),
+                     percent(s.unhit_near_recall, s.unhit_near_surface_cells), s.predicted, s.trail);
   };
   row("laser", r.laser);
   row("stereo", r.stereo);
@@ -525,8 +535,9 @@ std::string to_table(const EvalResult& r, const EvalParams& params) {
                      o.id, o.cls, o.surface_cells, o.laser_recalled, o.stereo_recalled, o.fused_recalled, o.closest_m);
   }
   const LifelongScore& l = r.lifelong;
-  t += fmt::format("life-long: SA {:.1f}% ({} of {} static cells seen long enough FO)  DA {:.1f}% ({} of {} moving-object cells FO)  AA {:.1f}%\n",
-                   100 * l.sa, l.static_fo, l.static_cells, 100 * l.da, l.dynamic_fo, l.dynamic_cells, 100 * l.aa);
+  t += fmt::format("life-long: SA {} ({} of {} static cells seen long enough FO)  DA {} ({} of {} moving-object cells FO)  AA {}\n",
+                   percent(l.sa, l.static_cells), l.static_fo, l.static_cells, percent(l.da, l.dynamic_cells),
+                   l.dynamic_fo, l.dynamic_cells, percent(l.aa, std::min(l.static_cells, l.dynamic_cells)));
   if (l.vacated_known && l.dynamic_fo > 0) {
     t += fmt::format("  of the {} moving-object cells FO, {} were seen in fewer than {} sensor frames after the object left them\n",
                      l.dynamic_fo, l.dynamic_fo_unseen, params.min_seen_vacated_frames);
