@@ -65,6 +65,7 @@ struct LdmrsClient::Atomics {
   RateLimitedCounter data_timeouts;
   RateLimitedCounter publisher_refused;
   RateLimitedCounter bad_tick_scale;
+  RateLimitedCounter bad_scan_times;
   RateLimitedCounter scans_before_parameters;
   std::array<RateLimitedCounter, kErrorWarningBits> bits;
 };
@@ -386,8 +387,20 @@ class LdmrsClient::Session {
       publisher_closed_ = true;
       return;
     }
-    m->start = mapper_.to_host(to_timestamp(h.start_time));
     m->end = mapper_.to_host(to_timestamp(h.end_time));
+    // A sweep lasts a fraction of a mirror turn (at most 80 ms at 12.5 Hz). A start time before
+    // the end by more than kMaxSweep, or after it, is a corrupt field (or a clock set between
+    // the two): the time mapper follows the end time, so the scan is stamped there.
+    constexpr Micros kMaxSweep{500000};
+    const Micros sweep = to_timestamp(h.end_time) - to_timestamp(h.start_time);
+    if (sweep < Micros{0} || sweep > kMaxSweep) {
+      count_fault(a_.bad_scan_times, source_,
+                  fmt::format("scan {}: start time {:.3f} s before its end time; stamped at its end", h.scan_number,
+                              to_seconds(sweep)));
+      m->start = m->end;
+    } else {
+      m->start = mapper_.to_host(to_timestamp(h.start_time));
+    }
     m->stamp = m->start + (m->end - m->start) / 2;
     m->seq = ++c_.seq_;
     m->scan_number = h.scan_number;
@@ -510,6 +523,7 @@ ClientCounters LdmrsClient::counters() const {
   r.clock_jumps = a.clock_jumps.load();
   r.publisher_refused = a.publisher_refused.count();
   r.bad_tick_scale = a.bad_tick_scale.count();
+  r.bad_scan_times = a.bad_scan_times.count();
   r.scans_before_parameters = a.scans_before_parameters.count();
   for (std::size_t i = 0; i < r.bits.size(); ++i) r.bits[i] = a.bits[i].count();
   return r;

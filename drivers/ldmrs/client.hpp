@@ -43,6 +43,7 @@ struct ClientCounters {
   std::uint64_t data_timeouts = 0;       // measuring but no scan for data_timeout_s
   std::uint64_t clock_jumps = 0;
   std::uint64_t publisher_refused = 0;   // acquire() returned nullptr
+  std::uint64_t bad_scan_times = 0;      // start time after the end or > 0.5 s before it: stamped at the end
   std::uint64_t bad_tick_scale = 0;      // scans whose header gives other than 11520 ticks per rotation: discarded
   std::uint64_t scans_before_parameters = 0;  // scans before this sensor's beam tilt / upside-down were read: discarded
   std::array<std::uint64_t, kErrorWarningBits> bits{};  // per named error/warning bit

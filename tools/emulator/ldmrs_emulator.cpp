@@ -267,6 +267,7 @@ void LdmrsEmulator::serve(const std::stop_token& st, const ld::Socket& conn) {
     h.start_angle_ticks = start;
     h.end_angle_ticks = end;
     if (hits(f.bad_ticks_every, k)) h.ticks_per_rotation = 1;
+    if (hits(f.bad_start_time_every, k)) h.start_time = ld::Ntp64{};  // 1900: a corrupt field
     out.clear();
     if (hits(f.garbage_every, k)) append_garbage(out, f.garbage_bytes, k);
     const std::size_t msg_at = out.size();

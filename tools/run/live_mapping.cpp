@@ -59,6 +59,7 @@ void log_driver_counters(const drivers::ldmrs::LdmrsClient* ldmrs, const drivers
                                         {"data timeouts", c.data_timeouts},
                                         {"clock jumps", c.clock_jumps},
                                         {"scans with a bad tick scale", c.bad_tick_scale},
+                                        {"scans with a bad start time", c.bad_scan_times},
                                         {"scans before the beam tilt was read", c.scans_before_parameters},
                                         {"scans refused by the pipeline", c.publisher_refused}}));
   }

@@ -253,6 +253,23 @@ TEST(LdmrsClientEmulator, AScanHeaderWithAnotherTickScaleIsDiscardedAndCounted) 
   for (const auto& m : link.rec.messages()) EXPECT_NE(m->scan_number % 4, 0) << m->scan_number;
 }
 
+TEST(LdmrsClientEmulator, AScanWithACorruptStartTimeIsStampedAtItsEnd) {
+  EmulatorOptions o = fast_emulator(10);
+  o.faults.bad_start_time_every = 5;  // scans 5 and 10 start in 1900
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 10; }));
+  EXPECT_EQ(link.client->counters().bad_scan_times, 2U);
+  for (const auto& m : link.rec.messages()) {
+    if (m->scan_number % 5 == 0) {
+      EXPECT_EQ(m->start, m->end) << m->scan_number;
+      EXPECT_EQ(m->stamp, m->end) << m->scan_number;
+    } else {
+      EXPECT_LT(m->start, m->end) << m->scan_number;
+      EXPECT_LT(m->end - m->start, Micros{100000}) << m->scan_number;
+    }
+  }
+}
+
 TEST(LdmrsClientEmulator, RestartedEmulatorOnTheSamePortIsReconnectedTo) {
   auto first = std::make_unique<LdmrsEmulator>(fast_emulator(0));
   first->start();
