@@ -6,7 +6,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <bit>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -33,6 +36,10 @@ std::array<std::uint32_t, 256> make_crc_table() {
   }
   return t;
 }
+
+// Values are written and read as they lie in memory: the format is little-endian, and so must be
+// the machine (every target evigrid runs on is).
+static_assert(std::endian::native == std::endian::little, "map_store reads and writes little-endian values in place");
 
 /// Writes plain values (this machine and the format are little-endian) straight to a file through
 /// a fixed buffer, keeping the CRC-32 of the current chunk as it goes: a save never holds the whole
@@ -125,10 +132,13 @@ class Reader {
   /// Starts a checksummed chunk; check() reads the CRC-32 that ends it and compares.
   void begin_chunk() { crc_ = 0; }
   void check(const std::string& chunk) {
-    const std::uint32_t computed = crc_;
     const std::size_t at = pos_;
-    const auto stored = get<std::uint32_t>("a checksum");
-    if (stored != computed) fail(at, "checksum mismatch in " + chunk + ": the file is corrupt");
+    if (!checksum_matches()) fail(at, "checksum mismatch in " + chunk + ": the file is corrupt");
+  }
+  /// Reads the CRC-32 that ends the chunk; whether it matches.
+  bool checksum_matches() {
+    const std::uint32_t computed = crc_;
+    return get<std::uint32_t>("a checksum") == computed;
   }
   [[noreturn]] void fail(std::size_t at, const std::string& what) const {
     throw MapFileError(file_ + ": byte " + std::to_string(at) + ": " + what);
@@ -160,6 +170,25 @@ void get_grid(Reader& r, EvidenceGrid& g) {
 
 std::string tile_name(const char* kind, std::int32_t tx, std::int32_t ty) {
   return std::string(kind) + " tile (" + std::to_string(tx) + ", " + std::to_string(ty) + ")";
+}
+
+// A tile whose corner lies farther than this from the world origin (a whole-km UTM point near the
+// first fix) is refused: a UTM zone is 668 km wide at the equator and its projection is useless far
+// outside it, so no map reaches 4000 km; a writer's bug can, and rasters and cell indices of such
+// a map would overflow (a tile at INT32_MIN used to crash the whole-map image).
+constexpr double kMaxTileReachM = 4.0e6;
+
+void check_tile_coord(const Reader& r, std::size_t at, const char* kind, TileCoord c, const GlobalMapParams& tiling) {
+  const double tile_m = tiling.tile_cells * tiling.resolution_m;
+  const std::array<std::pair<std::int32_t, std::size_t>, 2> parts{{{c.tx, at}, {c.ty, at + 4}}};
+  for (const auto& [v, offset] : parts) {
+    // The far corner of tile v is at v·tile_m (v < 0) or (v + 1)·tile_m.
+    const double reach_m = (std::abs(static_cast<double>(v)) + (v >= 0 ? 1.0 : 0.0)) * tile_m;
+    if (reach_m > kMaxTileReachM) {
+      r.fail(offset, tile_name(kind, c.tx, c.ty) + " lies " + std::to_string(std::llround(reach_m / 1000.0)) +
+                         " km from the world origin, beyond the 4000 km any map can reach (corrupt)");
+    }
+  }
 }
 
 // A checksum proves that the bytes are the ones written, not that the writer wrote a map: every
@@ -210,7 +239,8 @@ void check_map_tile_values(const Reader& r, std::size_t at, const MapTile& t, st
   }
 }
 
-void check_lifelong_tile_values(const Reader& r, std::size_t at, const LifelongTile& t, std::size_t cells) {
+void check_lifelong_tile_values(const Reader& r, std::size_t at, const LifelongTile& t, std::size_t cells,
+                                const LifelongClock& clock) {
   const std::string name = tile_name("life-long", t.coord.tx, t.coord.ty);
   for (std::size_t i = 0; i < cells; ++i) {
     if (t.state[i] > static_cast<std::uint8_t>(LifelongState::kFO)) {
@@ -224,15 +254,49 @@ void check_lifelong_tile_values(const Reader& r, std::size_t at, const LifelongT
                                                  std::to_string(a) + " is not a time (corrupt)");
     }
   }
+  // A cell's timeout clock later than the layer's would never time out (the timeout is the
+  // difference; the layer's clock only grows, so no map holds one). Its observation time has no
+  // upper bound: log stamps may step back, and a gap to a later one counts as 0.
+  const std::size_t update_at = at + cells * (1 + sizeof(float));
+  const std::size_t clock_at = update_at + cells * sizeof(std::int64_t);
+  for (std::size_t i = 0; i < cells; ++i) {
+    if (t.last_update_us[i] < 0) {
+      r.fail(update_at + i * sizeof(std::int64_t), name + ", cell " + std::to_string(i) + ": observation time " +
+                                                       std::to_string(t.last_update_us[i]) + " us is negative (corrupt)");
+    }
+  }
+  for (std::size_t i = 0; i < cells; ++i) {
+    const std::int64_t c = t.last_clock_us[i];
+    if (c < 0 || c > clock.timeout_clock_us) {
+      r.fail(clock_at + i * sizeof(std::int64_t),
+             name + ", cell " + std::to_string(i) + ": timeout clock " + std::to_string(c) + " us outside [0, " +
+                 std::to_string(clock.timeout_clock_us) + "], the layer's clock in the header (corrupt)");
+    }
+  }
 }
 
 /// Writes the file through `write` into a temporary file in the same folder, fsyncs it and renames
-/// it over `file`: an interrupted save never damages the previous file.
+/// it over `file`: an interrupted save never damages the previous file. The temporary name is new
+/// for every save (pid and a counter: two saves of one process never share it) and is created
+/// exclusively, never through a symlink; it is removed on every failure, and the descriptor closed.
+/// Returns what save_map returns: a warning, or empty.
 template <class WriteFn>
-void write_atomic(const std::filesystem::path& file, WriteFn&& write) {
-  const std::filesystem::path tmp = file.string() + ".saving." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+std::string write_atomic(const std::filesystem::path& file, WriteFn&& write) {
+  static std::atomic<std::uint64_t> saves{0};
+  std::filesystem::path tmp;
+  int fd = -1;
+  // A name taken (what a killed process of a reused pid left, or anything planted there) is
+  // skipped, a few times, rather than opened.
+  for (int attempt = 0; attempt < 8 && fd < 0; ++attempt) {
+    tmp = file.string() + ".saving." + std::to_string(::getpid()) + "." + std::to_string(saves.fetch_add(1));
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   if (fd < 0) throw MapFileError(tmp.string() + ": cannot create: " + std::strerror(errno));
+  const auto fail = [&](const std::string& what, int err) {
+    ::unlink(tmp.c_str());
+    throw MapFileError(what + ": " + std::strerror(err));
+  };
   try {
     Writer w(fd, tmp.string());
     write(w);
@@ -242,23 +306,19 @@ void write_atomic(const std::filesystem::path& file, WriteFn&& write) {
     ::unlink(tmp.c_str());
     throw;
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw MapFileError(tmp.string() + ": cannot flush to disk: " + std::strerror(err));
-  }
-  if (::rename(tmp.c_str(), file.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw MapFileError(file.string() + ": cannot move the saved map into place: " + std::strerror(err));
-  }
-  // Make the rename itself durable.
+  const int synced = ::fsync(fd) == 0 ? 0 : errno;
+  const int closed = ::close(fd) == 0 ? 0 : errno;  // closed whether or not fsync failed
+  if (synced != 0 || closed != 0) fail(tmp.string() + ": cannot flush to disk", synced != 0 ? synced : closed);
+  if (::rename(tmp.c_str(), file.c_str()) != 0) fail(file.string() + ": cannot move the saved map into place", errno);
+  // Make the rename itself durable. The new file is in place either way; a folder that cannot be
+  // synced only means the rename might not survive a power cut, which is worth a line in the log.
   const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    (void)::fsync(dfd);
-    ::close(dfd);
-  }
+  const int dir_err = dfd < 0 ? errno : ::fsync(dfd) == 0 ? 0 : errno;
+  if (dfd >= 0) ::close(dfd);
+  if (dir_err == 0) return {};
+  return dir.string() + ": cannot sync the folder after saving " + file.filename().string() + ": " +
+         std::strerror(dir_err) + " (the map is in place; a power cut might undo the rename)";
 }
 
 }  // namespace
@@ -271,12 +331,12 @@ std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc) {
   return ~crc;
 }
 
-void save_map(const std::filesystem::path& file, const GlobalMap& map, const LifelongLayer& lifelong,
-              const MapOrigin& origin) {
+std::string save_map(const std::filesystem::path& file, const GlobalMap& map, const LifelongLayer& lifelong,
+                     const MapOrigin& origin) {
   if (!(map.params() == lifelong.tiling())) {
     throw MapFileError(file.string() + ": the global map and the life-long layer have different tilings");
   }
-  write_atomic(file, [&](Writer& w) {
+  return write_atomic(file, [&](Writer& w) {
     w.begin_chunk();
     w.put_raw(kMagic, sizeof(kMagic));
     w.put(kVersion);
@@ -330,10 +390,8 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
   r.get_raw(magic, sizeof(magic), "the header");
   if (std::memcmp(magic, kMagic, sizeof(magic)) != 0) r.fail(0, "not an evigrid map file (bad magic)");
   const auto version = r.get<std::uint32_t>("the header");
-  if (version < kOldestReadable || version > kVersion) {
-    r.fail(8, "map file version " + std::to_string(version) + ", this build reads versions " +
-                  std::to_string(kOldestReadable) + " to " + std::to_string(kVersion));
-  }
+  const bool readable = version >= kOldestReadable && version <= kVersion;
+  const std::string versions = "this build reads versions " + std::to_string(kOldestReadable) + " to " + std::to_string(kVersion);
   GlobalMapParams tiling;
   tiling.resolution_m = r.get<double>("the header");
   tiling.tile_cells = r.get<std::int32_t>("the header");
@@ -341,22 +399,45 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
   origin.northing_m = r.get<double>("the header");
   origin.easting_m = r.get<double>("the header");
   LifelongClock clock;
-  clock.started = r.get<std::uint8_t>("the header") != 0;
+  const auto started = r.get<std::uint8_t>("the header");
+  clock.started = started != 0;
   clock.last_update_us = r.get<std::int64_t>("the header");
   clock.timeout_clock_us = r.get<std::int64_t>("the header");
   const auto map_tiles = r.get<std::uint64_t>("the header");
   const auto ll_tiles = r.get<std::uint64_t>("the header");
-  r.check("the header");
+  // The checksum first, the version after: every version so far has this header, so a bit flip in
+  // the version field reads as a corrupt file, not as "version 4194307". A file of a later version
+  // with another header fails the checksum too, and the message says that it may be one.
+  const std::size_t crc_at = r.pos();
+  if (!r.checksum_matches()) {
+    r.fail(crc_at, readable ? std::string("checksum mismatch in the header: the file is corrupt")
+                            : "checksum mismatch in the header: the file is corrupt, or of a version whose header this "
+                              "build cannot read (it says version " + std::to_string(version) + ", " + versions + ")");
+  }
+  if (!readable) r.fail(8, "map file version " + std::to_string(version) + ", " + versions);
   if (!(tiling.resolution_m > 0.0) || tiling.tile_cells <= 0 || tiling.tile_cells > 4096) {
     r.fail(12, "implausible tiling in the header");
   }
   if (!std::isfinite(origin.northing_m) || !std::isfinite(origin.easting_m)) {
     r.fail(24, "the world origin is not a finite UTM position (corrupt)");
   }
+  if (started > 1) r.fail(40, "the life-long clock's started flag is " + std::to_string(started) + ", not 0 or 1 (corrupt)");
+  if (clock.last_update_us < 0) {
+    r.fail(41, "the life-long clock's last update " + std::to_string(clock.last_update_us) + " us is negative (corrupt)");
+  }
+  if (clock.timeout_clock_us < 0) {
+    r.fail(49, "the life-long timeout clock " + std::to_string(clock.timeout_clock_us) + " us is negative (corrupt)");
+  }
   if (!(tiling == expected)) {
-    r.fail(12, "the map has " + std::to_string(tiling.resolution_m) + " m cells in tiles of " +
-                   std::to_string(tiling.tile_cells) + ", the configuration expects " +
-                   std::to_string(expected.resolution_m) + " m and " + std::to_string(expected.tile_cells) +
+    // The shortest form that reads back as the same double: 0.4000001 must not print as 0.400000.
+    const auto metres = [](double v) {
+      std::array<char, 32> buf{};
+      const auto end = std::to_chars(buf.data(), buf.data() + buf.size(), v).ptr;
+      return std::string(buf.data(), end);
+    };
+    r.fail(12, "the map has grid.resolution_m " + metres(tiling.resolution_m) + " and grid.tile_cells " +
+                   std::to_string(tiling.tile_cells) + ", the configuration " + metres(expected.resolution_m) +
+                   " and " + std::to_string(expected.tile_cells) +
                    " (a mismatched map: use the config it was made with)");
   }
   const std::size_t cells = static_cast<std::size_t>(tiling.tile_cells) * static_cast<std::size_t>(tiling.tile_cells);
@@ -383,6 +464,7 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
     r.get_span(std::span<float>(t.hidden), "a map tile");
     if (camera_plane) r.get_span(std::span<float>(t.camera), "a map tile");  // else 1: no camera weight yet
     r.check(tile_name("map", c.tx, c.ty));
+    check_tile_coord(r, from, "map", c, tiling);
     check_map_tile_values(r, from + 8, t, cells, camera_plane);
   }
   for (std::uint64_t i = 0; i < ll_tiles; ++i) {
@@ -396,7 +478,8 @@ StoredMap load_map(const std::filesystem::path& file, const GlobalMapParams& exp
     r.get_span(std::span<std::int64_t>(t.last_update_us), "a life-long tile");
     r.get_span(std::span<std::int64_t>(t.last_clock_us), "a life-long tile");
     r.check(tile_name("life-long", c.tx, c.ty));
-    check_lifelong_tile_values(r, from + 8, t, cells);
+    check_tile_coord(r, from, "life-long", c, tiling);
+    check_lifelong_tile_values(r, from + 8, t, cells, clock);
   }
   const std::size_t trailer_at = r.pos();
   r.begin_chunk();

@@ -23,11 +23,15 @@
 // are the ones written, a file holding a value no map can (a mass outside [0, 1] or NaN, masses not
 // summing to 1 within 1e-3, a conflict or hidden belief outside [0, 1], a camera weight outside
 // (0, 1], an accumulator that is negative or not finite, an unknown life-long state, a non-finite
-// origin), naming the tile, the layer and the cell as well.
+// origin, a tile whose far corner is more than 4000 km from the origin, a clock.started other than
+// 0 or 1, a negative clock or cell time, a cell's last_clock_us later than clock.timeout_clock_us),
+// naming the tile, the layer and the cell as well. The header's checksum is checked before its
+// version (all versions share the header), so a damaged version field reads as a corrupt file.
 #pragma once
 
 #include <filesystem>
 #include <stdexcept>
+#include <string>
 
 #include "evigrid/global_map.hpp"
 #include "evigrid/lifelong.hpp"
@@ -52,9 +56,11 @@ struct StoredMap {
   LifelongLayer lifelong;
 };
 
-/// Saves atomically. Throws MapFileError naming the file on any failure (the old file is kept).
-void save_map(const std::filesystem::path& file, const GlobalMap& map, const LifelongLayer& lifelong,
-              const MapOrigin& origin);
+/// Saves atomically. Throws MapFileError naming the file on any failure (the old file is kept, the
+/// temporary file removed). Returns what a save that succeeded could not make sure of, for the
+/// caller's log: empty, or that the folder could not be fsynced after the rename.
+std::string save_map(const std::filesystem::path& file, const GlobalMap& map, const LifelongLayer& lifelong,
+                     const MapOrigin& origin);
 
 /// Loads a saved map. `expected` is the tiling the caller is configured for: a file with another
 /// resolution or tile size is refused (a mismatched map), as is any damaged file.

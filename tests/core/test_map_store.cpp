@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <random>
 #include <vector>
@@ -196,6 +197,61 @@ TEST(MapStore, AVersion2MapLoadsWithCameraWeightsOneAndOtherVersionsAreRefused) 
   }
 }
 
+TEST(MapStore, ABitFlipInTheVersionFieldIsACorruptFileNotAnotherVersion) {
+  const TempDir dir;
+  DrivenMap(0, 3).save(dir / "m.evigmap");
+  std::string bytes = evigrid::test::file_bytes(dir / "m.evigmap");
+  using evigrid::test::MapFileLayout;
+  bytes[MapFileLayout::kVersionAt + 2] = static_cast<char>(bytes[MapFileLayout::kVersionAt + 2] ^ 0x40);  // 3 -> 4194307
+  std::ofstream(dir / "flipped.evigmap", std::ios::binary) << bytes;
+  const std::string error = load_error(dir / "flipped.evigmap");
+  EXPECT_THAT(error, HasSubstr("byte " + std::to_string(MapFileLayout::kHeader) + ": checksum mismatch in the header: the file is corrupt"));
+  EXPECT_THAT(error, HasSubstr("it says version 4194307"));
+  EXPECT_THAT(error, ::testing::Not(HasSubstr("map file version")));
+}
+
+TEST(MapStore, LifelongClocksNoMapCanHoldAreRefused) {
+  // The started flag is 0 or 1, clock times are not negative, and no cell's timeout clock is later
+  // than the layer's (such a cell would never time out).
+  const TempDir dir;
+  const DrivenMap m(0, 5);
+  m.save(dir / "good.evigmap");
+  const std::string good = evigrid::test::file_bytes(dir / "good.evigmap");
+  using evigrid::test::MapFileLayout;
+  const MapFileLayout layout(3, tiling().tile_cells);
+  const std::size_t ll0 = MapFileLayout::kHeader + 4 + m.map.tile_count() * (layout.map_tile + 4);
+  const std::size_t cells = layout.cells;
+  const std::size_t update0 = ll0 + 8 + cells * 5, clock0 = update0 + cells * 8;
+  const std::size_t cell = 37;
+  const auto timeout_clock = evigrid::test::read_at<std::int64_t>(good, 49);
+  ASSERT_GT(timeout_clock, 0);
+  const auto write_and_load = [&](const std::function<void(std::string&)>& patch) {
+    std::string bad = good;
+    patch(bad);
+    EXPECT_TRUE(evigrid::test::reseal_map_file(bad));
+    std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad;
+    return load_error(dir / "bad.evigmap");
+  };
+  using evigrid::test::write_at;
+  EXPECT_THAT(write_and_load([](std::string& b) { write_at<std::uint8_t>(b, 40, 7); }),
+              HasSubstr("byte 40: the life-long clock's started flag is 7, not 0 or 1"));
+  EXPECT_THAT(write_and_load([](std::string& b) { write_at<std::int64_t>(b, 41, -5); }),
+              HasSubstr("byte 41: the life-long clock's last update -5 us is negative"));
+  EXPECT_THAT(write_and_load([](std::string& b) { write_at<std::int64_t>(b, 49, -5); }),
+              HasSubstr("byte 49: the life-long timeout clock -5 us is negative"));
+  EXPECT_THAT(write_and_load([&](std::string& b) { write_at<std::int64_t>(b, update0 + cell * 8, -1); }),
+              HasSubstr("byte " + std::to_string(update0 + cell * 8) + ": life-long tile"));
+  EXPECT_THAT(write_and_load([&](std::string& b) { write_at<std::int64_t>(b, update0 + cell * 8, -1); }),
+              HasSubstr("cell 37: observation time -1 us is negative"));
+  EXPECT_THAT(write_and_load([&](std::string& b) { write_at<std::int64_t>(b, clock0 + cell * 8, timeout_clock + 1); }),
+              HasSubstr("byte " + std::to_string(clock0 + cell * 8) + ": life-long tile"));
+  EXPECT_THAT(write_and_load([&](std::string& b) { write_at<std::int64_t>(b, clock0 + cell * 8, timeout_clock + 1); }),
+              HasSubstr("cell 37: timeout clock " + std::to_string(timeout_clock + 1) + " us outside [0, " +
+                        std::to_string(timeout_clock) + "]"));
+  // At the layer's clock exactly (a cell observed in the last update) it loads.
+  EXPECT_EQ(write_and_load([&](std::string& b) { write_at<std::int64_t>(b, clock0 + cell * 8, timeout_clock); }), "");
+}
+
 TEST(MapStore, TruncatedFileIsRefusedNamingIt) {
   const TempDir dir;
   const fs::path file = dir / "short.evigmap";
@@ -271,13 +327,86 @@ TEST(MapStore, ValuesNoMapCanHoldAreRefusedDespiteValidChecksums) {
   EXPECT_THAT(load_error(dir / "bad.evigmap"), HasSubstr("byte 24: the world origin is not a finite UTM position"));
 }
 
+TEST(MapStore, TileCoordinatesBeyondAnyMapsReachAreRefused) {
+  // A checksum-valid tile at (INT32_MIN, INT32_MAX) once mapped a whole log and then crashed the
+  // whole-map image; the bound is 4000 km from the world origin (32 cells of 0.4 m: 12.8 m tiles).
+  const TempDir dir;
+  const DrivenMap m(0, 5);
+  m.save(dir / "good.evigmap");
+  const std::string good = evigrid::test::file_bytes(dir / "good.evigmap");
+  using evigrid::test::MapFileLayout;
+  const MapFileLayout layout(3, tiling().tile_cells);
+  const std::size_t tile0 = MapFileLayout::kHeader + 4;
+  const std::size_t ll0 = tile0 + m.map.tile_count() * (layout.map_tile + 4);
+  constexpr std::int32_t far = 333'333;  // tiles: the far corner 4266.7 km out
+  struct Case {
+    std::size_t at;
+    std::int32_t tx, ty;
+    std::size_t says_at;
+    const char* says;
+  };
+  const Case cases[] = {
+      {tile0, INT32_MIN, INT32_MAX, tile0, "map tile (-2147483648, 2147483647) lies 27487791 km from the world origin"},
+      {tile0, 0, far, tile0 + 4, "map tile (0, 333333) lies 4267 km"},
+      {tile0, -far, 0, tile0, "map tile (-333333, 0) lies 4267 km"},
+      {ll0, far, 0, ll0, "life-long tile (333333, 0) lies 4267 km"},
+  };
+  for (const Case& c : cases) {
+    std::string bad = good;
+    evigrid::test::write_at(bad, c.at, c.tx);
+    evigrid::test::write_at(bad, c.at + 4, c.ty);
+    ASSERT_TRUE(evigrid::test::reseal_map_file(bad));
+    std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad;
+    const std::string error = load_error(dir / "bad.evigmap");
+    EXPECT_THAT(error, HasSubstr(c.says));
+    EXPECT_THAT(error, HasSubstr("beyond the 4000 km"));
+    EXPECT_THAT(error, HasSubstr((dir / "bad.evigmap").string() + ": byte " + std::to_string(c.says_at) + ":")) << c.says;
+  }
+  // Just inside the bound loads: a tile whose far corner is 3999.99 km out.
+  std::string near = good;
+  evigrid::test::write_at(near, tile0, std::int32_t{-312'499});
+  ASSERT_TRUE(evigrid::test::reseal_map_file(near));
+  std::ofstream(dir / "near.evigmap", std::ios::binary | std::ios::trunc) << near;
+  EXPECT_EQ(load_error(dir / "near.evigmap"), "");
+}
+
 TEST(MapStore, MismatchedTilingAndForeignFilesAreRefused) {
   const TempDir dir;
   DrivenMap(0, 3).save(dir / "a.evigmap");
   EXPECT_THAT(load_error(dir / "a.evigmap", GlobalMapParams{0.2, 32}), HasSubstr("mismatched"));
+  // The config keys, and values exact enough to tell 0.4 from 0.4000001 (std::to_string printed
+  // both as 0.400000).
+  EXPECT_THAT(load_error(dir / "a.evigmap", GlobalMapParams{0.4000001, 64}),
+              HasSubstr((dir / "a.evigmap").string() + ": byte 12: the map has grid.resolution_m 0.4 and "
+                        "grid.tile_cells 32, the configuration 0.4000001 and 64 (a mismatched map"));
   std::ofstream(dir / "b.evigmap") << "P6 this is a picture, not a map";
   EXPECT_THAT(load_error(dir / "b.evigmap"), HasSubstr((dir / "b.evigmap").string()));
   EXPECT_THAT(load_error(dir / "missing.evigmap"), HasSubstr((dir / "missing.evigmap").string()));
+}
+
+TEST(MapStore, SavesNeverFollowASymlinkAtATemporaryNameAndLeaveNoTemporaryFile) {
+  const TempDir dir;
+  const fs::path file = dir / "m.evigmap";
+  const fs::path victim = dir / "victim.txt";
+  std::ofstream(victim) << "not a map";
+  // The name a save once used (pid alone), planted as a symlink: it was opened with O_TRUNC and
+  // followed, so the save overwrote the victim and then renamed the link over the map.
+  fs::create_symlink(victim, file.string() + ".saving." + std::to_string(::getpid()));
+  const DrivenMap m(0, 3);
+  m.save(file);
+  m.save(file);
+  EXPECT_EQ(evigrid::test::file_bytes(victim), "not a map");
+  EXPECT_FALSE(fs::is_symlink(file));
+  EXPECT_EQ(load_error(file), "");
+  // A save that fails (the target is a folder with something in it) removes its temporary file.
+  fs::create_directories(dir / "busy.evigmap" / "x");
+  EXPECT_THROW(m.save(dir / "busy.evigmap"), MapFileError);
+  std::size_t temporaries = 0;
+  for (const auto& e : fs::directory_iterator(dir.path)) {
+    const std::string name = e.path().filename().string();
+    temporaries += name.find(".saving.") != std::string::npos && !fs::is_symlink(e.path()) ? 1U : 0U;
+  }
+  EXPECT_EQ(temporaries, 0U);
 }
 
 TEST(MapStore, KillDuringSaveLeavesThePreviousMapLoadable) {
