@@ -3,6 +3,7 @@
 #include "pipeline/pipeline.hpp"
 
 #include <algorithm>
+#include <exception>
 #include <stdexcept>
 
 #include "pipeline/alloc_scope.hpp"
@@ -285,8 +286,18 @@ void Pipeline::wait() {
   impl_->pump.join();
   impl_->graph->wait();  // close() happened on the pump: nothing can be left, but be exact
   (void)impl_->units_done.load(std::memory_order_acquire);  // the serial end's writes, stated for TSan
-  for (FrameSink* s : impl_->stages.sinks) s->on_finish();
-  impl_->waited = true;
+  impl_->waited = true;  // the graph and the pump are done: a throwing sink must not make ~Pipeline wait again
+  // Every sink finishes even when one throws (a whole-map image that cannot be drawn must not cost
+  // the map save after it); the first exception is rethrown once all have run.
+  std::exception_ptr first;
+  for (FrameSink* s : impl_->stages.sinks) {
+    try {
+      s->on_finish();
+    } catch (...) {
+      if (!first) first = std::current_exception();
+    }
+  }
+  if (first) std::rethrow_exception(first);
 }
 
 PipelineCounters Pipeline::counters() const {

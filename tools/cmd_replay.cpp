@@ -69,10 +69,10 @@ void register_replay(CLI::App& app, Context& ctx) {
         print_replay_counts(stderr, log, r.counts);
         return 0;
       }
-      output::write_run_manifest(args->out, output::manifest_of(ctx.argv, ctx.common.config_path));
       ReplayMapOptions o;
       o.log_dir = args->log;
       o.out_dir = args->out;
+      o.manifest = output::manifest_of(ctx.argv, ctx.common.config_path);  // written once --map is loaded
       if (args->realtime) o.realtime = true;
       if (args->speed > 0.0) o.speed = args->speed;
       if (!args->map.empty()) o.map_file = args->map;

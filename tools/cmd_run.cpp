@@ -27,9 +27,9 @@ void register_run(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(0.0, 1e7));
   sub->callback([&ctx, args] {
     ctx.run = [args, &ctx](const config::Config& cfg) {
-      output::write_run_manifest(args->out, output::manifest_of(ctx.argv, ctx.common.config_path));
       LiveMapOptions o;
       o.out_dir = args->out;
+      o.manifest = output::manifest_of(ctx.argv, ctx.common.config_path);  // written once --map is loaded
       if (!args->ldmrs.empty()) o.ldmrs = args->ldmrs;
       if (!args->camera.empty()) o.camera = args->camera;
       if (!args->can.empty()) o.can = args->can;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "evigrid/map_store.hpp"
 #include "evigrid/quality.hpp"
 #include "pipeline/core_stages.hpp"
+#include "tools/output/map_writer.hpp"
 #include "tools/output/plot.hpp"
 #include "tools/output/render.hpp"
 #include "tools/output/run_outputs.hpp"
@@ -407,6 +409,37 @@ TEST(Plot, NiceTicksCoverTheRangeInRoundSteps) {
   EXPECT_NEAR(t[1] - t[0], 0.1, 1e-12);
 }
 
+TEST(WholeMapRasters, AMapSpanningThousandsOfKmIsRefusedWithAMessageNotABadAlloc) {
+  // Two drives 7000 km apart along the diagonal (0.4 m cells, 128-cell tiles): every tile within
+  // load_map's 4000 km, but a dense raster of 4e14 cells. OUT/map/ is refused with an error naming
+  // the folder and the extent; the whole-map images are skipped with an error (a sink does not throw).
+  const fs::path out = fresh_dir("huge");
+  pipeline::CoreMapStage map{pipeline::MapStageParams{}};
+  map.map().insert_tile(TileCoord{-78'000, -78'000});
+  map.map().insert_tile(TileCoord{78'000, 78'000});
+  map.lifelong_layer().insert_tile(TileCoord{78'000, 78'000});
+  const std::string why = raster_too_large(map.map(), &map.lifelong_layer());
+  EXPECT_NE(why.find("19968128 x 19968128 cells (7987.3 km x 7987.3 km)"), std::string::npos) << why;
+  try {
+    write_map(out / "map", map.map(), map.lifelong_layer(), LifelongParams{}, LocalOrigin{});
+    ADD_FAILURE() << "write_map wrote a raster of 4e14 cells";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find((out / "map").string() + ": not written: the map spans"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out / "map" / "fused.npy"));
+  FrameImageSink images(map, test_config(), out);
+  EXPECT_NO_THROW(images.on_finish());
+  EXPECT_FALSE(fs::exists(out / "map_lifelong.png"));
+  // A map within the limit is still written.
+  pipeline::CoreMapStage small{pipeline::MapStageParams{}};
+  small.map().insert_tile(TileCoord{0, 0});
+  small.map().insert_tile(TileCoord{3, 5});
+  EXPECT_EQ(raster_too_large(small.map(), nullptr), "");
+  write_map(out / "small", small.map(), small.lifelong_layer(), LifelongParams{}, LocalOrigin{});
+  EXPECT_TRUE(fs::exists(out / "small" / "fused.npy"));
+}
+
 TEST(MapSave, PeriodicAndFinalSavesLoadBackAsTheMap) {
   Drive d("save", test_config());
   const fs::path file = d.out / "map.evigmap";
@@ -466,6 +499,40 @@ TEST(MapSave, SaveLoadContinueEqualsOneDriveBitIdentically) {
   ASSERT_EQ(rows.size(), static_cast<std::size_t>(kFrames / 2 + 1));
   EXPECT_EQ(std::vector<std::string>(rows.back().begin() + 3, rows.back().end()),
             std::vector<std::string>(rows_whole.back().begin() + 3, rows_whole.back().end()));
+}
+
+TEST(MapSave, AContinuedRunsMetricsCoverTheLoadedTilesOutsideItsFootprint) {
+  // The saved map gains a tile 500 m east that the second half never comes near (half its cells
+  // free): every row of the continued run counts it, as the U…FO columns count every tile.
+  OutputConfig c = test_config();
+  c.every_n_frames = 0;
+  c.video = false;
+  c.map_save_interval_s = 0.0;
+  const Drive first("far_first", c, 0, kFrames / 2);
+  StoredMap stored = load_map(first.out / "map.evigmap", first.map.map().params());
+  MapTile& far = stored.map.insert_tile(TileCoord{0, 10});
+  for (std::size_t i = 0; i < far.fused.cells(); i += 2) far.fused.set(i, Bba{0.0F, 0.6F, 0.0F, 0.4F});
+  const fs::path saved = first.out / "with_far_tile.evigmap";
+  save_map(saved, stored.map, stored.lifelong, stored.origin);
+  const Drive second("far_second", c, kFrames / 2, kFrames, &saved);
+  ASSERT_NE(second.map.map().find_tile(TileCoord{0, 10}), nullptr);
+
+  const auto rows = read_csv(second.out / "metrics.csv");
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(kFrames / 2 + 1));
+  const auto& header = rows[0];
+  auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  QualitySums fused;
+  second.map.map().for_each_tile([&](const MapTile& t) { fused.add(grid_quality(t.fused)); });
+  const GridQuality q = fused.mean();
+  // From the first row on: every loaded tile (and any the run adds).
+  EXPECT_GE(std::stoull(rows[1][col("cells")]), stored.map.tile_count() * 128U * 128U);
+  const auto& last = rows.back();
+  EXPECT_EQ(std::stoull(last[col("cells")]), q.cells);
+  EXPECT_EQ(std::stoull(last[col("fused_observed_cells")]), q.observed_cells);
+  EXPECT_NEAR(std::stod(last[col("fused_specificity")]), q.mean_specificity, 2e-6);
+  EXPECT_NEAR(std::stod(last[col("fused_obs_entropy")]), q.observed_mean_entropy, 2e-6);
 }
 
 }  // namespace

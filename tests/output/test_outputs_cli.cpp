@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -235,6 +236,81 @@ TEST_F(OutputsCli, TruncatedMapFileIsRefusedNamingTheFile) {
   EXPECT_NE(err.find("evigrid: error:"), std::string::npos) << err;
   EXPECT_NE(err.find(bad.string()), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir_ / "trunc_out" / "map.evigmap"));
+}
+
+/// Every regular file under `dir` with its bytes, by path relative to `dir`.
+std::map<std::string, std::string> folder_bytes(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = file_bytes(e.path());
+  }
+  return files;
+}
+
+TEST_F(OutputsCli, AMapRefusedForItsTilingLeavesTheOutputFolderUntouched) {
+  // Continuing OUT/map.evigmap into OUT itself with a config of another tile size: the map is
+  // refused, and metrics.csv, trajectory.csv, run.yaml, config.yaml and the map are as they were.
+  const fs::path out = dir_ / "refused";
+  fs::remove_all(out);
+  fs::copy(dir_ / "full", out, fs::copy_options::recursive);
+  const auto before = folder_bytes(out);
+  ASSERT_TRUE(before.count("metrics.csv") == 1 && before.count("trajectory.csv") == 1 && before.count("config.yaml") == 1);
+  std::ofstream(dir_ / "other_tiles.yaml") << kConfig << "grid:\n  tile_cells: 64\n";
+  const fs::path map = out / "map.evigmap";
+  const fs::path log = dir_ / "refused.log";
+  EXPECT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", out.string(), "--config",
+                     (dir_ / "other_tiles.yaml").string(), "--map", map.string()},
+                    log),
+            1);
+  const std::string err = file_bytes(log);
+  EXPECT_NE(err.find(map.string()), std::string::npos) << err;
+  EXPECT_NE(err.find("mismatched"), std::string::npos) << err;
+  const auto after = folder_bytes(out);
+  EXPECT_EQ(after.size(), before.size());
+  for (const auto& [name, bytes] : before) {
+    EXPECT_TRUE(after.count(name) == 1 && after.at(name) == bytes) << name << " changed";
+  }
+}
+
+TEST_F(OutputsCli, AMapThatCannotBeSavedFailsTheRunNamingTheFile) {
+  // OUT/map.evigmap is a folder that is not empty: every save's rename fails. The periodic saves
+  // (every 2 s of the 10 s drive) are logged and counted, the run goes on; the final one fails it.
+  const fs::path out = dir_ / "unsavable";
+  fs::remove_all(out);
+  fs::create_directories(out / "map.evigmap" / "x");
+  const fs::path log = dir_ / "unsavable.log";
+  EXPECT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", out.string(), "--config", (dir_ / "small.yaml").string()},
+                    log),
+            1);
+  const std::string err = file_bytes(log);
+  const std::string file = (out / "map.evigmap").string();
+  EXPECT_NE(err.find("map save 1 failed: " + file + ": cannot move the saved map into place"), std::string::npos) << err;
+  EXPECT_NE(err.find("map save 2 failed"), std::string::npos) << err;
+  EXPECT_NE(err.find("evigrid: error: " + file + ": the map was not saved at the end"), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(out / "map" / "fused.npy")) << "the rest of the outputs are written";
+  // No temporary file is left behind by the failed saves.
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_EQ(e.path().filename().string().find("map.evigmap.saving"), std::string::npos) << e.path();
+  }
+}
+
+TEST_F(OutputsCli, ALogWithoutPosesMapsNothingAndFailsSayingWhy) {
+  // Without gps/ins.csv no frame gets a pose: an error naming the missing file, not an empty map.
+  const fs::path sim = dir_ / "sim_no_ins";
+  fs::remove_all(sim);
+  fs::copy(dir_ / "sim", sim, fs::copy_options::recursive);
+  fs::remove(sim / "gps" / "ins.csv");
+  const fs::path out = dir_ / "no_ins";
+  const fs::path log = dir_ / "no_ins.log";
+  EXPECT_EQ(run_cli({"replay", sim.string(), "--out", out.string(), "--config", (dir_ / "small.yaml").string()}, log), 1);
+  const std::string err = file_bytes(log);
+  EXPECT_NE(err.find("evigrid: error: " + sim.string() + ": no frame was mapped: it has no INS fixes (" +
+                     (sim / "gps" / "ins.csv").string() + " missing or empty)"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(out / "map.evigmap"));
+  EXPECT_FALSE(fs::exists(out / "map" / "fused.npy"));
+  fs::remove_all(sim);
 }
 
 TEST_F(OutputsCli, ContinuingTheSavedMapOnTheSameDriveKeepsItsOriginAndGrowsNoNewTiles) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,35 @@ TEST_F(ReplayMapping, OutputIsBitIdenticalForOneAndTwoThreads) {
     EXPECT_FALSE(x.empty()) << f;
     EXPECT_TRUE(x == y) << f << " differs between --threads 1 and 2";
   }
+}
+
+/// A sink that fails at the end, as drawing a whole-map image that cannot be allocated did.
+struct ThrowingSink final : pipeline::FrameSink {
+  void on_frame(const pipeline::FrameUnit&) override {}
+  void on_finish() override { throw std::runtime_error("sink failed at the end"); }
+};
+
+TEST_F(ReplayMapping, AnExceptionAtTheEndIsAnErrorNotATerminate) {
+  // wait() throwing used to leave the feeder thread unjoined: std::terminate, exit 134.
+  const fs::path out = fs::temp_directory_path() / ("evigrid_test_replay_mapping_throw_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  ThrowingSink sink;
+  ReplayMapOptions o;
+  o.log_dir = log_;
+  o.out_dir = out;
+  o.extra_sinks = {&sink};
+  EXPECT_THROW(
+      {
+        try {
+          (void)map_replay(small_config(), o);
+        } catch (const std::runtime_error& e) {
+          EXPECT_STREQ(e.what(), "sink failed at the end");
+          throw;
+        }
+      },
+      std::runtime_error);
+  EXPECT_TRUE(fs::exists(out / "map.evigmap")) << "the other sinks finished: the map was saved";
+  fs::remove_all(out);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 
 #include "drivers/common/png_encode.hpp"
 #include "evigrid/stereo_prepare.hpp"
+#include "tools/output/map_writer.hpp"
 #include "tools/output/render.hpp"
 
 namespace evigrid::output {
@@ -211,6 +212,12 @@ void FrameImageSink::on_finish() {
   if (video_.isOpened()) video_.release();
   const GlobalMap& map = map_.map();
   if (map.tile_count() == 0) return;
+  if (const std::string why = raster_too_large(map, nullptr); !why.empty()) {
+    // A sink does not throw; OUT/map/ refuses the same map with an error and exit status 1.
+    spdlog::error("{} and {} not written: {}", (out_dir_ / "map_lifelong.png").string(),
+                  (out_dir_ / "map_fused.png").string(), why);
+    return;
+  }
   const WorldWindow w = window_of_map(map);
   render_lifelong(map_.lifelong_layer(), map_.params().lifelong, w, final_);
   draw_trajectory(final_, map.params(), w, trajectory_, 1);

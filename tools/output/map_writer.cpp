@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "tools/output/npy.hpp"
@@ -37,6 +38,19 @@ TileBox tile_box(const GlobalMap& map, const LifelongLayer* lifelong) {
 
 }  // namespace
 
+std::string raster_too_large(const GlobalMap& map, const LifelongLayer* lifelong) {
+  const TileBox b = tile_box(map, lifelong);
+  if (b.empty()) return {};
+  const std::int64_t T = map.params().tile_cells;
+  const std::int64_t w = (std::int64_t{b.tx1} - b.tx0 + 1) * T;
+  const std::int64_t h = (std::int64_t{b.ty1} - b.ty0 + 1) * T;
+  if (w * h <= kMaxRasterCells) return {};
+  const double km = map.params().resolution_m / 1000.0;
+  return fmt::format("the map spans {} x {} cells ({:.1f} km x {:.1f} km), more than the {} cells a whole-map "
+                     "raster may hold",
+                     w, h, static_cast<double>(w) * km, static_cast<double>(h) * km, kMaxRasterCells);
+}
+
 RasterGeometry map_raster_geometry(const GlobalMap& map, const LifelongLayer* lifelong, const LocalOrigin& origin) {
   const TileBox b = tile_box(map, lifelong);
   const int T = map.params().tile_cells;
@@ -57,6 +71,9 @@ RasterGeometry map_raster_geometry(const GlobalMap& map, const LifelongLayer* li
 
 void write_map(const std::filesystem::path& map_dir, const GlobalMap& map, const LifelongLayer& lifelong,
                const LifelongParams& lifelong_params, const LocalOrigin& origin) {
+  if (const std::string why = raster_too_large(map, &lifelong); !why.empty()) {
+    throw std::runtime_error(map_dir.string() + ": not written: " + why + " (the map is in map.evigmap)");
+  }
   std::filesystem::create_directories(map_dir);
   const RasterGeometry g = map_raster_geometry(map, &lifelong, origin);
   const TileBox b = tile_box(map, &lifelong);

@@ -9,8 +9,10 @@
 //   t_us,stream,northing,easting,down,roll,pitch,yaw   (stream: laser or stereo; [m], [rad])
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include "evigrid/global_map.hpp"
 #include "evigrid/lifelong.hpp"
@@ -23,7 +25,18 @@ namespace evigrid::output {
 /// The raster covering every tile of `map` (and of `lifelong`), in UTM.
 RasterGeometry map_raster_geometry(const GlobalMap& map, const LifelongLayer* lifelong, const LocalOrigin& origin);
 
-/// Writes OUT/map/ as above (each file atomically). Throws std::runtime_error naming the file.
+/// The whole-map rasters (OUT/map/, OUT/map_lifelong.png, OUT/map_fused.png) are dense over the
+/// tiles' bounding box: a map of two drives far apart would need more memory than the machine has.
+/// Above this many cells (11585², 4.6 km square at 0.4 m; the .npy buffer is 16 bytes a cell) they
+/// are refused with a message instead; the map itself is in OUT/map.evigmap either way.
+inline constexpr std::int64_t kMaxRasterCells = std::int64_t{1} << 27;
+
+/// Empty when the whole-map raster of `map` (and `lifelong`) holds at most kMaxRasterCells; else
+/// why not (its size in cells and km), for the message.
+std::string raster_too_large(const GlobalMap& map, const LifelongLayer* lifelong);
+
+/// Writes OUT/map/ as above (each file atomically). Throws std::runtime_error naming the file
+/// (or the folder, when the map is too large for a raster: raster_too_large()).
 void write_map(const std::filesystem::path& map_dir, const GlobalMap& map, const LifelongLayer& lifelong,
                const LifelongParams& lifelong_params, const LocalOrigin& origin);
 

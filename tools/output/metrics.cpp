@@ -92,6 +92,16 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
       q[2] = grid_quality(tile->fused);
     }
   }
+  // Tiles no frame of this run has touched yet: those of a map continued with --map (the first
+  // frame only; a run's own tiles are all made under a footprint). The totals cover the whole map.
+  if (cache_.size() < map.tile_count()) {
+    map.for_each_tile([&](const MapTile& tile) {
+      if (cache_.count(tile.coord) != 0) return;
+      const MapGrowthScope growth;
+      cache_.try_emplace(tile.coord, std::array<GridQuality, 3>{grid_quality(tile.laser), grid_quality(tile.stereo),
+                                                                 grid_quality(tile.fused)});
+    });
+  }
   std::array<QualitySums, 3> sums{};
   for (const auto& [coord, q] : cache_) {
     for (std::size_t l = 0; l < 3; ++l) sums[l].add(q[l]);

@@ -18,7 +18,8 @@
 // tiles under the frame's local-grid footprint (placed with the reference pose, one cell of margin).
 // Every merge of the frame — fused, laser-only and stereo-only — writes only cells inside that
 // footprint, so it covers the tiles of the fused MergeReport and of the two side merges (whose
-// reports the map stage does not keep). The totals are then summed over the cached tiles.
+// reports the map stage does not keep). The totals are then summed over the cached tiles; the
+// first frame also caches every tile no footprint covers (a map continued with --map).
 #pragma once
 
 #include <array>

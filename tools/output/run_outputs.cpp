@@ -28,11 +28,17 @@ void MapSaveSink::on_finish() { save(); }
 void MapSaveSink::save() {
   if (!origin_) return;  // no frame reached the map: nothing to keep
   try {
-    save_map(file_, map_.map(), map_.lifelong_layer(), MapOrigin{origin_->northing_m, origin_->easting_m});
+    const std::string warning =
+        save_map(file_, map_.map(), map_.lifelong_layer(), MapOrigin{origin_->northing_m, origin_->easting_m});
+    if (!warning.empty()) spdlog::warn("{}", warning);
     ++saves_;
+    last_failed_ = false;
   } catch (const MapFileError& e) {
-    // A sink must not throw; the previous file is intact (the save is atomic).
-    spdlog::error("{}", e.what());
+    // A sink must not throw; the previous file is intact (the save is atomic). Counted: the session
+    // fails the run when the save at the end fails (MappingSession::finish).
+    ++failures_;
+    last_failed_ = true;
+    spdlog::error("map save {} failed: {}", saves_ + failures_, e.what());
   }
 }
 

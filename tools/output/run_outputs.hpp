@@ -26,6 +26,11 @@ class MapSaveSink final : public pipeline::FrameSink {
   void on_frame(const pipeline::FrameUnit& unit) override;
   void on_finish() override;
   [[nodiscard]] int saves() const { return saves_; }
+  /// Saves that failed (each logged; the previous file is intact and the run goes on).
+  [[nodiscard]] int failures() const { return failures_; }
+  /// The last save, the one at the end, failed: the map's final state is in no file.
+  [[nodiscard]] bool final_state_unsaved() const { return last_failed_; }
+  [[nodiscard]] const std::filesystem::path& file() const { return file_; }
 
  private:
   void save();
@@ -35,6 +40,8 @@ class MapSaveSink final : public pipeline::FrameSink {
   std::optional<LocalOrigin> origin_;
   std::optional<Timestamp> last_save_;
   int saves_ = 0;
+  int failures_ = 0;
+  bool last_failed_ = false;
 };
 
 /// The sinks the config asks for, in the order they run.
@@ -42,6 +49,7 @@ class RunOutputs {
  public:
   RunOutputs(const pipeline::CoreMapStage& map, const OutputConfig& config, const std::filesystem::path& out_dir);
   [[nodiscard]] std::vector<pipeline::FrameSink*> sinks() const;
+  [[nodiscard]] const MapSaveSink& saver() const { return *saver_; }
 
  private:
   std::unique_ptr<MetricsSink> metrics_;

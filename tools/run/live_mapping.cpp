@@ -51,8 +51,12 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   sensors.poses = o.can ? SensorSetup::PoseInput::kOdometry : SensorSetup::PoseInput::kStationary;
   if (!o.can) spdlog::warn("no --can: no odometry, the vehicle is taken as standing still at the origin");
 
+  // The map is read before anything is written under OUT (see map_replay).
+  std::optional<StoredMap> stored;
+  if (o.map_file) stored = load_map(*o.map_file, cfg.grid.global);
+  if (o.manifest) output::write_run_manifest(o.out_dir, *o.manifest);
   MappingSession session(cfg, pipeline::Mode::kLive, sensors, o.out_dir);
-  if (o.map_file) session.continue_from(*o.map_file);
+  if (stored) session.continue_from(std::move(*stored), *o.map_file);
   session.start();
   StopTarget::Attachment attached = stop_target.attach(session);
   pipeline::Pipeline& p = session.pipeline();
@@ -84,8 +88,10 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
     if (can) can->stop();
     p.end_of_input();
   });
-  p.wait();
-  stopper.join();
+  {
+    const JoinOnExit join_stopper(stopper, session);  // a throwing wait() must not leave it running
+    p.wait();
+  }
   attached.release();
   session.finish();
   return 0;

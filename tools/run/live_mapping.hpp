@@ -9,6 +9,7 @@
 #include <string>
 
 #include "tools/config/config.hpp"
+#include "tools/output/run_manifest.hpp"
 
 namespace evigrid::cli {
 
@@ -19,6 +20,9 @@ struct LiveMapOptions {
   std::optional<std::string> can;     // interface (overrides can.interface)
   double duration_s = 0.0;            // 0: until a signal
   std::optional<std::filesystem::path> map_file;  // --map: continue a saved map
+  /// OUT/run.yaml and OUT/config.yaml, written once the inputs (--map above all) are loaded and
+  /// checked: a refused input leaves OUT as it was. Empty: none (the bench).
+  std::optional<output::RunManifest> manifest;
 };
 
 int map_live(const config::Config& cfg, const LiveMapOptions& options);

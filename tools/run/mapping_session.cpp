@@ -95,11 +95,12 @@ void MappingSession::add_sink(pipeline::FrameSink* sink) {
   stages_.sinks.push_back(sink);
 }
 
-void MappingSession::continue_from(const std::filesystem::path& map_file) {
+void MappingSession::continue_from(StoredMap stored, const std::filesystem::path& map_file) {
   if (pipeline_) throw std::logic_error("MappingSession: continue_from() before start()");
-  // The tiling must be the configured one (load_map refuses another); the file's origin becomes
-  // the world origin, so the new drive's poses land on the saved cells.
-  StoredMap stored = load_map(map_file, map_.params().global);
+  if (!(stored.map.params() == map_.params().global)) {
+    throw std::logic_error("MappingSession: " + map_file.string() + " was loaded with another tiling");
+  }
+  // The file's origin becomes the world origin, so the new drive's poses land on the saved cells.
   map_.map() = std::move(stored.map);
   map_.lifelong_layer() = std::move(stored.lifelong);
   track_.set_origin(LocalOrigin{stored.origin.northing_m, stored.origin.easting_m});
@@ -137,6 +138,19 @@ void MappingSession::finish() {
   output::write_map(out_dir_ / "map", map_.map(), map_.lifelong_layer(), lifelong_params_, origin);
   spdlog::info("wrote {} ({} tiles) and {}", (out_dir_ / "map").string(), map_.map().tile_count(),
                (out_dir_ / "trajectory.csv").string());
+  const output::MapSaveSink& saver = outputs_->saver();
+  if (saver.failures() > 0) {
+    spdlog::warn("{}: {} of {} map saves failed", saver.file().string(), saver.failures(),
+                 saver.failures() + saver.saves());
+  }
+  // The persistent map is what the next drive continues: a run whose final state is in no file
+  // has failed, whatever else it wrote.
+  if (saver.final_state_unsaved()) {
+    throw std::runtime_error(saver.file().string() + ": the map was not saved at the end (" +
+                             std::to_string(saver.failures()) + " of " +
+                             std::to_string(saver.failures() + saver.saves()) +
+                             " saves failed, the reason above); the mapped state is lost");
+  }
 }
 
 // --- signals ---------------------------------------------------------------------------------

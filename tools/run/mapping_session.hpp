@@ -4,12 +4,14 @@
 #pragma once
 
 #include <atomic>
+#include <exception>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <thread>
 
+#include "evigrid/map_store.hpp"
 #include "evigrid/pose_track.hpp"
 #include "evigrid/stereo_params.hpp"
 #include "evigrid/stereo_prepare.hpp"
@@ -46,10 +48,11 @@ class MappingSession {
   [[nodiscard]] pipeline::Pipeline& pipeline() { return *pipeline_; }
   /// Adds a per-frame sink before start() (the sink must outlive the session).
   void add_sink(pipeline::FrameSink* sink);
-  /// --map FILE: continue a saved map (map_store.hpp): its layers, life-long layer and clock, and its
-  /// world origin. Call before start(). Throws MapFileError naming the file (truncated, corrupt,
-  /// other tiling) or std::logic_error when poses do not come from the INS track.
-  void continue_from(const std::filesystem::path& map_file);
+  /// --map FILE: continue a saved map (map_store.hpp) that load_map() already read from `map_file`
+  /// with the configured tiling: its layers, life-long layer and clock, and its world origin. Call
+  /// before start(). The caller loads the file before it writes anything under --out (so a refused
+  /// map leaves the folder as it was) and before it builds the session (which opens the CSV files).
+  void continue_from(StoredMap stored, const std::filesystem::path& map_file);
 
   /// Starts the pipeline. Call once the sinks are added.
   void start();
@@ -96,6 +99,25 @@ class SignalWatcher {
   std::atomic<bool> done_{false};
   std::atomic<bool> signalled_{false};
   std::thread thread_;
+};
+
+/// Joins a thread that feeds `session` when it leaves scope, on every path: a std::thread destroyed
+/// unjoined is std::terminate. Leaving by an exception, it first stops the session, which releases
+/// a driver blocked on a full channel, so the exception reaches main() as an error and exit 1.
+class JoinOnExit {
+ public:
+  JoinOnExit(std::thread& thread, MappingSession& session) : thread_(thread), session_(session) {}
+  ~JoinOnExit() {
+    if (!thread_.joinable()) return;
+    if (std::uncaught_exceptions() > 0) session_.request_stop();
+    thread_.join();
+  }
+  JoinOnExit(const JoinOnExit&) = delete;
+  JoinOnExit& operator=(const JoinOnExit&) = delete;
+
+ private:
+  std::thread& thread_;
+  MappingSession& session_;
 };
 
 /// The session a SignalWatcher stops (stop_target.hpp).

@@ -2,6 +2,7 @@
 #include "tools/run/replay_mapping.hpp"
 
 #include <chrono>
+#include <stdexcept>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -47,9 +48,15 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
   if (o.speed) ro.speed = *o.speed;
   ro.yaw_rate_left_positive = cfg.poses.yaw_rate_left_positive;  // VO odometry in the track's convention
 
-  MappingSession session(cfg, pipeline::Mode::kReplay, sensors_from_calibration(log.calibration(), cfg.stereo),
-                         o.out_dir);
-  if (o.map_file) session.continue_from(*o.map_file);
+  // Everything that can refuse the run is read before anything is written under OUT: the session
+  // opens trajectory.csv and metrics.csv for writing, and a map refused after that would leave the
+  // previous run's outputs truncated.
+  std::optional<StoredMap> stored;
+  if (o.map_file) stored = load_map(*o.map_file, cfg.grid.global);
+  const SensorSetup sensors = sensors_from_calibration(log.calibration(), cfg.stereo);
+  if (o.manifest) output::write_run_manifest(o.out_dir, *o.manifest);
+  MappingSession session(cfg, pipeline::Mode::kReplay, sensors, o.out_dir);
+  if (stored) session.continue_from(std::move(*stored), *o.map_file);
   for (pipeline::FrameSink* sink : o.extra_sinks) session.add_sink(sink);
   std::unique_ptr<output::StereoDebugSink> debug_stereo;
   if (o.debug_stereo_every > 0) {
@@ -76,8 +83,11 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
     }
     session.pipeline().end_of_input();
   });
-  session.pipeline().wait();  // this thread runs graph tasks until every frame is through
-  feeder.join();
+  {
+    // Whatever wait() throws (a sink's on_finish), the feeder is stopped and joined first.
+    const JoinOnExit join_feeder(feeder, session);
+    session.pipeline().wait();  // this thread runs graph tasks until every frame is through
+  }
   if (stats != nullptr) {
     stats->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     stats->pipeline = session.pipeline().counters();
@@ -89,6 +99,22 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
   }
   attached.release();
   if (progress_out != nullptr) print_replay_counts(progress_out, log, driver.counts());
+  const pipeline::PipelineCounters counted = session.pipeline().counters();
+  if (counted.units == 0 && !signals.signalled()) {
+    // An empty map with exit 0 would pass for a mapped drive; say what the log lacked.
+    const pipeline::StreamCounters& s = counted.streams;
+    std::string why;
+    if (log.ins().empty()) {
+      why = "it has no INS fixes (" + (o.log_dir / "gps" / "ins.csv").string() + " missing or empty): no poses";
+    } else if (log.ldmrs_stamps().empty() && log.stereo_stamps().empty()) {
+      why = "it has no laser scans (ldmrs.timestamps) and no stereo pairs (stereo.timestamps)";
+    } else {
+      why = fmt::format("no frame got a pose ({} laser scans and {} stereo pairs without one; check the replay "
+                        "window and the INS fixes' time span)",
+                        s.laser.skipped, s.stereo.skipped);
+    }
+    throw std::runtime_error(o.log_dir.string() + ": no frame was mapped: " + why);
+  }
   session.finish();
   if (signals.signalled()) spdlog::info("stopped by signal after {} of {} log items", driver.processed(), driver.total());
   return 0;

@@ -11,6 +11,7 @@
 #include "drivers/replay/replay_driver.hpp"
 #include "drivers/replay/robotcar_reader.hpp"
 #include "tools/config/config.hpp"
+#include "tools/output/run_manifest.hpp"
 #include "tools/run/mapping_session.hpp"
 
 namespace evigrid::cli {
@@ -21,6 +22,9 @@ struct ReplayMapOptions {
   std::optional<bool> realtime;  // overrides replay.realtime
   std::optional<double> speed;   // overrides replay.speed
   std::optional<std::filesystem::path> map_file;  // --map: continue a saved map (issue 7)
+  /// OUT/run.yaml and OUT/config.yaml, written once the inputs (--map above all) are loaded and
+  /// checked: a refused input leaves OUT as it was. Empty: none (the bench).
+  std::optional<output::RunManifest> manifest;
   int debug_stereo_every = 0;  // --debug-stereo: every Nth stereo unit's Fig. 3 images (0: off)
   std::vector<pipeline::FrameSink*> extra_sinks;  // e.g. the latency bench's probe (outlive the call)
 };
