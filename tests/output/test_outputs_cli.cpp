@@ -270,6 +270,7 @@ TEST_F(OutputsCli, AMapRefusedForItsTilingLeavesTheOutputFolderUntouched) {
   for (const auto& [name, bytes] : before) {
     EXPECT_TRUE(after.count(name) == 1 && after.at(name) == bytes) << name << " changed";
   }
+  fs::remove_all(out);
 }
 
 TEST_F(OutputsCli, AMapThatCannotBeSavedFailsTheRunNamingTheFile) {
@@ -292,6 +293,7 @@ TEST_F(OutputsCli, AMapThatCannotBeSavedFailsTheRunNamingTheFile) {
   for (const auto& e : fs::directory_iterator(out)) {
     EXPECT_EQ(e.path().filename().string().find("map.evigmap.saving"), std::string::npos) << e.path();
   }
+  fs::remove_all(out);
 }
 
 TEST_F(OutputsCli, ALogWithoutPosesMapsNothingAndFailsSayingWhy) {
