@@ -31,6 +31,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::size_t kLoggedDiagnostics = 20;  // logged at warn level; the rest only counted
+constexpr std::string_view kStereoDir = "stereo";  // parent of stereo/left|right (robotcar-format.md)
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -204,9 +205,17 @@ void RobotcarLog::note(const std::string& message) {
   }
 }
 
+void RobotcarLog::missing(const std::string& message) {
+  // Always logged and kept, outside the rate limit: an absent stream is one line, and the reason a
+  // replay maps nothing (the RobotCar GPS/INS is a separate download).
+  missing_streams_.push_back(message);
+  if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+  spdlog::warn("replay: {}", message);
+}
+
 void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>& out, StreamStats& stats) {
   std::ifstream in(file);
-  if (!in) return;  // absent: the stream is empty
+  if (!in) return;  // absent: the stream is empty (open() reports it)
   std::string line;
   std::size_t line_no = 0;
   std::int64_t last = INT64_MIN;
@@ -337,10 +346,58 @@ void RobotcarLog::load_vo(const fs::path& file) {
   vo_stats_.read = vo_.size();
 }
 
+fs::path RobotcarLog::stereo_timestamps_file(const fs::path& folder) {
+  // The SDK's play_images.py looks for <camera>.timestamps next to the camera folders
+  // (stereo/stereo.timestamps) first, then in the log root (where the downloads put it); so do we.
+  std::error_code ec;
+  const fs::path inside = folder / kStereoDir / robotcar::kStereoTimestamps;
+  if (fs::is_regular_file(inside, ec)) return inside;
+  return folder / robotcar::kStereoTimestamps;
+}
+
+namespace {
+/// True when `dir` holds at least one file ending in `ext`.
+bool has_file_with_extension(const fs::path& dir, std::string_view ext) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().extension() == ext) return true;
+  }
+  return false;
+}
+}  // namespace
+
+void RobotcarLog::report_missing_streams(const fs::path& stereo_index) {
+  std::error_code ec;
+  const fs::path ldmrs_index = folder_ / robotcar::kLdmrsTimestamps;
+  if (!fs::exists(ldmrs_index, ec)) {
+    missing(ldmrs_index.string() + ": absent: no LD-MRS scans are replayed" +
+            (has_file_with_extension(folder_ / robotcar::kLdmrsDir, ".bin")
+                 ? std::string(" (") + std::string(robotcar::kLdmrsDir) + "/ holds .bin files, but without the index "
+                   "they have no listed time)"
+                 : std::string()));
+  }
+  if (!fs::exists(stereo_index, ec)) {
+    missing((folder_ / kStereoDir / robotcar::kStereoTimestamps).string() + " and " +
+            stereo_index.string() + ": both absent: no stereo pairs are replayed" +
+            (has_file_with_extension(folder_ / robotcar::kStereoLeftDir, ".png")
+                 ? std::string(" (") + std::string(robotcar::kStereoLeftDir) + "/ holds PNGs, but without the index "
+                   "they have no listed time)"
+                 : std::string()));
+  }
+  const fs::path ins = folder_ / robotcar::kInsCsv;
+  const fs::path vo = folder_ / robotcar::kVoCsv;
+  if (!fs::exists(ins, ec)) {
+    // vo.csv is optional beside ins.csv, so its absence alone is no warning.
+    missing(ins.string() + ": absent (the GPS/INS is a separate download): no INS poses" +
+            (fs::exists(vo, ec) ? std::string("; poses come from ") + vo.string() + " only"
+                                : std::string(" and ") + vo.string() + " absent too: no poses: nothing can be mapped"));
+  }
+}
+
 RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) throw LogError(folder.string() + ": not a folder");
-  const bool any = fs::exists(folder / robotcar::kStereoTimestamps, ec) ||
+  const bool any = fs::exists(stereo_timestamps_file(folder), ec) ||
                    fs::exists(folder / robotcar::kLdmrsTimestamps, ec) || fs::exists(folder / robotcar::kInsCsv, ec);
   if (!any) {
     throw LogError(folder.string() + ": not a RobotCar log folder (no stereo.timestamps, ldmrs.timestamps or gps/ins.csv)");
@@ -354,9 +411,11 @@ RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
   log.calibration_ = load_calibration(options.calibration_dir.empty() ? folder : options.calibration_dir,
                                      options.image_size);
   log.index_timestamps(folder / robotcar::kLdmrsTimestamps, log.ldmrs_stamps_, log.ldmrs_stats_);
-  log.index_timestamps(folder / robotcar::kStereoTimestamps, log.stereo_stamps_, log.stereo_stats_);
+  const fs::path stereo_index = stereo_timestamps_file(folder);
+  log.index_timestamps(stereo_index, log.stereo_stamps_, log.stereo_stats_);
   log.load_ins(folder / robotcar::kInsCsv);
   log.load_vo(folder / robotcar::kVoCsv);
+  log.report_missing_streams(stereo_index);
   return log;
 }
 

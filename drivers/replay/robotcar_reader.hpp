@@ -4,6 +4,9 @@
 // models/*.txt, models/*_distortion_lut.bin) from a configurable folder.
 //
 // Error policy (documented, tested in tests/drivers/replay/test_robotcar_reader.cpp):
+//  * an absent index or pose file (ldmrs.timestamps; stereo/stereo.timestamps and stereo.timestamps;
+//    gps/ins.csv): the stream is empty, and a warning naming the path and what it means is always
+//    logged and kept in missing_streams() (no poses at all when vo/vo.csv is absent too).
 //  * fatal, LogError naming the file (and line): the folder has neither stereo.timestamps,
 //    ldmrs.timestamps nor gps/ins.csv; ins.csv's header is not the 15-column one; a calibration file
 //    is missing or malformed; a LUT whose size does not match the image size.
@@ -135,6 +138,12 @@ class RobotcarLog {
   [[nodiscard]] const StreamStats& vo_stats() const { return vo_stats_; }
   /// INS gaps longer than Options::ins_gap_warn.
   [[nodiscard]] std::uint64_t ins_gaps() const { return ins_gaps_; }
+  /// One line per absent index or pose file (ldmrs.timestamps, stereo.timestamps, gps/ins.csv),
+  /// naming the path looked for and what its absence means; also in diagnostics(), always logged.
+  [[nodiscard]] const std::vector<std::string>& missing_streams() const { return missing_streams_; }
+  /// Where the stereo index is read from: stereo/stereo.timestamps when it exists (the SDK's
+  /// play_images.py looks there first), else <folder>/stereo.timestamps.
+  static std::filesystem::path stereo_timestamps_file(const std::filesystem::path& folder);
   /// "<file>:<line>: reason" (or "<file>: byte offset N: reason"), in the order found.
   [[nodiscard]] const std::vector<std::string>& diagnostics() const { return diagnostics_; }
 
@@ -144,6 +153,8 @@ class RobotcarLog {
  private:
   RobotcarLog() = default;
   void note(const std::string& message);
+  void missing(const std::string& message);
+  void report_missing_streams(const std::filesystem::path& stereo_index);
   void index_timestamps(const std::filesystem::path& file, std::vector<Timestamp>& out, StreamStats& stats);
   void load_ins(const std::filesystem::path& file);
   void load_vo(const std::filesystem::path& file);
@@ -163,6 +174,7 @@ class RobotcarLog {
   StreamStats ldmrs_stats_, stereo_stats_, ins_stats_, vo_stats_;
   std::uint64_t ins_gaps_ = 0;
   std::vector<std::string> diagnostics_;
+  std::vector<std::string> missing_streams_;
   std::size_t diagnostics_logged_ = 0;
   std::vector<unsigned char> buffer_;  // file bytes, reused between reads
   std::string folder_string_;          // folder_ as text, for data_path()

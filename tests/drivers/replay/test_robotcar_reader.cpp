@@ -287,5 +287,40 @@ TEST(RobotcarReader, ReadsVisualOdometryRows) {
   EXPECT_EQ(to_micros(log.vo()[1].destination), testing::kT0us + 62'500);
 }
 
+TEST(RobotcarReader, AbsentInsCsvIsAWarningNamingThePathAndWhatItMeans) {
+  TempDir dir("reader_noins");
+  testing::write_fixture_log(dir.path);
+  fs::remove(dir.path / "gps/ins.csv");
+  const RobotcarLog log = RobotcarLog::open(dir.path);
+  EXPECT_TRUE(log.ins().empty());
+  ASSERT_EQ(log.missing_streams().size(), 1U);
+  EXPECT_TRUE(has_diagnostic(log.missing_streams(), {(dir.path / "gps/ins.csv").string(), "absent",
+                                                    "vo/vo.csv absent too", "no poses: nothing can be mapped"}));
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {(dir.path / "gps/ins.csv").string(), "absent"}));
+}
+
+TEST(RobotcarReader, AbsentStereoIndexIsAWarningNamingBothPlacesLookedAt) {
+  TempDir dir("reader_nostereoidx");
+  testing::write_fixture_log(dir.path);
+  fs::remove(dir.path / "stereo.timestamps");
+  const RobotcarLog log = RobotcarLog::open(dir.path);
+  EXPECT_TRUE(log.stereo_stamps().empty());
+  ASSERT_EQ(log.missing_streams().size(), 1U);
+  EXPECT_TRUE(has_diagnostic(log.missing_streams(),
+                             {(dir.path / "stereo/stereo.timestamps").string(), (dir.path / "stereo.timestamps").string(),
+                              "no stereo pairs", "stereo/left/ holds PNGs"}));
+}
+
+TEST(RobotcarReader, StereoIndexInsideTheStereoFolderIsFoundAsTheSdkDoes) {
+  TempDir dir("reader_stereoidx");
+  testing::write_fixture_log(dir.path);
+  fs::rename(dir.path / "stereo.timestamps", dir.path / "stereo/stereo.timestamps");
+  RobotcarLog log = RobotcarLog::open(dir.path);
+  ASSERT_EQ(log.stereo_stamps().size(), 6U);
+  EXPECT_TRUE(log.missing_streams().empty());
+  StereoPair pair;
+  EXPECT_EQ(log.read_stereo(2, pair), ReadStatus::kOk);
+}
+
 }  // namespace
 }  // namespace evigrid::drivers::replay
