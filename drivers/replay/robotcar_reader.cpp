@@ -48,6 +48,13 @@ bool parse_int(std::string_view s, std::int64_t& out) {
   return ec == std::errc{} && ptr == s.data() + s.size();
 }
 
+/// The digit count of a zero-padded timestamp token as written (one release pads them), else 0.
+std::uint8_t written_width(std::string_view token) {
+  token = trim(token);
+  if (token.size() < 2 || token.front() != '0' || token.size() > 23) return 0;
+  return static_cast<std::uint8_t>(token.size());
+}
+
 bool parse_double(std::string_view s, double& out) {
   s = trim(s);
   if (s.empty()) return false;
@@ -213,7 +220,8 @@ void RobotcarLog::missing(const std::string& message) {
   spdlog::warn("replay: {}", message);
 }
 
-void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>& out, StreamStats& stats) {
+void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>& out, std::vector<std::uint8_t>& widths,
+                                   StreamStats& stats) {
   std::ifstream in(file);
   if (!in) return;  // absent: the stream is empty (open() reports it)
   std::string line;
@@ -239,6 +247,7 @@ void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>&
     }
     last = ts;
     out.push_back(from_micros(ts));
+    widths.push_back(written_width(tok[0]));
   }
   stats.listed = out.size();
 }
@@ -406,13 +415,14 @@ RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
   log.folder_ = folder;
   log.folder_string_ = folder.string();
   log.path_.reserve(log.folder_string_.size() + 64);  // data_path() never reallocates it
+  log.dir_.reserve(log.folder_string_.size() + 64);
   log.buffer_.reserve(std::size_t{4} << 20);  // a 1280x960 8-bit PNG is at most ~1.3 MB
   log.options_ = options;
   log.calibration_ = load_calibration(options.calibration_dir.empty() ? folder : options.calibration_dir,
                                      options.image_size);
-  log.index_timestamps(folder / robotcar::kLdmrsTimestamps, log.ldmrs_stamps_, log.ldmrs_stats_);
+  log.index_timestamps(folder / robotcar::kLdmrsTimestamps, log.ldmrs_stamps_, log.ldmrs_widths_, log.ldmrs_stats_);
   const fs::path stereo_index = stereo_timestamps_file(folder);
-  log.index_timestamps(stereo_index, log.stereo_stamps_, log.stereo_stats_);
+  log.index_timestamps(stereo_index, log.stereo_stamps_, log.stereo_widths_, log.stereo_stats_);
   log.load_ins(folder / robotcar::kInsCsv);
   log.load_vo(folder / robotcar::kVoCsv);
   log.report_missing_streams(stereo_index);
@@ -443,25 +453,54 @@ std::optional<Timestamp> RobotcarLog::last_stamp() const {
 
 // --- reading samples ------------------------------------------------------------------------------
 
+namespace {
+bool absent(const std::string& file) {
+  struct stat st {};
+  return ::stat(file.c_str(), &st) != 0 && errno == ENOENT;
+}
+
+/// <dir>/<stamp><ext> into `path` (its capacity reused): the stamp zero-padded to `width` digits as
+/// the index wrote it (play_images.py names files by the token as written); when that file is absent
+/// but the integer form exists (build_pointcloud.py uses str(int(token))), the integer form.
+void sample_path(std::string& path, std::string_view dir_prefix, Timestamp t, std::uint8_t width,
+                 std::string_view ext) {
+  path.assign(dir_prefix);
+  char digits[24];
+  const auto r = std::to_chars(digits, digits + sizeof(digits), to_micros(t));
+  const auto n = static_cast<std::size_t>(r.ptr - digits);
+  const std::size_t stamp_at = path.size();
+  const std::size_t w = width;
+  const std::size_t pad = w > n ? w - n : 0;
+  path.append(pad, '0');
+  path.append(digits, r.ptr);
+  path += ext;
+  if (pad == 0 || !absent(path)) return;  // unpadded (the usual case): no extra system call
+  path.erase(stamp_at, pad);
+  if (absent(path)) path.insert(stamp_at, pad, '0');  // neither exists: report the name as listed
+}
+}  // namespace
+
 fs::path RobotcarLog::ldmrs_file(std::size_t index) const {
-  return folder_ / robotcar::kLdmrsDir / (std::to_string(to_micros(ldmrs_stamps_.at(index))) + ".bin");
+  std::string p;
+  sample_path(p, (folder_ / robotcar::kLdmrsDir).string() + "/", ldmrs_stamps_.at(index), ldmrs_widths_.at(index),
+              ".bin");
+  return p;
 }
 
 fs::path RobotcarLog::stereo_file(std::size_t index, bool right) const {
-  return folder_ / (right ? robotcar::kStereoRightDir : robotcar::kStereoLeftDir) /
-         (std::to_string(to_micros(stereo_stamps_.at(index))) + ".png");
+  std::string p;
+  sample_path(p, (folder_ / (right ? robotcar::kStereoRightDir : robotcar::kStereoLeftDir)).string() + "/",
+              stereo_stamps_.at(index), stereo_widths_.at(index), ".png");
+  return p;
 }
 
-void RobotcarLog::data_path(std::string_view dir, Timestamp t, std::string_view ext) {
-  // Into a buffer reserved at open(): building a fs::path per frame would allocate.
-  path_.assign(folder_string_);
-  path_ += '/';
-  path_ += dir;
-  path_ += '/';
-  char digits[24];
-  const auto r = std::to_chars(digits, digits + sizeof(digits), to_micros(t));
-  path_.append(digits, r.ptr);
-  path_ += ext;
+void RobotcarLog::data_path(std::string_view dir, Timestamp t, std::uint8_t width, std::string_view ext) {
+  // Into buffers reserved at open(): building a fs::path per frame would allocate.
+  dir_.assign(folder_string_);
+  dir_ += '/';
+  dir_ += dir;
+  dir_ += '/';
+  sample_path(path_, dir_, t, width, ext);
 }
 
 namespace {
@@ -503,7 +542,7 @@ bool RobotcarLog::read_file(const std::string& file, std::string& why, bool& mis
 }
 
 ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::string* why_out) {
-  data_path(robotcar::kLdmrsDir, ldmrs_stamps_.at(index), ".bin");
+  data_path(robotcar::kLdmrsDir, ldmrs_stamps_.at(index), ldmrs_widths_.at(index), ".bin");
   const std::string& file = path_;
   std::string why;
   bool missing = false;
@@ -735,9 +774,9 @@ ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::str
   std::string why;
   ReadStatus status = ReadStatus::kOk;
   if (!side_) side_ = std::unique_ptr<SideDecoder, void (*)(SideDecoder*)>(new SideDecoder, &destroy_side);
-  data_path(robotcar::kStereoRightDir, stereo_stamps_.at(index), ".png");
+  data_path(robotcar::kStereoRightDir, stereo_stamps_.at(index), stereo_widths_.at(index), ".png");
   side_->start(path_, out.right);
-  data_path(robotcar::kStereoLeftDir, stereo_stamps_.at(index), ".png");
+  data_path(robotcar::kStereoLeftDir, stereo_stamps_.at(index), stereo_widths_.at(index), ".png");
   bool missing = false;
   if (!read_file(path_, why, missing)) {
     status = missing ? ReadStatus::kMissing : ReadStatus::kBad;

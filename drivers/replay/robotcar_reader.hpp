@@ -13,7 +13,9 @@
 //  * counted skips, each logged (rate limited) and kept in diagnostics() as "<file>:<line>: why":
 //    - index lines that do not parse, or whose timestamp does not increase strictly
 //      (`skipped_lines`), in .timestamps, ins.csv and vo.csv;
-//    - a listed sample whose file is absent (chunk not downloaded): `skipped_missing`;
+//    - a listed sample whose file is absent (chunk not downloaded): `skipped_missing`; a file is
+//      looked for under the stamp as written in the index (zero-padded in one release), then under
+//      its integer form;
 //    - a .bin whose size is not a multiple of 24 bytes ("<file>: byte offset N: ..."), a PNG that
 //      is truncated or does not decode, left/right of different sizes: `skipped_bad`.
 //  * INS gaps: consecutive ins.csv rows further apart than Options::ins_gap_warn are reported
@@ -155,11 +157,13 @@ class RobotcarLog {
   void note(const std::string& message);
   void missing(const std::string& message);
   void report_missing_streams(const std::filesystem::path& stereo_index);
-  void index_timestamps(const std::filesystem::path& file, std::vector<Timestamp>& out, StreamStats& stats);
+  void index_timestamps(const std::filesystem::path& file, std::vector<Timestamp>& out,
+                        std::vector<std::uint8_t>& widths, StreamStats& stats);
   void load_ins(const std::filesystem::path& file);
   void load_vo(const std::filesystem::path& file);
-  /// path_ = <folder>/<dir>/<stamp in µs><ext>, without allocating.
-  void data_path(std::string_view dir, Timestamp t, std::string_view ext);
+  /// path_ = <folder>/<dir>/<stamp in µs, zero-padded to `width` as listed><ext>, without allocating;
+  /// the unpadded name when only that file exists.
+  void data_path(std::string_view dir, Timestamp t, std::uint8_t width, std::string_view ext);
   bool read_file(const std::string& file, std::string& why, bool& missing);
   /// Decodes the PNG in buffer_ (read from `file`) into `into` with libpng.
   bool decode_png(const std::string& file, cv::Mat& into, std::string& why);
@@ -169,6 +173,8 @@ class RobotcarLog {
   Calibration calibration_;
   std::vector<Timestamp> ldmrs_stamps_;
   std::vector<Timestamp> stereo_stamps_;
+  // Digits of each stamp as the index wrote it when zero-padded (one release pads them), else 0.
+  std::vector<std::uint8_t> ldmrs_widths_, stereo_widths_;
   std::vector<InsPose> ins_;
   std::vector<VoRow> vo_;
   StreamStats ldmrs_stats_, stereo_stats_, ins_stats_, vo_stats_;
@@ -179,6 +185,7 @@ class RobotcarLog {
   std::vector<unsigned char> buffer_;  // file bytes, reused between reads
   std::string folder_string_;          // folder_ as text, for data_path()
   std::string path_;                   // the data file being read (capacity reserved at open)
+  std::string dir_;                    // its folder, for data_path()
   static constexpr std::size_t kPngArenaBytes = 512 * 1024;  // libpng + zlib state of one image (~50 KB)
   std::vector<unsigned char> png_arena_;
   std::uint64_t png_arena_overflows_ = 0;  // libpng requests beyond the arena (served by malloc)

@@ -322,5 +322,39 @@ TEST(RobotcarReader, StereoIndexInsideTheStereoFolderIsFoundAsTheSdkDoes) {
   EXPECT_EQ(log.read_stereo(2, pair), ReadStatus::kOk);
 }
 
+TEST(RobotcarReader, ZeroPaddedStampsFindFilesAsWrittenOrUnderTheIntegerName) {
+  TempDir dir("reader_padded");
+  testing::write_fixture_log(dir.path);
+  // One release zero-pads the stamps. Scan 1 and pair 2 are stored under the padded name (as
+  // play_images.py would look for them), the others under the integer one (build_pointcloud.py).
+  std::string ldmrs, stereo;
+  for (int k = 0; k < 5; ++k) ldmrs += "0" + std::to_string(testing::fixture_scan_us(k)) + " 1\n";
+  for (int k = 0; k < 6; ++k) stereo += "00" + std::to_string(testing::fixture_pair_us(k)) + " 1\n";
+  testing::write_text(dir.path / "ldmrs.timestamps", ldmrs);
+  testing::write_text(dir.path / "stereo.timestamps", stereo);
+  const std::string scan1 = std::to_string(testing::fixture_scan_us(1));
+  fs::rename(dir.path / "ldmrs" / (scan1 + ".bin"), dir.path / "ldmrs" / ("0" + scan1 + ".bin"));
+  const std::string pair2 = std::to_string(testing::fixture_pair_us(2));
+  for (const char* side : {"left", "right"}) {
+    fs::rename(dir.path / "stereo" / side / (pair2 + ".png"), dir.path / "stereo" / side / ("00" + pair2 + ".png"));
+  }
+  RobotcarLog log = RobotcarLog::open(dir.path);
+  ASSERT_EQ(log.ldmrs_stamps().size(), 5U);
+  EXPECT_EQ(to_micros(log.ldmrs_stamps()[1]), testing::fixture_scan_us(1));
+  LaserScan scan;
+  for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(log.read_ldmrs(k, scan), ReadStatus::kOk) << k;
+  StereoPair pair;
+  for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(log.read_stereo(k, pair), ReadStatus::kOk) << k;
+  EXPECT_EQ(cv::countNonZero(pair.left != testing::fixture_image(5, false)), 0);
+  EXPECT_EQ(log.ldmrs_file(1).filename().string(), "0" + scan1 + ".bin");
+  EXPECT_EQ(log.ldmrs_file(2).filename().string(), std::to_string(testing::fixture_scan_us(2)) + ".bin");
+  EXPECT_TRUE(log.diagnostics().empty());
+  // Absent under both names: reported under the name as listed.
+  fs::remove(dir.path / "ldmrs" / ("0" + scan1 + ".bin"));
+  std::string why;
+  EXPECT_EQ(log.read_ldmrs(1, scan, &why), ReadStatus::kMissing);
+  EXPECT_NE(why.find("/0" + scan1 + ".bin"), std::string::npos) << why;
+}
+
 }  // namespace
 }  // namespace evigrid::drivers::replay
