@@ -201,6 +201,21 @@ Calibration load_calibration(const fs::path& folder, cv::Size image_size) {
 
 // --- indexing -------------------------------------------------------------------------------------
 
+namespace {
+/// Why row i of a table whose stamps must increase strictly is dropped (nullptr: kept), given the
+/// last kept stamp. A row at or before the last kept one goes; so does a row later than the two
+/// rows after it while the next one is after the last kept row: a single stamp that jumped ahead (a
+/// typo, a clock glitch) then costs that row only, not every row up to the time it jumped to. The
+/// rows of a table (unlike index lines) carry their values, so a misplaced row is dropped, not moved.
+const char* order_fault(const std::vector<std::int64_t>& ts, std::size_t i, std::int64_t last) {
+  if (ts[i] <= last) return "does not increase";
+  if (i + 1 < ts.size() && ts[i + 1] < ts[i] && ts[i + 1] > last && (i + 2 >= ts.size() || ts[i + 2] < ts[i])) {
+    return "jumps ahead of the rows after it";
+  }
+  return nullptr;
+}
+}  // namespace
+
 void RobotcarLog::note(const std::string& message) {
   if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
   static_assert(kLoggedDiagnostics > 0);
@@ -226,7 +241,14 @@ void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>&
   if (!in) return;  // absent: the stream is empty (open() reports it)
   std::string line;
   std::size_t line_no = 0;
-  std::int64_t last = INT64_MIN;
+  struct Entry {
+    std::int64_t ts;
+    std::size_t line;
+    std::uint8_t width;
+  };
+  std::vector<Entry> entries;
+  std::int64_t latest = INT64_MIN;
+  std::size_t latest_line = 0;
   while (std::getline(in, line)) {
     ++line_no;
     if (trim(line).empty()) continue;
@@ -239,15 +261,31 @@ void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>&
            "': line skipped");
       continue;
     }
-    if (ts <= last) {
+    if (ts < latest) {
+      ++stats.reordered;
+      note(loc(file, line_no) + ": timestamp " + std::to_string(ts) + " is listed after a later one (line " +
+           std::to_string(latest_line) + ": " + std::to_string(latest) + "): put in its place");
+    } else if (ts > latest) {
+      latest = ts;
+      latest_line = line_no;
+    }
+    entries.push_back(Entry{ts, line_no, written_width(tok[0])});
+  }
+  // A data file is named by its stamp, so a line listed out of order (a swapped pair, a stamp that
+  // jumped ahead) still names its sample: sort instead of refusing the lines after it. Stable, so
+  // of equal stamps the first listed is kept.
+  std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.ts < b.ts; });
+  std::size_t kept_line = 0;
+  for (const Entry& e : entries) {
+    if (!out.empty() && to_micros(out.back()) == e.ts) {
       ++stats.skipped_lines;
-      note(loc(file, line_no) + ": timestamp " + std::to_string(ts) + " does not increase (previous " +
-           std::to_string(last) + "): line skipped");
+      note(loc(file, e.line) + ": timestamp " + std::to_string(e.ts) + " repeats line " + std::to_string(kept_line) +
+           ": line skipped");
       continue;
     }
-    last = ts;
-    out.push_back(from_micros(ts));
-    widths.push_back(written_width(tok[0]));
+    kept_line = e.line;
+    out.push_back(from_micros(e.ts));
+    widths.push_back(e.width);
   }
   stats.listed = out.size();
 }
@@ -260,8 +298,9 @@ void RobotcarLog::load_ins(const fs::path& file) {
   if (!std::getline(in, line) || trim(line) != robotcar::kInsHeader) {
     throw LogError(loc(file, 1) + ": expected the 15-column header '" + std::string(robotcar::kInsHeader) + "'");
   }
-  std::int64_t last = INT64_MIN;
-  std::size_t last_line = 0;
+  std::vector<std::int64_t> stamps;  // of the rows that parse, in file order
+  std::vector<std::size_t> lines;
+  std::vector<InsPose> rows;
   std::string_view f[robotcar::kInsColumns + 1];
   while (std::getline(in, line)) {
     ++line_no;
@@ -293,21 +332,8 @@ void RobotcarLog::load_ins(const fs::path& file) {
       bad("column " + std::to_string(bad_col + 1) + " ('" + std::string(trim(f[bad_col])) + "') is not a number");
       continue;
     }
-    if (ts <= last) {
-      bad("timestamp " + std::to_string(ts) + " does not increase (previous " + std::to_string(last) + ")");
-      continue;
-    }
-    if (last != INT64_MIN && Micros{ts - last} > options_.ins_gap_warn) {
-      ++ins_gaps_;
-      note(file.string() + ":" + std::to_string(last_line) + "-" + std::to_string(line_no) + ": INS gap of " +
-           std::to_string(static_cast<double>(ts - last) * 1e-6) + " s (rows kept; no pose inside the gap "
-           "beyond poses.max_gap)");
-    }
-    last = ts;
-    last_line = line_no;
     InsPose p;
     p.stamp = from_micros(ts);
-    p.seq = ins_.size();
     p.solution_good = trim(f[1]) == robotcar::kInsSolutionGood;
     p.northing_m = v[5];
     p.easting_m = v[6];
@@ -318,7 +344,30 @@ void RobotcarLog::load_ins(const fs::path& file) {
     p.roll_rad = v[12];
     p.pitch_rad = v[13];
     p.yaw_rad = v[14];
-    ins_.push_back(p);
+    stamps.push_back(ts);
+    lines.push_back(line_no);
+    rows.push_back(p);
+  }
+  std::int64_t last = INT64_MIN;
+  std::size_t last_line = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::int64_t ts = stamps[i];
+    if (const char* fault = order_fault(stamps, i, last)) {
+      ++ins_stats_.skipped_lines;
+      note(loc(file, lines[i]) + ": timestamp " + std::to_string(ts) + " " + fault + " (last kept: line " +
+           std::to_string(last_line) + ", " + std::to_string(last) + "): row skipped");
+      continue;
+    }
+    if (last != INT64_MIN && Micros{ts - last} > options_.ins_gap_warn) {
+      ++ins_gaps_;
+      note(file.string() + ":" + std::to_string(last_line) + "-" + std::to_string(lines[i]) + ": INS gap of " +
+           std::to_string(static_cast<double>(ts - last) * 1e-6) + " s (rows kept; no pose inside the gap "
+           "beyond poses.max_gap)");
+    }
+    last = ts;
+    last_line = lines[i];
+    rows[i].seq = ins_.size();
+    ins_.push_back(rows[i]);
   }
   ins_stats_.listed = ins_.size();
   ins_stats_.read = ins_.size();
@@ -331,7 +380,9 @@ void RobotcarLog::load_vo(const fs::path& file) {
   std::size_t line_no = 1;
   std::getline(in, line);  // header (its spelling varies between releases; not checked)
   std::string_view f[robotcar::kVoColumns + 1];
-  std::int64_t last = INT64_MIN;
+  std::vector<std::int64_t> stamps;  // sources of the rows that parse, in file order
+  std::vector<std::size_t> lines;
+  std::vector<VoRow> rows;
   while (std::getline(in, line)) {
     ++line_no;
     const std::string_view row = trim(line);
@@ -342,14 +393,27 @@ void RobotcarLog::load_vo(const fs::path& file) {
     bool ok = split(row, ',', f, robotcar::kVoColumns) == static_cast<std::size_t>(robotcar::kVoColumns) &&
               parse_int(f[0], src) && parse_int(f[1], dst);
     for (int c = 0; ok && c < 6; ++c) ok = parse_double(f[c + 2], v[c]);
-    if (!ok || src <= last) {
+    if (!ok) {
       ++vo_stats_.skipped_lines;
-      note(loc(file, line_no) + (ok ? ": source timestamp does not increase" : ": malformed row (8 columns expected)") +
-           ": row skipped");
+      note(loc(file, line_no) + ": malformed row (8 columns expected): row skipped");
       continue;
     }
-    last = src;
-    vo_.push_back(VoRow{from_micros(src), from_micros(dst), robotcar::XyzRpy{v[0], v[1], v[2], v[3], v[4], v[5]}});
+    stamps.push_back(src);
+    lines.push_back(line_no);
+    rows.push_back(VoRow{from_micros(src), from_micros(dst), robotcar::XyzRpy{v[0], v[1], v[2], v[3], v[4], v[5]}});
+  }
+  std::int64_t last = INT64_MIN;
+  std::size_t last_line = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (const char* fault = order_fault(stamps, i, last)) {
+      ++vo_stats_.skipped_lines;
+      note(loc(file, lines[i]) + ": source timestamp " + std::to_string(stamps[i]) + " " + fault + " (last kept: line " +
+           std::to_string(last_line) + "): row skipped");
+      continue;
+    }
+    last = stamps[i];
+    last_line = lines[i];
+    vo_.push_back(rows[i]);
   }
   vo_stats_.listed = vo_.size();
   vo_stats_.read = vo_.size();

@@ -11,8 +11,11 @@
 //    ldmrs.timestamps nor gps/ins.csv; ins.csv's header is not the 15-column one; a calibration file
 //    is missing or malformed; a LUT whose size does not match the image size.
 //  * counted skips, each logged (rate limited) and kept in diagnostics() as "<file>:<line>: why":
-//    - index lines that do not parse, or whose timestamp does not increase strictly
-//      (`skipped_lines`), in .timestamps, ins.csv and vo.csv;
+//    - index lines that do not parse (`skipped_lines`), in .timestamps, ins.csv and vo.csv;
+//    - order: a .timestamps line listed out of order still names its file, so the index is sorted
+//      (stable) and each such line reported (`reordered`); a repeated stamp is skipped. In ins.csv
+//      and vo.csv a row at or before the last kept one is skipped, and so is a row whose stamp is
+//      later than both rows after it (a single stamp that jumped ahead costs that row only);
 //    - a listed sample whose file is absent (chunk not downloaded): `skipped_missing`; a file is
 //      looked for under the stamp as written in the index (zero-padded in one release), then under
 //      its integer form;
@@ -86,7 +89,8 @@ struct VoRow {
 /// Counts per stream.
 struct StreamStats {
   std::uint64_t listed = 0;           // samples in the index (after skipped lines)
-  std::uint64_t skipped_lines = 0;    // index lines refused (unparsable, not increasing)
+  std::uint64_t skipped_lines = 0;    // index lines refused (unparsable, repeated, out of order in a table)
+  std::uint64_t reordered = 0;        // .timestamps lines listed out of order, put in their place (kept)
   std::uint64_t skipped_missing = 0;  // listed, file absent
   std::uint64_t skipped_bad = 0;      // file present but corrupt
   std::uint64_t read = 0;             // read successfully

@@ -120,23 +120,61 @@ TEST(RobotcarReader, TruncatedPngIsSkippedNamingTheFile) {
   EXPECT_TRUE(has_diagnostic(log.diagnostics(), {garbage.string(), "PNG"}));
 }
 
-TEST(RobotcarReader, NonMonotonicTimestampLinesAreSkippedNamingFileAndLine) {
+TEST(RobotcarReader, OutOfOrderTimestampLinesAreSortedRepeatsAndJunkSkippedNamingFileAndLine) {
   TempDir dir("reader_order");
   testing::write_fixture_log(dir.path);
-  // Line 3 goes back in time, line 4 repeats line 2, line 6 is not a number.
+  // Line 3 goes back in time (lines 2 and 3 swapped), line 4 repeats line 2, line 6 is not a number.
   const auto t = [](int k) { return std::to_string(testing::fixture_scan_us(k)); };
   testing::write_text(dir.path / "ldmrs.timestamps",
                       t(0) + " 1\n" + t(2) + " 1\n" + t(1) + " 1\n" + t(2) + " 1\n" + t(3) + " 1\nabc 1\n" + t(4) +
                           " 1\n");
   RobotcarLog log = RobotcarLog::open(dir.path);
-  ASSERT_EQ(log.ldmrs_stamps().size(), 4U);
-  EXPECT_EQ(to_micros(log.ldmrs_stamps()[1]), testing::fixture_scan_us(2));
-  EXPECT_EQ(to_micros(log.ldmrs_stamps()[2]), testing::fixture_scan_us(3));
-  EXPECT_EQ(log.ldmrs_stats().skipped_lines, 3U);
+  ASSERT_EQ(log.ldmrs_stamps().size(), 5U) << "every sample listed once is kept, in time order";
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(to_micros(log.ldmrs_stamps()[static_cast<std::size_t>(k)]), testing::fixture_scan_us(k));
+  EXPECT_EQ(log.ldmrs_stats().skipped_lines, 2U);
+  EXPECT_EQ(log.ldmrs_stats().reordered, 1U);
   const std::string f = (dir.path / "ldmrs.timestamps").string();
-  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {f + ":3:", "does not increase"}));
-  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {f + ":4:", "does not increase"}));
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {f + ":3:", "listed after a later one (line 2", "put in its place"}));
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {f + ":4:", "repeats line 2"}));
   EXPECT_TRUE(has_diagnostic(log.diagnostics(), {f + ":6:", "expected '<timestamp> <chunk>'"}));
+}
+
+TEST(RobotcarReader, SwappedStereoLinesLoseNoFrame) {
+  TempDir dir("reader_swap");
+  testing::write_fixture_log(dir.path);
+  const auto t = [](int k) { return std::to_string(testing::fixture_pair_us(k)) + " 1\n"; };
+  testing::write_text(dir.path / "stereo.timestamps", t(0) + t(1) + t(3) + t(2) + t(4) + t(5));
+  RobotcarLog log = RobotcarLog::open(dir.path);
+  ASSERT_EQ(log.stereo_stamps().size(), 6U);
+  EXPECT_EQ(to_micros(log.stereo_stamps()[2]), testing::fixture_pair_us(2));
+  EXPECT_EQ(to_micros(log.stereo_stamps()[3]), testing::fixture_pair_us(3));
+  EXPECT_EQ(log.stereo_stats().skipped_lines, 0U);
+  EXPECT_EQ(log.stereo_stats().reordered, 1U);
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {(dir.path / "stereo.timestamps").string() + ":4:", "put in its place"}));
+  StereoPair pair;
+  for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(log.read_stereo(k, pair), ReadStatus::kOk) << k;
+}
+
+TEST(RobotcarReader, OneInsStampThatJumpsAheadCostsThatRowOnly) {
+  TempDir dir("reader_jump");
+  testing::write_fixture_log(dir.path, {.ins_rows = 200});
+  const fs::path ins = dir.path / "gps/ins.csv";
+  std::istringstream in(testing::read_text(ins));
+  std::string text, line;
+  for (int line_no = 1; std::getline(in, line); ++line_no) {
+    if (line_no == 4) {  // fixture row 3, +2 s
+      const std::size_t comma = line.find(',');
+      line = std::to_string(std::stoll(line.substr(0, comma)) + 2'000'000) + line.substr(comma);
+    }
+    text += line + "\n";
+  }
+  testing::write_text(ins, text);
+  const RobotcarLog log = RobotcarLog::open(dir.path);
+  EXPECT_EQ(log.ins().size(), 199U);
+  EXPECT_EQ(log.ins_stats().skipped_lines, 1U);
+  EXPECT_EQ(log.ins_gaps(), 0U);
+  EXPECT_EQ(log.ins()[3].stamp, testing::fixture_ins(4).stamp);
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {ins.string() + ":4:", "jumps ahead", "row skipped"}));
 }
 
 TEST(RobotcarReader, MalformedInsRowsAreSkippedNamingFileAndLine) {
