@@ -27,7 +27,7 @@ ReplayPassResult run_reading_pass(drivers::replay::RobotcarLog& log, const drive
                                   std::FILE* progress_out, bool tty);
 
 /// The counts table: per stream listed / published / missing / corrupt / refused index lines, plus
-/// INS gaps and the first diagnostics of the reader.
+/// INS gaps, and per stream each kind of fault with its count and first occurrence.
 void print_replay_counts(std::FILE* out, const drivers::replay::RobotcarLog& log,
                          const drivers::replay::ReplayCounts& counts);
 

@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::size_t kLoggedDiagnostics = 20;  // logged at warn level; the rest only counted
+constexpr std::size_t kLoggedDiagnostics = 20;  // per stream, logged at warn level; the rest only counted
 constexpr std::string_view kStereoDir = "stereo";  // parent of stereo/left|right (robotcar-format.md)
 
 std::string_view trim(std::string_view s) {
@@ -216,26 +216,65 @@ const char* order_fault(const std::vector<std::int64_t>& ts, std::size_t i, std:
 }
 }  // namespace
 
-void RobotcarLog::note(const std::string& message) {
+const char* to_string(LogStream s) {
+  switch (s) {
+    case LogStream::kLdmrs: return "ldmrs";
+    case LogStream::kStereo: return "stereo";
+    case LogStream::kIns: return "ins";
+    case LogStream::kVo: return "vo";
+  }
+  return "?";
+}
+
+bool RobotcarLog::tally(LogStream s, std::string_view kind, const std::string& message) {
+  for (FaultKind& f : faults_) {
+    if (f.stream == s && f.kind == kind) {
+      ++f.count;
+      return false;
+    }
+  }
+  faults_.push_back(FaultKind{s, std::string(kind), 1, message});
+  return true;
+}
+
+void RobotcarLog::note(LogStream s, std::string_view kind, const std::string& message) {
+  tally(s, kind, message);
   if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+  // One budget per stream: a flood of bad index lines must not hide the first fault of another
+  // stream (fault_summary() keeps the first of each kind anyway).
   static_assert(kLoggedDiagnostics > 0);
-  if (diagnostics_logged_ < kLoggedDiagnostics) {
+  std::size_t& logged = logged_[static_cast<std::size_t>(s)];
+  if (logged < kLoggedDiagnostics) {
     spdlog::warn("replay: {}", message);
-    if (++diagnostics_logged_ == kLoggedDiagnostics) {
-      spdlog::warn("replay: further faults are counted but not logged");
+    if (++logged == kLoggedDiagnostics) {
+      spdlog::warn("replay: further {} faults are counted but not logged (summary at the end)", to_string(s));
     }
   }
 }
 
-void RobotcarLog::missing(const std::string& message) {
+void RobotcarLog::missing(LogStream s, const std::string& message) {
   // Always logged and kept, outside the rate limit: an absent stream is one line, and the reason a
   // replay maps nothing (the RobotCar GPS/INS is a separate download).
+  tally(s, "file absent", message);
   missing_streams_.push_back(message);
   if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
   spdlog::warn("replay: {}", message);
 }
 
-void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>& out, std::vector<std::uint8_t>& widths,
+void RobotcarLog::missing_sample(LogStream s, std::uint32_t chunk, const std::string& why) {
+  // As the SDK does, once per download chunk that is absent, not once per file; the summary
+  // counts the files.
+  const std::string kind = chunk == 0 ? std::string("listed but absent (no chunk number)")
+                                      : "chunk " + std::to_string(chunk) + " not found";
+  if (tally(s, kind, why)) {
+    const std::string message = kind + " (first: " + why + ")";
+    if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+    spdlog::warn("replay: {}: {}", to_string(s), message);
+  }
+}
+
+void RobotcarLog::index_timestamps(LogStream stream, const fs::path& file, std::vector<Timestamp>& out,
+                                   std::vector<std::uint8_t>& widths, std::vector<std::uint32_t>& chunks,
                                    StreamStats& stats) {
   std::ifstream in(file);
   if (!in) return;  // absent: the stream is empty (open() reports it)
@@ -245,6 +284,7 @@ void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>&
     std::int64_t ts;
     std::size_t line;
     std::uint8_t width;
+    std::uint32_t chunk;
   };
   std::vector<Entry> entries;
   std::int64_t latest = INT64_MIN;
@@ -257,19 +297,20 @@ void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>&
     std::int64_t chunk = 0;
     if (tok.empty() || tok.size() > 2 || !parse_int(tok[0], ts) || (tok.size() == 2 && !parse_int(tok[1], chunk))) {
       ++stats.skipped_lines;
-      note(loc(file, line_no) + ": expected '<timestamp> <chunk>', got '" + std::string(trim(line)) +
+      note(stream, "unparsable line", loc(file, line_no) + ": expected '<timestamp> <chunk>', got '" + std::string(trim(line)) +
            "': line skipped");
       continue;
     }
     if (ts < latest) {
       ++stats.reordered;
-      note(loc(file, line_no) + ": timestamp " + std::to_string(ts) + " is listed after a later one (line " +
+      note(stream, "listed out of order", loc(file, line_no) + ": timestamp " + std::to_string(ts) + " is listed after a later one (line " +
            std::to_string(latest_line) + ": " + std::to_string(latest) + "): put in its place");
     } else if (ts > latest) {
       latest = ts;
       latest_line = line_no;
     }
-    entries.push_back(Entry{ts, line_no, written_width(tok[0])});
+    const auto chunk_no = chunk > 0 && chunk <= INT32_MAX ? static_cast<std::uint32_t>(chunk) : 0U;
+    entries.push_back(Entry{ts, line_no, written_width(tok[0]), chunk_no});
   }
   // A data file is named by its stamp, so a line listed out of order (a swapped pair, a stamp that
   // jumped ahead) still names its sample: sort instead of refusing the lines after it. Stable, so
@@ -279,13 +320,14 @@ void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>&
   for (const Entry& e : entries) {
     if (!out.empty() && to_micros(out.back()) == e.ts) {
       ++stats.skipped_lines;
-      note(loc(file, e.line) + ": timestamp " + std::to_string(e.ts) + " repeats line " + std::to_string(kept_line) +
+      note(stream, "repeated stamp", loc(file, e.line) + ": timestamp " + std::to_string(e.ts) + " repeats line " + std::to_string(kept_line) +
            ": line skipped");
       continue;
     }
     kept_line = e.line;
     out.push_back(from_micros(e.ts));
     widths.push_back(e.width);
+    chunks.push_back(e.chunk);
   }
   stats.listed = out.size();
 }
@@ -309,7 +351,7 @@ void RobotcarLog::load_ins(const fs::path& file) {
     const std::size_t n = split(row, ',', f, robotcar::kInsColumns);
     const auto bad = [&](const std::string& why) {
       ++ins_stats_.skipped_lines;
-      note(loc(file, line_no) + ": " + why + ": row skipped");
+      note(LogStream::kIns, "bad row", loc(file, line_no) + ": " + why + ": row skipped");
     };
     if (n != static_cast<std::size_t>(robotcar::kInsColumns)) {
       bad("expected 15 columns, found " + (n > static_cast<std::size_t>(robotcar::kInsColumns)
@@ -354,13 +396,13 @@ void RobotcarLog::load_ins(const fs::path& file) {
     const std::int64_t ts = stamps[i];
     if (const char* fault = order_fault(stamps, i, last)) {
       ++ins_stats_.skipped_lines;
-      note(loc(file, lines[i]) + ": timestamp " + std::to_string(ts) + " " + fault + " (last kept: line " +
+      note(LogStream::kIns, "out of order", loc(file, lines[i]) + ": timestamp " + std::to_string(ts) + " " + fault + " (last kept: line " +
            std::to_string(last_line) + ", " + std::to_string(last) + "): row skipped");
       continue;
     }
     if (last != INT64_MIN && Micros{ts - last} > options_.ins_gap_warn) {
       ++ins_gaps_;
-      note(file.string() + ":" + std::to_string(last_line) + "-" + std::to_string(lines[i]) + ": INS gap of " +
+      note(LogStream::kIns, "INS gap", file.string() + ":" + std::to_string(last_line) + "-" + std::to_string(lines[i]) + ": INS gap of " +
            std::to_string(static_cast<double>(ts - last) * 1e-6) + " s (rows kept; no pose inside the gap "
            "beyond poses.max_gap)");
     }
@@ -395,7 +437,7 @@ void RobotcarLog::load_vo(const fs::path& file) {
     for (int c = 0; ok && c < 6; ++c) ok = parse_double(f[c + 2], v[c]);
     if (!ok) {
       ++vo_stats_.skipped_lines;
-      note(loc(file, line_no) + ": malformed row (8 columns expected): row skipped");
+      note(LogStream::kVo, "bad row", loc(file, line_no) + ": malformed row (8 columns expected): row skipped");
       continue;
     }
     stamps.push_back(src);
@@ -407,7 +449,7 @@ void RobotcarLog::load_vo(const fs::path& file) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (const char* fault = order_fault(stamps, i, last)) {
       ++vo_stats_.skipped_lines;
-      note(loc(file, lines[i]) + ": source timestamp " + std::to_string(stamps[i]) + " " + fault + " (last kept: line " +
+      note(LogStream::kVo, "out of order", loc(file, lines[i]) + ": source timestamp " + std::to_string(stamps[i]) + " " + fault + " (last kept: line " +
            std::to_string(last_line) + "): row skipped");
       continue;
     }
@@ -443,14 +485,14 @@ void RobotcarLog::report_missing_streams(const fs::path& stereo_index) {
   std::error_code ec;
   const fs::path ldmrs_index = folder_ / robotcar::kLdmrsTimestamps;
   if (!fs::exists(ldmrs_index, ec)) {
-    missing(ldmrs_index.string() + ": absent: no LD-MRS scans are replayed" +
+    missing(LogStream::kLdmrs, ldmrs_index.string() + ": absent: no LD-MRS scans are replayed" +
             (has_file_with_extension(folder_ / robotcar::kLdmrsDir, ".bin")
                  ? std::string(" (") + std::string(robotcar::kLdmrsDir) + "/ holds .bin files, but without the index "
                    "they have no listed time)"
                  : std::string()));
   }
   if (!fs::exists(stereo_index, ec)) {
-    missing((folder_ / kStereoDir / robotcar::kStereoTimestamps).string() + " and " +
+    missing(LogStream::kStereo, (folder_ / kStereoDir / robotcar::kStereoTimestamps).string() + " and " +
             stereo_index.string() + ": both absent: no stereo pairs are replayed" +
             (has_file_with_extension(folder_ / robotcar::kStereoLeftDir, ".png")
                  ? std::string(" (") + std::string(robotcar::kStereoLeftDir) + "/ holds PNGs, but without the index "
@@ -461,7 +503,7 @@ void RobotcarLog::report_missing_streams(const fs::path& stereo_index) {
   const fs::path vo = folder_ / robotcar::kVoCsv;
   if (!fs::exists(ins, ec)) {
     // vo.csv is optional beside ins.csv, so its absence alone is no warning.
-    missing(ins.string() + ": absent (the GPS/INS is a separate download): no INS poses" +
+    missing(LogStream::kIns, ins.string() + ": absent (the GPS/INS is a separate download): no INS poses" +
             (fs::exists(vo, ec) ? std::string("; poses come from ") + vo.string() + " only"
                                 : std::string(" and ") + vo.string() + " absent too: no poses: nothing can be mapped"));
   }
@@ -484,9 +526,11 @@ RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
   log.options_ = options;
   log.calibration_ = load_calibration(options.calibration_dir.empty() ? folder : options.calibration_dir,
                                      options.image_size);
-  log.index_timestamps(folder / robotcar::kLdmrsTimestamps, log.ldmrs_stamps_, log.ldmrs_widths_, log.ldmrs_stats_);
+  log.index_timestamps(LogStream::kLdmrs, folder / robotcar::kLdmrsTimestamps, log.ldmrs_stamps_, log.ldmrs_widths_,
+                       log.ldmrs_chunks_, log.ldmrs_stats_);
   const fs::path stereo_index = stereo_timestamps_file(folder);
-  log.index_timestamps(stereo_index, log.stereo_stamps_, log.stereo_widths_, log.stereo_stats_);
+  log.index_timestamps(LogStream::kStereo, stereo_index, log.stereo_stamps_, log.stereo_widths_, log.stereo_chunks_,
+                       log.stereo_stats_);
   log.load_ins(folder / robotcar::kInsCsv);
   log.load_vo(folder / robotcar::kVoCsv);
   log.report_missing_streams(stereo_index);
@@ -620,8 +664,13 @@ ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::strin
     status = ReadStatus::kBad;
   }
   if (status != ReadStatus::kOk) {
-    ++(status == ReadStatus::kMissing ? ldmrs_stats_.skipped_missing : ldmrs_stats_.skipped_bad);
-    note(why);
+    if (status == ReadStatus::kMissing) {
+      ++ldmrs_stats_.skipped_missing;
+      missing_sample(LogStream::kLdmrs, ldmrs_chunks_[index], why);
+    } else {
+      ++ldmrs_stats_.skipped_bad;
+      note(LogStream::kLdmrs, "corrupt file", why);
+    }
     if (why_out != nullptr) *why_out = why;
     return status;
   }
@@ -858,8 +907,13 @@ ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::str
     status = ReadStatus::kBad;
   }
   if (status != ReadStatus::kOk) {
-    ++(status == ReadStatus::kMissing ? stereo_stats_.skipped_missing : stereo_stats_.skipped_bad);
-    note(why);
+    if (status == ReadStatus::kMissing) {
+      ++stereo_stats_.skipped_missing;
+      missing_sample(LogStream::kStereo, stereo_chunks_[index], why);
+    } else {
+      ++stereo_stats_.skipped_bad;
+      note(LogStream::kStereo, "corrupt file", why);
+    }
     if (why_out != nullptr) *why_out = why;
     return status;
   }

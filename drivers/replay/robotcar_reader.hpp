@@ -10,13 +10,15 @@
 //  * fatal, LogError naming the file (and line): the folder has neither stereo.timestamps,
 //    ldmrs.timestamps nor gps/ins.csv; ins.csv's header is not the 15-column one; a calibration file
 //    is missing or malformed; a LUT whose size does not match the image size.
-//  * counted skips, each logged (rate limited) and kept in diagnostics() as "<file>:<line>: why":
+//  * counted skips, each logged (at most 20 per stream), kept in diagnostics() as "<file>:<line>: why"
+//    and summarised per stream and kind with the first occurrence in fault_summary():
 //    - index lines that do not parse (`skipped_lines`), in .timestamps, ins.csv and vo.csv;
 //    - order: a .timestamps line listed out of order still names its file, so the index is sorted
 //      (stable) and each such line reported (`reordered`); a repeated stamp is skipped. In ins.csv
 //      and vo.csv a row at or before the last kept one is skipped, and so is a row whose stamp is
 //      later than both rows after it (a single stamp that jumped ahead costs that row only);
-//    - a listed sample whose file is absent (chunk not downloaded): `skipped_missing`; a file is
+//    - a listed sample whose file is absent (chunk not downloaded): `skipped_missing`, reported once
+//      per chunk number of the index ("chunk N not found", the summary counts the files); a file is
 //      looked for under the stamp as written in the index (zero-padded in one release), then under
 //      its integer form;
 //    - a .bin whose size is not a multiple of 24 bytes ("<file>: byte offset N: ..."), a PNG that
@@ -98,6 +100,19 @@ struct StreamStats {
 
 enum class ReadStatus : std::uint8_t { kOk, kMissing, kBad };
 
+/// The reader's streams, for the per-stream log budget and the fault summary.
+enum class LogStream : std::uint8_t { kLdmrs, kStereo, kIns, kVo };
+inline constexpr std::size_t kLogStreams = 4;
+const char* to_string(LogStream s);
+
+/// One kind of fault of one stream: how often, and the first occurrence ("<file>:<line>: why").
+struct FaultKind {
+  LogStream stream = LogStream::kLdmrs;
+  std::string kind;  // e.g. "unparsable line", "corrupt file", "chunk 3 not found"
+  std::uint64_t count = 0;
+  std::string first;
+};
+
 class RobotcarLog {
  public:
   struct Options {
@@ -150,6 +165,9 @@ class RobotcarLog {
   /// Where the stereo index is read from: stereo/stereo.timestamps when it exists (the SDK's
   /// play_images.py looks there first), else <folder>/stereo.timestamps.
   static std::filesystem::path stereo_timestamps_file(const std::filesystem::path& folder);
+  /// Every kind of fault met so far, per stream, with its count and first occurrence, in the order
+  /// first met (for the summary at the end of a replay: later faults are not all logged).
+  [[nodiscard]] const std::vector<FaultKind>& fault_summary() const { return faults_; }
   /// "<file>:<line>: reason" (or "<file>: byte offset N: reason"), in the order found.
   [[nodiscard]] const std::vector<std::string>& diagnostics() const { return diagnostics_; }
 
@@ -158,11 +176,16 @@ class RobotcarLog {
 
  private:
   RobotcarLog() = default;
-  void note(const std::string& message);
-  void missing(const std::string& message);
+  /// Counts `message` under (stream, kind); true when it is the first of that kind.
+  bool tally(LogStream s, std::string_view kind, const std::string& message);
+  /// A counted fault: kept, summarised, logged within the stream's budget.
+  void note(LogStream s, std::string_view kind, const std::string& message);
+  void missing(LogStream s, const std::string& message);
+  /// A listed sample without its file: reported once per download chunk.
+  void missing_sample(LogStream s, std::uint32_t chunk, const std::string& why);
   void report_missing_streams(const std::filesystem::path& stereo_index);
-  void index_timestamps(const std::filesystem::path& file, std::vector<Timestamp>& out,
-                        std::vector<std::uint8_t>& widths, StreamStats& stats);
+  void index_timestamps(LogStream stream, const std::filesystem::path& file, std::vector<Timestamp>& out,
+                        std::vector<std::uint8_t>& widths, std::vector<std::uint32_t>& chunks, StreamStats& stats);
   void load_ins(const std::filesystem::path& file);
   void load_vo(const std::filesystem::path& file);
   /// path_ = <folder>/<dir>/<stamp in µs, zero-padded to `width` as listed><ext>, without allocating;
@@ -179,13 +202,15 @@ class RobotcarLog {
   std::vector<Timestamp> stereo_stamps_;
   // Digits of each stamp as the index wrote it when zero-padded (one release pads them), else 0.
   std::vector<std::uint8_t> ldmrs_widths_, stereo_widths_;
+  std::vector<std::uint32_t> ldmrs_chunks_, stereo_chunks_;  // download chunk per stamp (0: not given)
   std::vector<InsPose> ins_;
   std::vector<VoRow> vo_;
   StreamStats ldmrs_stats_, stereo_stats_, ins_stats_, vo_stats_;
   std::uint64_t ins_gaps_ = 0;
   std::vector<std::string> diagnostics_;
   std::vector<std::string> missing_streams_;
-  std::size_t diagnostics_logged_ = 0;
+  std::vector<FaultKind> faults_;
+  std::size_t logged_[kLogStreams] = {};  // faults logged per stream (LogStream)
   std::vector<unsigned char> buffer_;  // file bytes, reused between reads
   std::string folder_string_;          // folder_ as text, for data_path()
   std::string path_;                   // the data file being read (capacity reserved at open)

@@ -2,6 +2,11 @@
 // counted skip naming the file and line (or byte offset).
 #include <gtest/gtest.h>
 
+#include <sstream>
+
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
+
 #include "drivers/replay/robotcar_reader.hpp"
 #include "tests/drivers/replay/log_fixture.hpp"
 
@@ -392,6 +397,67 @@ TEST(RobotcarReader, ZeroPaddedStampsFindFilesAsWrittenOrUnderTheIntegerName) {
   std::string why;
   EXPECT_EQ(log.read_ldmrs(1, scan, &why), ReadStatus::kMissing);
   EXPECT_NE(why.find("/0" + scan1 + ".bin"), std::string::npos) << why;
+}
+
+/// Captures what spdlog's default logger writes while it lives.
+struct CapturedLog {
+  std::ostringstream text;
+  std::shared_ptr<spdlog::logger> previous = spdlog::default_logger();
+  CapturedLog() {
+    spdlog::set_default_logger(
+        std::make_shared<spdlog::logger>("captured", std::make_shared<spdlog::sinks::ostream_sink_st>(text)));
+  }
+  ~CapturedLog() { spdlog::set_default_logger(previous); }
+  CapturedLog(const CapturedLog&) = delete;
+  CapturedLog& operator=(const CapturedLog&) = delete;
+};
+
+TEST(RobotcarReader, EachStreamHasItsOwnLogBudgetAndTheSummaryNamesTheFirstOfEachKind) {
+  TempDir dir("reader_budget");
+  testing::write_fixture_log(dir.path);
+  std::string index;
+  for (int k = 0; k < 30; ++k) index += "junk " + std::to_string(k) + "\n";
+  index += testing::read_text(dir.path / "ldmrs.timestamps");
+  testing::write_text(dir.path / "ldmrs.timestamps", index);
+  const fs::path ins = dir.path / "gps/ins.csv";
+  std::string text = testing::read_text(ins);
+  text += "1,2,3\n";  // after 30 junk index lines: its warning must still be logged
+  testing::write_text(ins, text);
+  CapturedLog captured;
+  const RobotcarLog log = RobotcarLog::open(dir.path);
+  EXPECT_EQ(log.ldmrs_stats().skipped_lines, 30U);
+  EXPECT_NE(captured.text.str().find(ins.string() + ":32:"), std::string::npos) << captured.text.str();
+  EXPECT_EQ(captured.text.str().find("junk 25"), std::string::npos) << "20 per stream logged";
+  EXPECT_NE(captured.text.str().find("further ldmrs faults are counted but not logged"), std::string::npos);
+  const auto& summary = log.fault_summary();
+  ASSERT_EQ(summary.size(), 2U);
+  EXPECT_EQ(summary[0].stream, LogStream::kLdmrs);
+  EXPECT_EQ(summary[0].kind, "unparsable line");
+  EXPECT_EQ(summary[0].count, 30U);
+  EXPECT_NE(summary[0].first.find((dir.path / "ldmrs.timestamps").string() + ":1:"), std::string::npos);
+  EXPECT_EQ(summary[1].stream, LogStream::kIns);
+  EXPECT_EQ(summary[1].count, 1U);
+  EXPECT_NE(summary[1].first.find(ins.string() + ":32:"), std::string::npos);
+}
+
+TEST(RobotcarReader, AbsentChunkIsReportedOncePerChunkNumberWithItsFileCount) {
+  TempDir dir("reader_chunk");
+  testing::write_fixture_log(dir.path);
+  std::string index;
+  for (int k = 0; k < 5; ++k) index += std::to_string(testing::fixture_scan_us(k)) + (k < 2 ? " 1\n" : " 2\n");
+  testing::write_text(dir.path / "ldmrs.timestamps", index);
+  RobotcarLog log = RobotcarLog::open(dir.path);
+  for (std::size_t k = 2; k < 5; ++k) fs::remove(log.ldmrs_file(k));
+  LaserScan scan;
+  for (std::size_t k = 0; k < 5; ++k) (void)log.read_ldmrs(k, scan);
+  EXPECT_EQ(log.ldmrs_stats().skipped_missing, 3U);
+  int lines = 0;
+  for (const std::string& d : log.diagnostics()) lines += d.find("chunk 2 not found") != std::string::npos ? 1 : 0;
+  EXPECT_EQ(lines, 1) << "once per chunk, not per file";
+  ASSERT_EQ(log.fault_summary().size(), 1U);
+  EXPECT_EQ(log.fault_summary()[0].kind, "chunk 2 not found");
+  EXPECT_EQ(log.fault_summary()[0].count, 3U);
+  EXPECT_NE(log.fault_summary()[0].first.find(log.ldmrs_file(2).string()), std::string::npos);
 }
 
 }  // namespace
