@@ -67,8 +67,9 @@ ReplayDriver::ReplayDriver(RobotcarLog& log, SensorPublishers publishers, Replay
     odometry_ = odometry_from_vo(log_.vo(), options_.yaw_rate_left_positive);
   }
   if (odometry_.skipped > 0) {
-    spdlog::warn("vo/vo.csv: {} rows with a non-increasing time span or a non-finite value not used as odometry",
-                 odometry_.skipped);
+    spdlog::warn("{}:{}: {} rows with source_timestamp <= destination_timestamp or a non-finite value not used as "
+                 "odometry (the first at this line)",
+                 (log_.folder() / robotcar::kVoCsv).string(), odometry_.first_skipped_line, odometry_.skipped);
   }
   schedule_ = merge_streams(log_, options_,
                             {pubs_.ins != nullptr, pubs_.laser != nullptr, pubs_.stereo != nullptr, odo},

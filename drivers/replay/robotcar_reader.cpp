@@ -48,6 +48,12 @@ bool parse_int(std::string_view s, std::int64_t& out) {
   return ec == std::errc{} && ptr == s.data() + s.size();
 }
 
+/// `line` without a UTF-8 byte order mark (an editor's export may start the file with one).
+std::string_view without_bom(std::string_view line) {
+  if (line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);
+  return line;
+}
+
 /// The digit count of a zero-padded timestamp token as written (one release pads them), else 0.
 std::uint8_t written_width(std::string_view token) {
   token = trim(token);
@@ -419,30 +425,52 @@ void RobotcarLog::load_vo(const fs::path& file) {
   std::ifstream in(file);
   if (!in) return;
   std::string line;
-  std::size_t line_no = 1;
-  std::getline(in, line);  // header (its spelling varies between releases; not checked)
+  std::size_t line_no = 0;
   std::string_view f[robotcar::kVoColumns + 1];
+  static constexpr const char* kColumn[] = {"source_timestamp", "destination_timestamp", "x", "y", "z",
+                                            "roll", "pitch", "yaw"};
   std::vector<std::int64_t> stamps;  // sources of the rows that parse, in file order
   std::vector<std::size_t> lines;
   std::vector<VoRow> rows;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string_view row = trim(line);
+    const std::string_view row = trim(line_no == 1 ? without_bom(line) : std::string_view(line));
+    if (line_no == 1) {
+      // The header's spelling varies between releases, so any non-numeric first line is taken as
+      // the header; a first line that starts with a number is a row of a file without one, kept
+      // (and reported: the file is not as the dataset writes it).
+      std::int64_t probe = 0;
+      if (!parse_int(row.substr(0, row.find(',')), probe)) continue;
+      note(LogStream::kVo, "no header", loc(file, 1) + ": no header '" + std::string(robotcar::kVoHeader) +
+                                            "': line 1 read as a row");
+    }
     if (row.empty()) continue;
     std::int64_t src = 0;
     std::int64_t dst = 0;
     double v[6];
-    bool ok = split(row, ',', f, robotcar::kVoColumns) == static_cast<std::size_t>(robotcar::kVoColumns) &&
-              parse_int(f[0], src) && parse_int(f[1], dst);
-    for (int c = 0; ok && c < 6; ++c) ok = parse_double(f[c + 2], v[c]);
-    if (!ok) {
+    const std::size_t n = split(row, ',', f, robotcar::kVoColumns);
+    std::string why;
+    if (n != static_cast<std::size_t>(robotcar::kVoColumns)) {
+      why = "expected 8 columns, found " + (n > static_cast<std::size_t>(robotcar::kVoColumns) ? std::string("more")
+                                                                                          : std::to_string(n));
+    } else {
+      for (int c = 0; why.empty() && c < 8; ++c) {
+        const bool ok = c == 0 ? parse_int(f[0], src) : c == 1 ? parse_int(f[1], dst) : parse_double(f[c], v[c - 2]);
+        if (!ok) {
+          why = "column " + std::to_string(c) + " (" + kColumn[c] + ", counted from 0) ('" +
+                std::string(trim(f[c])) + "') is not " + (c < 2 ? "an integer timestamp" : "a number");
+        }
+      }
+    }
+    if (!why.empty()) {
       ++vo_stats_.skipped_lines;
-      note(LogStream::kVo, "bad row", loc(file, line_no) + ": malformed row (8 columns expected): row skipped");
+      note(LogStream::kVo, "bad row", loc(file, line_no) + ": " + why + ": row skipped");
       continue;
     }
     stamps.push_back(src);
     lines.push_back(line_no);
-    rows.push_back(VoRow{from_micros(src), from_micros(dst), robotcar::XyzRpy{v[0], v[1], v[2], v[3], v[4], v[5]}});
+    rows.push_back(VoRow{from_micros(src), from_micros(dst), robotcar::XyzRpy{v[0], v[1], v[2], v[3], v[4], v[5]},
+                         line_no});
   }
   std::int64_t last = INT64_MIN;
   std::size_t last_line = 0;

@@ -86,6 +86,7 @@ struct VoRow {
   Timestamp source;
   Timestamp destination;
   robotcar::XyzRpy relative;
+  std::size_t line = 0;  // in vo/vo.csv (1-based), for messages about the row
 };
 
 /// Counts per stream.

@@ -12,7 +12,7 @@ VoOdometry odometry_from_vo(std::span<const VoRow> rows, bool yaw_rate_left_posi
     const std::int64_t dt_us = to_micros(r.source) - to_micros(r.destination);
     const robotcar::XyzRpy& m = r.relative;
     if (dt_us <= 0 || !std::isfinite(m.x_m) || !std::isfinite(m.y_m) || !std::isfinite(m.yaw_rad)) {
-      ++out.skipped;
+      if (out.skipped++ == 0) out.first_skipped_line = r.line;
       continue;
     }
     const double dt = 1e-6 * static_cast<double>(dt_us);

@@ -28,6 +28,7 @@ namespace evigrid::drivers::replay {
 struct VoOdometry {
   std::vector<Odometry> odometry;  // stamps strictly increasing (the reader guarantees the sources do)
   std::uint64_t skipped = 0;       // rows with dt <= 0 or a non-finite value
+  std::size_t first_skipped_line = 0;  // the vo.csv line of the first of them (VoRow::line)
 };
 
 /// The odometry of `rows` (the reader's vo()); seq numbers from 0. `yaw_rate_left_positive` must be

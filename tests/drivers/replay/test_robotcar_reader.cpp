@@ -460,5 +460,40 @@ TEST(RobotcarReader, AbsentChunkIsReportedOncePerChunkNumberWithItsFileCount) {
   EXPECT_NE(log.fault_summary()[0].first.find(log.ldmrs_file(2).string()), std::string::npos);
 }
 
+TEST(RobotcarReader, VoRowWithABadNumberNamesTheColumnCountedFromZero) {
+  TempDir dir("reader_vo_col");
+  testing::write_fixture_log(dir.path);
+  fs::create_directories(dir.path / "vo");
+  const fs::path vo = dir.path / "vo/vo.csv";
+  testing::write_text(vo, std::string(robotcar::kVoHeader) + "\n" +
+                              "1400000000062500,1400000000000000,0.375,0,0.01,0.001,0.002,0.0125\n"
+                              "1400000000162500,1400000000062500,0.3,abc,0,0,0,-0.01\n"
+                              "1400000000225000,1400000000162500,-0.125,0,0,0\n");
+  const RobotcarLog log = RobotcarLog::open(dir.path);
+  ASSERT_EQ(log.vo().size(), 1U);
+  EXPECT_EQ(log.vo()[0].line, 2U);
+  EXPECT_EQ(log.vo_stats().skipped_lines, 2U);
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {vo.string() + ":3:", "column 3 (y, counted from 0)", "'abc'"}));
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {vo.string() + ":4:", "expected 8 columns, found 6"}));
+}
+
+TEST(RobotcarReader, VoCsvWithoutHeaderKeepsItsFirstRowAndSaysSo) {
+  TempDir dir("reader_vo_nohdr");
+  testing::write_fixture_log(dir.path);
+  fs::create_directories(dir.path / "vo");
+  const fs::path vo = dir.path / "vo/vo.csv";
+  testing::write_text(vo, "1400000000062500,1400000000000000,0.375,0,0.01,0.001,0.002,0.0125\n"
+                          "1400000000162500,1400000000062500,0.3,0.4,0,0,0,-0.01\n");
+  const RobotcarLog log = RobotcarLog::open(dir.path);
+  ASSERT_EQ(log.vo().size(), 2U);
+  EXPECT_EQ(to_micros(log.vo()[0].source), 1400000000062500);
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {vo.string() + ":1:", "no header", "read as a row"}));
+  // A header in another spelling (releases differ) is still a header.
+  testing::write_text(vo, "source,destination,x,y,z,r,p,y\n1400000000062500,1400000000000000,0.375,0,0.01,0.001,0.002,0.0125\n");
+  const RobotcarLog other = RobotcarLog::open(dir.path);
+  EXPECT_EQ(other.vo().size(), 1U);
+  EXPECT_TRUE(other.diagnostics().empty());
+}
+
 }  // namespace
 }  // namespace evigrid::drivers::replay

@@ -45,6 +45,7 @@ TEST(VoOdometry, SpeedAndYawRatePerRowStampedAtTheSource) {
   const VoOdometry left = odometry_from_vo(log.vo(), /*yaw_rate_left_positive=*/true);
   ASSERT_EQ(left.odometry.size(), 3U);
   EXPECT_EQ(left.skipped, 1U);
+  EXPECT_EQ(left.first_skipped_line, 5U) << "the line of the skipped row, for the warning";
   EXPECT_EQ(to_micros(left.odometry[0].stamp), kT0us + 62'500);
   EXPECT_EQ(to_micros(left.odometry[1].stamp), kT0us + 162'500);
   EXPECT_EQ(to_micros(left.odometry[2].stamp), kT0us + 225'000);
