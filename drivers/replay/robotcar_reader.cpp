@@ -934,13 +934,31 @@ ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::str
     why = side_->path + ": right image size differs from the left one";
     status = ReadStatus::kBad;
   }
+  const char* bad_kind = "corrupt file";
+  if (status == ReadStatus::kOk) {
+    // With a LUT the images must have its size (Options::image_size) to be rectified at all; without
+    // one, every pair must have the size of the first pair read, as the stereo stage is set up once.
+    const bool lut = calibration_.has_lut();
+    const cv::Size expected = lut ? options_.image_size : stereo_size_;
+    if (expected.area() > 0 && out.left.size() != expected) {
+      const auto wxh = [](cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); };
+      why = path_ + ": image " + wxh(out.left.size()) + ", expected " + wxh(expected) +
+            (lut ? " (the distortion LUTs' size, replay image size)" : " (as the first pair read, " + first_pair_ + ")") +
+            ": pair skipped";
+      status = ReadStatus::kBad;
+      bad_kind = "wrong image size";
+    } else if (stereo_size_.area() == 0) {
+      stereo_size_ = out.left.size();
+      first_pair_ = path_;
+    }
+  }
   if (status != ReadStatus::kOk) {
     if (status == ReadStatus::kMissing) {
       ++stereo_stats_.skipped_missing;
       missing_sample(LogStream::kStereo, stereo_chunks_[index], why);
     } else {
       ++stereo_stats_.skipped_bad;
-      note(LogStream::kStereo, "corrupt file", why);
+      note(LogStream::kStereo, bad_kind, why);
     }
     if (why_out != nullptr) *why_out = why;
     return status;

@@ -22,7 +22,9 @@
 //      looked for under the stamp as written in the index (zero-padded in one release), then under
 //      its integer form;
 //    - a .bin whose size is not a multiple of 24 bytes ("<file>: byte offset N: ..."), a PNG that
-//      is truncated or does not decode, left/right of different sizes: `skipped_bad`.
+//      is truncated or does not decode, left/right of different sizes, a pair whose size is not
+//      Options::image_size when the distortion LUTs are loaded (else: not the first pair's size):
+//      `skipped_bad`.
 //  * INS gaps: consecutive ins.csv rows further apart than Options::ins_gap_warn are reported
 //    (`ins_gaps`, with both line numbers); the rows are kept — PoseTrack decides which times have
 //    no pose.
@@ -211,6 +213,8 @@ class RobotcarLog {
   std::vector<std::string> diagnostics_;
   std::vector<std::string> missing_streams_;
   std::vector<FaultKind> faults_;
+  cv::Size stereo_size_;    // of the first pair read (what later pairs must have without a LUT)
+  std::string first_pair_;  // its left file
   std::size_t logged_[kLogStreams] = {};  // faults logged per stream (LogStream)
   std::vector<unsigned char> buffer_;  // file bytes, reused between reads
   std::string folder_string_;          // folder_ as text, for data_path()

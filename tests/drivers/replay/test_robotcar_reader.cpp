@@ -495,5 +495,43 @@ TEST(RobotcarReader, VoCsvWithoutHeaderKeepsItsFirstRowAndSaysSo) {
   EXPECT_TRUE(other.diagnostics().empty());
 }
 
+TEST(RobotcarReader, PairOfAnotherSizeIsACountedSkipNamingTheFile) {
+  TempDir dir("reader_size");
+  testing::write_fixture_log(dir.path);
+  {
+    record::RobotcarWriter w(dir.path / "tmp");
+    w.write_stereo(from_micros(testing::fixture_pair_us(3)), testing::fixture_image(3, false, {20, 10}),
+                   testing::fixture_image(3, true, {20, 10}));
+  }
+  RobotcarLog log = RobotcarLog::open(dir.path);
+  for (const bool right : {false, true}) {
+    const fs::path name = log.stereo_file(3, right).filename();
+    fs::copy_file(dir.path / "tmp" / (right ? "stereo/right" : "stereo/left") / name, log.stereo_file(3, right),
+                  fs::copy_options::overwrite_existing);
+  }
+  StereoPair pair;
+  EXPECT_EQ(log.read_stereo(0, pair), ReadStatus::kOk);
+  std::string why;
+  EXPECT_EQ(log.read_stereo(3, pair, &why), ReadStatus::kBad);
+  EXPECT_EQ(log.read_stereo(4, pair), ReadStatus::kOk);
+  EXPECT_EQ(log.stereo_stats().skipped_bad, 1U);
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {log.stereo_file(3, false).string(), "image 20x10, expected 16x12",
+                                                 log.stereo_file(0, false).string()}))
+      << why;
+  ASSERT_EQ(log.fault_summary().size(), 1U);
+  EXPECT_EQ(log.fault_summary()[0].kind, "wrong image size");
+
+  // With distortion LUTs the images must have their size (Options::image_size).
+  const cv::Size lut_size(8, 6);
+  std::vector<double> xs(static_cast<std::size_t>(lut_size.area()), 1.0);
+  record::write_distortion_lut(dir.path / "models/stereo_wide_left_distortion_lut.bin", xs, xs);
+  record::write_distortion_lut(dir.path / "models/stereo_wide_right_distortion_lut.bin", xs, xs);
+  RobotcarLog::Options opt;
+  opt.image_size = lut_size;
+  RobotcarLog with_lut = RobotcarLog::open(dir.path, opt);
+  EXPECT_EQ(with_lut.read_stereo(0, pair, &why), ReadStatus::kBad);
+  EXPECT_NE(why.find("image 16x12, expected 8x6 (the distortion LUTs' size"), std::string::npos) << why;
+}
+
 }  // namespace
 }  // namespace evigrid::drivers::replay
