@@ -702,6 +702,16 @@ ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::strin
     if (why_out != nullptr) *why_out = why;
     return status;
   }
+  if (buffer_.empty()) {
+    // The format allows an empty scan (no returns), so it is published; but a 0-byte file is as
+    // likely an interrupted copy, so it is counted and the first one named.
+    ++ldmrs_stats_.empty;
+    if (tally(LogStream::kLdmrs, "empty scan (0 bytes, published)", file)) {
+      const std::string message = file + ": 0 bytes: published as an empty scan (further ones only counted)";
+      if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+      spdlog::warn("replay: {}", message);
+    }
+  }
   const Timestamp t = ldmrs_stamps_[index];
   out.stamp = out.start = out.end = t;
   out.seq = index;

@@ -25,6 +25,7 @@
 //      is truncated or does not decode, left/right of different sizes, a pair whose size is not
 //      Options::image_size when the distortion LUTs are loaded (else: not the first pair's size):
 //      `skipped_bad`.
+//  * a 0-byte .bin is an empty scan (the format allows it): read, counted in `empty`, the first named.
 //  * INS gaps: consecutive ins.csv rows further apart than Options::ins_gap_warn are reported
 //    (`ins_gaps`, with both line numbers); the rows are kept — PoseTrack decides which times have
 //    no pose.
@@ -99,6 +100,7 @@ struct StreamStats {
   std::uint64_t skipped_missing = 0;  // listed, file absent
   std::uint64_t skipped_bad = 0;      // file present but corrupt
   std::uint64_t read = 0;             // read successfully
+  std::uint64_t empty = 0;            // of those, 0-byte .bin files (empty scans, allowed; warned once)
 };
 
 enum class ReadStatus : std::uint8_t { kOk, kMissing, kBad };

@@ -533,5 +533,24 @@ TEST(RobotcarReader, PairOfAnotherSizeIsACountedSkipNamingTheFile) {
   EXPECT_NE(why.find("image 16x12, expected 8x6 (the distortion LUTs' size"), std::string::npos) << why;
 }
 
+TEST(RobotcarReader, ZeroByteBinIsAnEmptyScanCountedAndNamedOnce) {
+  TempDir dir("reader_empty");
+  testing::write_fixture_log(dir.path);
+  RobotcarLog log = RobotcarLog::open(dir.path);
+  testing::write_text(log.ldmrs_file(1), "");
+  testing::write_text(log.ldmrs_file(3), "");
+  LaserScan scan;
+  EXPECT_EQ(log.read_ldmrs(1, scan), ReadStatus::kOk);
+  EXPECT_TRUE(scan.points.empty());
+  EXPECT_EQ(log.read_ldmrs(2, scan), ReadStatus::kOk);
+  EXPECT_EQ(log.read_ldmrs(3, scan), ReadStatus::kOk);
+  EXPECT_EQ(log.ldmrs_stats().read, 3U);
+  EXPECT_EQ(log.ldmrs_stats().empty, 2U);
+  ASSERT_EQ(log.diagnostics().size(), 1U);
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {log.ldmrs_file(1).string(), "0 bytes", "empty scan"}));
+  ASSERT_EQ(log.fault_summary().size(), 1U);
+  EXPECT_EQ(log.fault_summary()[0].count, 2U);
+}
+
 }  // namespace
 }  // namespace evigrid::drivers::replay
