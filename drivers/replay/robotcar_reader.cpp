@@ -48,6 +48,28 @@ bool parse_int(std::string_view s, std::int64_t& out) {
   return ec == std::errc{} && ptr == s.data() + s.size();
 }
 
+/// ins.csv's columns by number (robotcar-format.md counts them from 0).
+constexpr std::string_view kInsColumnNames[] = {
+    "timestamp",      "ins_status",    "latitude",      "longitude", "altitude", "northing", "easting", "down",
+    "utm_zone",       "velocity_north", "velocity_east", "velocity_down", "roll",   "pitch",    "yaw"};
+
+/// `s` with bytes outside printable ASCII written as \xNN, so a message shows what the file holds.
+std::string printable(std::string_view s) {
+  std::string out;
+  for (const char ch : s) {
+    const auto b = static_cast<unsigned char>(ch);
+    if (b >= 0x20 && b < 0x7F) {
+      out += ch;
+    } else {
+      static constexpr char kHex[] = "0123456789ABCDEF";
+      out += "\\x";
+      out += kHex[b >> 4U];
+      out += kHex[b & 0xFU];
+    }
+  }
+  return out;
+}
+
 /// `line` without a UTF-8 byte order mark (an editor's export may start the file with one).
 std::string_view without_bom(std::string_view line) {
   if (line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);
@@ -343,8 +365,21 @@ void RobotcarLog::load_ins(const fs::path& file) {
   if (!in) return;
   std::string line;
   std::size_t line_no = 1;
-  if (!std::getline(in, line) || trim(line) != robotcar::kInsHeader) {
-    throw LogError(loc(file, 1) + ": expected the 15-column header '" + std::string(robotcar::kInsHeader) + "'");
+  const bool got = static_cast<bool>(std::getline(in, line));
+  // A byte order mark (a spreadsheet's export) is dropped; a trailing comma is reported with the rows.
+  std::string_view header = trim(without_bom(line));
+  const bool header_comma = header.ends_with(',');
+  if (header_comma) header.remove_suffix(1);
+  if (!got || header != robotcar::kInsHeader) {
+    throw LogError(loc(file, 1) + ": expected the 15-column header '" + std::string(robotcar::kInsHeader) +
+                   "', found " + (got ? "'" + printable(line.substr(0, 200)) + "'" : std::string("an empty file")));
+  }
+  static constexpr const char* kTrailingComma =
+      ": the line ends with a comma (an empty 16th column): ignored; further such lines are only counted";
+  std::size_t trailing_commas = 0;
+  if (header_comma) {
+    ++trailing_commas;
+    note(LogStream::kIns, "trailing comma", loc(file, 1) + kTrailingComma);
   }
   std::vector<std::int64_t> stamps;  // of the rows that parse, in file order
   std::vector<std::size_t> lines;
@@ -352,9 +387,21 @@ void RobotcarLog::load_ins(const fs::path& file) {
   std::string_view f[robotcar::kInsColumns + 1];
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string_view row = trim(line);
+    std::string_view row = trim(line);
     if (row.empty()) continue;
-    const std::size_t n = split(row, ',', f, robotcar::kInsColumns);
+    std::size_t n = split(row, ',', f, robotcar::kInsColumns);
+    if (n > static_cast<std::size_t>(robotcar::kInsColumns) && row.back() == ',' &&
+        split(row.substr(0, row.size() - 1), ',', f, robotcar::kInsColumns) ==
+            static_cast<std::size_t>(robotcar::kInsColumns)) {
+      // An exporter that ends every row with a comma: the data are intact, said once, not per row.
+      row.remove_suffix(1);
+      n = static_cast<std::size_t>(robotcar::kInsColumns);
+      if (trailing_commas++ == 0) {
+        note(LogStream::kIns, "trailing comma", loc(file, line_no) + kTrailingComma);
+      } else {
+        tally(LogStream::kIns, "trailing comma", std::string());
+      }
+    }
     const auto bad = [&](const std::string& why) {
       ++ins_stats_.skipped_lines;
       note(LogStream::kIns, "bad row", loc(file, line_no) + ": " + why + ": row skipped");
@@ -377,7 +424,8 @@ void RobotcarLog::load_ins(const fs::path& file) {
       }
     }
     if (!ok) {
-      bad("column " + std::to_string(bad_col + 1) + " ('" + std::string(trim(f[bad_col])) + "') is not a number");
+      bad("column " + std::to_string(bad_col) + " (" + std::string(kInsColumnNames[bad_col]) +
+          ", counted from 0 as in robotcar-format.md) ('" + std::string(trim(f[bad_col])) + "') is not a number");
       continue;
     }
     InsPose p;
@@ -662,7 +710,9 @@ bool read_whole_file(const std::string& file, std::vector<unsigned char>& bytes,
     const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      why = file + ": byte offset " + std::to_string(done) + ": read failed";
+      // The OS error says what is wrong (a directory in place of a file: "Is a directory").
+      why = file + ": byte offset " + std::to_string(done) + ": read failed: " +
+            (n < 0 ? std::string(std::strerror(errno)) : std::string("the file ended early (shrank while read?)"));
       ::close(fd);
       return false;
     }

@@ -2,6 +2,8 @@
 // counted skip naming the file and line (or byte offset).
 #include <gtest/gtest.h>
 
+#include <cerrno>
+#include <cstring>
 #include <sstream>
 
 #include <spdlog/sinks/ostream_sink.h>
@@ -201,7 +203,7 @@ TEST(RobotcarReader, MalformedInsRowsAreSkippedNamingFileAndLine) {
   EXPECT_EQ(log.ins().size(), 27U);
   EXPECT_EQ(log.ins_stats().skipped_lines, 3U);
   EXPECT_TRUE(has_diagnostic(log.diagnostics(), {ins.string() + ":4:", "15 columns, found 14"}));
-  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {ins.string() + ":6:", "column 3", "not a number"}));
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {ins.string() + ":6:", "column 2 (latitude, counted from 0", "'x.yz", "not a number"}));
   EXPECT_TRUE(has_diagnostic(log.diagnostics(), {ins.string() + ":8:", "15 columns, found more"}));
   // Row 4 of the file is fixture row 2: it is gone, row 3 follows row 1.
   EXPECT_EQ(log.ins()[1].stamp, testing::fixture_ins(1).stamp);
@@ -550,6 +552,54 @@ TEST(RobotcarReader, ZeroByteBinIsAnEmptyScanCountedAndNamedOnce) {
   EXPECT_TRUE(has_diagnostic(log.diagnostics(), {log.ldmrs_file(1).string(), "0 bytes", "empty scan"}));
   ASSERT_EQ(log.fault_summary().size(), 1U);
   EXPECT_EQ(log.fault_summary()[0].count, 2U);
+}
+
+TEST(RobotcarReader, InsHeaderAfterAByteOrderMarkIsAcceptedAndAWrongOneShownAsFound) {
+  TempDir dir("reader_bom");
+  testing::write_fixture_log(dir.path);
+  const fs::path ins = dir.path / "gps/ins.csv";
+  const std::string text = testing::read_text(ins);
+  testing::write_text(ins, "\xEF\xBB\xBF" + text);
+  EXPECT_EQ(RobotcarLog::open(dir.path).ins().size(), 30U);
+  testing::write_text(ins, "\xFF\xFE" + text);  // UTF-16's mark: not ours, shown as found
+  try {
+    (void)RobotcarLog::open(dir.path);
+    FAIL() << "expected LogError";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find(ins.string() + ":1:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("found '\\xFF\\xFEtimestamp,"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RobotcarReader, TrailingCommaOnEveryInsRowIsReportedOnceAndTheRowsKept) {
+  TempDir dir("reader_comma");
+  testing::write_fixture_log(dir.path);
+  const fs::path ins = dir.path / "gps/ins.csv";
+  std::istringstream in(testing::read_text(ins));
+  std::string text, line;
+  for (int line_no = 1; std::getline(in, line); ++line_no) text += line + (line_no > 1 ? ",\n" : "\n");
+  testing::write_text(ins, text);
+  const RobotcarLog log = RobotcarLog::open(dir.path);
+  EXPECT_EQ(log.ins().size(), 30U);
+  EXPECT_EQ(log.ins_stats().skipped_lines, 0U);
+  ASSERT_EQ(log.diagnostics().size(), 1U);
+  EXPECT_TRUE(has_diagnostic(log.diagnostics(), {ins.string() + ":2:", "ends with a comma"}));
+  ASSERT_EQ(log.fault_summary().size(), 1U);
+  EXPECT_EQ(log.fault_summary()[0].count, 30U);
+}
+
+TEST(RobotcarReader, DirectoryInPlaceOfABinGivesTheOsError) {
+  TempDir dir("reader_dir");
+  testing::write_fixture_log(dir.path);
+  RobotcarLog log = RobotcarLog::open(dir.path);
+  fs::remove(log.ldmrs_file(2));
+  fs::create_directory(log.ldmrs_file(2));
+  LaserScan scan;
+  std::string why;
+  EXPECT_EQ(log.read_ldmrs(2, scan, &why), ReadStatus::kBad);
+  EXPECT_NE(why.find(log.ldmrs_file(2).string()), std::string::npos) << why;
+  EXPECT_NE(why.find(std::strerror(EISDIR)), std::string::npos) << why;
+  EXPECT_EQ(log.read_ldmrs(3, scan), ReadStatus::kOk);
 }
 
 }  // namespace
