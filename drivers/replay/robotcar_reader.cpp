@@ -329,20 +329,36 @@ void RobotcarLog::index_timestamps(LogStream stream, const fs::path& file, std::
            "': line skipped");
       continue;
     }
-    if (ts < latest) {
-      ++stats.reordered;
-      note(stream, "listed out of order", loc(file, line_no) + ": timestamp " + std::to_string(ts) + " is listed after a later one (line " +
-           std::to_string(latest_line) + ": " + std::to_string(latest) + "): put in its place");
-    } else if (ts > latest) {
-      latest = ts;
-      latest_line = line_no;
-    }
     const auto chunk_no = chunk > 0 && chunk <= INT32_MAX ? static_cast<std::uint32_t>(chunk) : 0U;
     entries.push_back(Entry{ts, line_no, written_width(tok[0]), chunk_no});
   }
-  // A data file is named by its stamp, so a line listed out of order (a swapped pair, a stamp that
-  // jumped ahead) still names its sample: sort instead of refusing the lines after it. Stable, so
-  // of equal stamps the first listed is kept.
+  // A single stamp that jumped ahead of the two lines after it is skipped, as in the tables (else
+  // sorting would report every line up to the time it jumped to, and stretch the log to it). Any
+  // other line listed out of order (a swapped pair) still names its file: it is sorted into place
+  // instead of refused, and reported. Stable, so of equal stamps the first listed is kept.
+  std::vector<std::int64_t> stamps(entries.size());
+  for (std::size_t i = 0; i < entries.size(); ++i) stamps[i] = entries[i].ts;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const Entry& e = entries[i];
+    if (i + 2 < entries.size() && e.ts > latest && order_fault(stamps, i, latest) != nullptr) {
+      ++stats.skipped_lines;
+      note(stream, "jumped ahead", loc(file, e.line) + ": timestamp " + std::to_string(e.ts) +
+                                       " jumps ahead of the lines after it: line skipped");
+      continue;
+    }
+    if (e.ts < latest) {
+      ++stats.reordered;
+      note(stream, "listed out of order", loc(file, e.line) + ": timestamp " + std::to_string(e.ts) +
+                                              " is listed after a later one (line " + std::to_string(latest_line) +
+                                              ": " + std::to_string(latest) + "): put in its place");
+    } else if (e.ts > latest) {
+      latest = e.ts;
+      latest_line = e.line;
+    }
+    entries[kept++] = e;
+  }
+  entries.resize(kept);
   std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.ts < b.ts; });
   std::size_t kept_line = 0;
   for (const Entry& e : entries) {

@@ -160,6 +160,16 @@ TEST(RobotcarReader, SwappedStereoLinesLoseNoFrame) {
   EXPECT_TRUE(has_diagnostic(log.diagnostics(), {(dir.path / "stereo.timestamps").string() + ":4:", "put in its place"}));
   StereoPair pair;
   for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(log.read_stereo(k, pair), ReadStatus::kOk) << k;
+
+  // A stamp that jumped 2 s ahead is skipped alone; the lines after it are neither lost nor blamed.
+  testing::write_text(dir.path / "stereo.timestamps", t(0) + t(1) + std::to_string(testing::fixture_pair_us(2) + 2'000'000) +
+                                                          " 1\n" + t(3) + t(4) + t(5));
+  const RobotcarLog jumped = RobotcarLog::open(dir.path);
+  ASSERT_EQ(jumped.stereo_stamps().size(), 5U);
+  EXPECT_EQ(to_micros(jumped.stereo_stamps()[2]), testing::fixture_pair_us(3));
+  EXPECT_EQ(jumped.stereo_stats().skipped_lines, 1U);
+  EXPECT_EQ(jumped.stereo_stats().reordered, 0U);
+  EXPECT_TRUE(has_diagnostic(jumped.diagnostics(), {(dir.path / "stereo.timestamps").string() + ":3:", "jumps ahead"}));
 }
 
 TEST(RobotcarReader, OneInsStampThatJumpsAheadCostsThatRowOnly) {
