@@ -95,6 +95,8 @@ TEST(ReplayPass, ReadsTheWholeLogAndPrintsCountsPerStream) {
   EXPECT_NE(t.find("ldmrs             5          4          1          0            0"), std::string::npos) << t;
   EXPECT_NE(t.find("stereo            6          6          0          0            0"), std::string::npos) << t;
   EXPECT_NE(t.find("ins              30         30"), std::string::npos) << t;
+  // The fault summary under the table: each kind per stream, its count, the first file.
+  EXPECT_NE(t.find("ldmrs    chunk 1 not found: 1 files (first: " + log.ldmrs_file(4).string()), std::string::npos) << t;
   std::fclose(table);
 }
 
