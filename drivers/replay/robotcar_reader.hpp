@@ -14,7 +14,9 @@
 //    and summarised per stream and kind with the first occurrence in fault_summary():
 //    - index lines that do not parse (`skipped_lines`), in .timestamps, ins.csv and vo.csv;
 //    - order: a .timestamps line listed out of order still names its file, so the index is sorted
-//      (stable) and each such line reported (`reordered`); a repeated stamp is skipped. In ins.csv
+//      (stable) and each such line reported (`reordered`); a repeated stamp is skipped, and so is a
+//      single stamp later than the two lines after it (it jumped ahead; sorting it would stretch the
+//      log to its time and blame every line up to it). In ins.csv
 //      and vo.csv a row at or before the last kept one is skipped, and so is a row whose stamp is
 //      later than both rows after it (a single stamp that jumped ahead costs that row only);
 //    - a listed sample whose file is absent (chunk not downloaded): `skipped_missing`, reported once
