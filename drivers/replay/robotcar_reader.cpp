@@ -30,7 +30,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::size_t kLoggedDiagnostics = 20;  // logged at warn level; the rest only counted
+constexpr std::size_t kLoggedDiagnostics = 20;  // per stream, logged at warn level; the rest only counted
+constexpr std::string_view kStereoDir = "stereo";  // parent of stereo/left|right (robotcar-format.md)
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -45,6 +46,41 @@ bool parse_int(std::string_view s, std::int64_t& out) {
   if (s.empty()) return false;
   const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
   return ec == std::errc{} && ptr == s.data() + s.size();
+}
+
+/// ins.csv's columns by number (robotcar-format.md counts them from 0).
+constexpr std::string_view kInsColumnNames[] = {
+    "timestamp",      "ins_status",    "latitude",      "longitude", "altitude", "northing", "easting", "down",
+    "utm_zone",       "velocity_north", "velocity_east", "velocity_down", "roll",   "pitch",    "yaw"};
+
+/// `s` with bytes outside printable ASCII written as \xNN, so a message shows what the file holds.
+std::string printable(std::string_view s) {
+  std::string out;
+  for (const char ch : s) {
+    const auto b = static_cast<unsigned char>(ch);
+    if (b >= 0x20 && b < 0x7F) {
+      out += ch;
+    } else {
+      static constexpr char kHex[] = "0123456789ABCDEF";
+      out += "\\x";
+      out += kHex[b >> 4U];
+      out += kHex[b & 0xFU];
+    }
+  }
+  return out;
+}
+
+/// `line` without a UTF-8 byte order mark (an editor's export may start the file with one).
+std::string_view without_bom(std::string_view line) {
+  if (line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);
+  return line;
+}
+
+/// The digit count of a zero-padded timestamp token as written (one release pads them), else 0.
+std::uint8_t written_width(std::string_view token) {
+  token = trim(token);
+  if (token.size() < 2 || token.front() != '0' || token.size() > 23) return 0;
+  return static_cast<std::uint8_t>(token.size());
 }
 
 bool parse_double(std::string_view s, double& out) {
@@ -193,23 +229,94 @@ Calibration load_calibration(const fs::path& folder, cv::Size image_size) {
 
 // --- indexing -------------------------------------------------------------------------------------
 
-void RobotcarLog::note(const std::string& message) {
+namespace {
+/// Why row i of a table whose stamps must increase strictly is dropped (nullptr: kept), given the
+/// last kept stamp. A row at or before the last kept one goes; so does a row later than the two
+/// rows after it while the next one is after the last kept row: a single stamp that jumped ahead (a
+/// typo, a clock glitch) then costs that row only, not every row up to the time it jumped to. The
+/// rows of a table (unlike index lines) carry their values, so a misplaced row is dropped, not moved.
+const char* order_fault(const std::vector<std::int64_t>& ts, std::size_t i, std::int64_t last) {
+  if (ts[i] <= last) return "does not increase";
+  if (i + 1 < ts.size() && ts[i + 1] < ts[i] && ts[i + 1] > last && (i + 2 >= ts.size() || ts[i + 2] < ts[i])) {
+    return "jumps ahead of the rows after it";
+  }
+  return nullptr;
+}
+}  // namespace
+
+const char* to_string(LogStream s) {
+  switch (s) {
+    case LogStream::kLdmrs: return "ldmrs";
+    case LogStream::kStereo: return "stereo";
+    case LogStream::kIns: return "ins";
+    case LogStream::kVo: return "vo";
+  }
+  return "?";
+}
+
+bool RobotcarLog::tally(LogStream s, std::string_view kind, const std::string& message) {
+  for (FaultKind& f : faults_) {
+    if (f.stream == s && f.kind == kind) {
+      ++f.count;
+      return false;
+    }
+  }
+  faults_.push_back(FaultKind{s, std::string(kind), 1, message});
+  return true;
+}
+
+void RobotcarLog::note(LogStream s, std::string_view kind, const std::string& message) {
+  tally(s, kind, message);
   if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+  // One budget per stream: a flood of bad index lines must not hide the first fault of another
+  // stream (fault_summary() keeps the first of each kind anyway).
   static_assert(kLoggedDiagnostics > 0);
-  if (diagnostics_logged_ < kLoggedDiagnostics) {
+  std::size_t& logged = logged_[static_cast<std::size_t>(s)];
+  if (logged < kLoggedDiagnostics) {
     spdlog::warn("replay: {}", message);
-    if (++diagnostics_logged_ == kLoggedDiagnostics) {
-      spdlog::warn("replay: further faults are counted but not logged");
+    if (++logged == kLoggedDiagnostics) {
+      spdlog::warn("replay: further {} faults are counted but not logged (summary at the end)", to_string(s));
     }
   }
 }
 
-void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>& out, StreamStats& stats) {
+void RobotcarLog::missing(LogStream s, const std::string& message) {
+  // Always logged and kept, outside the rate limit: an absent stream is one line, and the reason a
+  // replay maps nothing (the RobotCar GPS/INS is a separate download).
+  tally(s, "file absent", message);
+  missing_streams_.push_back(message);
+  if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+  spdlog::warn("replay: {}", message);
+}
+
+void RobotcarLog::missing_sample(LogStream s, std::uint32_t chunk, const std::string& why) {
+  // As the SDK does, once per download chunk that is absent, not once per file; the summary
+  // counts the files.
+  const std::string kind = chunk == 0 ? std::string("listed but absent (no chunk number)")
+                                      : "chunk " + std::to_string(chunk) + " not found";
+  if (tally(s, kind, why)) {
+    const std::string message = kind + " (first: " + why + ")";
+    if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+    spdlog::warn("replay: {}: {}", to_string(s), message);
+  }
+}
+
+void RobotcarLog::index_timestamps(LogStream stream, const fs::path& file, std::vector<Timestamp>& out,
+                                   std::vector<std::uint8_t>& widths, std::vector<std::uint32_t>& chunks,
+                                   StreamStats& stats) {
   std::ifstream in(file);
-  if (!in) return;  // absent: the stream is empty
+  if (!in) return;  // absent: the stream is empty (open() reports it)
   std::string line;
   std::size_t line_no = 0;
-  std::int64_t last = INT64_MIN;
+  struct Entry {
+    std::int64_t ts;
+    std::size_t line;
+    std::uint8_t width;
+    std::uint32_t chunk;
+  };
+  std::vector<Entry> entries;
+  std::int64_t latest = INT64_MIN;
+  std::size_t latest_line = 0;
   while (std::getline(in, line)) {
     ++line_no;
     if (trim(line).empty()) continue;
@@ -218,18 +325,53 @@ void RobotcarLog::index_timestamps(const fs::path& file, std::vector<Timestamp>&
     std::int64_t chunk = 0;
     if (tok.empty() || tok.size() > 2 || !parse_int(tok[0], ts) || (tok.size() == 2 && !parse_int(tok[1], chunk))) {
       ++stats.skipped_lines;
-      note(loc(file, line_no) + ": expected '<timestamp> <chunk>', got '" + std::string(trim(line)) +
+      note(stream, "unparsable line", loc(file, line_no) + ": expected '<timestamp> <chunk>', got '" + std::string(trim(line)) +
            "': line skipped");
       continue;
     }
-    if (ts <= last) {
+    const auto chunk_no = chunk > 0 && chunk <= INT32_MAX ? static_cast<std::uint32_t>(chunk) : 0U;
+    entries.push_back(Entry{ts, line_no, written_width(tok[0]), chunk_no});
+  }
+  // A single stamp that jumped ahead of the two lines after it is skipped, as in the tables (else
+  // sorting would report every line up to the time it jumped to, and stretch the log to it). Any
+  // other line listed out of order (a swapped pair) still names its file: it is sorted into place
+  // instead of refused, and reported. Stable, so of equal stamps the first listed is kept.
+  std::vector<std::int64_t> stamps(entries.size());
+  for (std::size_t i = 0; i < entries.size(); ++i) stamps[i] = entries[i].ts;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const Entry& e = entries[i];
+    if (i + 2 < entries.size() && e.ts > latest && order_fault(stamps, i, latest) != nullptr) {
       ++stats.skipped_lines;
-      note(loc(file, line_no) + ": timestamp " + std::to_string(ts) + " does not increase (previous " +
-           std::to_string(last) + "): line skipped");
+      note(stream, "jumped ahead", loc(file, e.line) + ": timestamp " + std::to_string(e.ts) +
+                                       " jumps ahead of the lines after it: line skipped");
       continue;
     }
-    last = ts;
-    out.push_back(from_micros(ts));
+    if (e.ts < latest) {
+      ++stats.reordered;
+      note(stream, "listed out of order", loc(file, e.line) + ": timestamp " + std::to_string(e.ts) +
+                                              " is listed after a later one (line " + std::to_string(latest_line) +
+                                              ": " + std::to_string(latest) + "): put in its place");
+    } else if (e.ts > latest) {
+      latest = e.ts;
+      latest_line = e.line;
+    }
+    entries[kept++] = e;
+  }
+  entries.resize(kept);
+  std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.ts < b.ts; });
+  std::size_t kept_line = 0;
+  for (const Entry& e : entries) {
+    if (!out.empty() && to_micros(out.back()) == e.ts) {
+      ++stats.skipped_lines;
+      note(stream, "repeated stamp", loc(file, e.line) + ": timestamp " + std::to_string(e.ts) + " repeats line " + std::to_string(kept_line) +
+           ": line skipped");
+      continue;
+    }
+    kept_line = e.line;
+    out.push_back(from_micros(e.ts));
+    widths.push_back(e.width);
+    chunks.push_back(e.chunk);
   }
   stats.listed = out.size();
 }
@@ -239,20 +381,46 @@ void RobotcarLog::load_ins(const fs::path& file) {
   if (!in) return;
   std::string line;
   std::size_t line_no = 1;
-  if (!std::getline(in, line) || trim(line) != robotcar::kInsHeader) {
-    throw LogError(loc(file, 1) + ": expected the 15-column header '" + std::string(robotcar::kInsHeader) + "'");
+  const bool got = static_cast<bool>(std::getline(in, line));
+  // A byte order mark (a spreadsheet's export) is dropped; a trailing comma is reported with the rows.
+  std::string_view header = trim(without_bom(line));
+  const bool header_comma = header.ends_with(',');
+  if (header_comma) header.remove_suffix(1);
+  if (!got || header != robotcar::kInsHeader) {
+    throw LogError(loc(file, 1) + ": expected the 15-column header '" + std::string(robotcar::kInsHeader) +
+                   "', found " + (got ? "'" + printable(line.substr(0, 200)) + "'" : std::string("an empty file")));
   }
-  std::int64_t last = INT64_MIN;
-  std::size_t last_line = 0;
+  static constexpr const char* kTrailingComma =
+      ": the line ends with a comma (an empty 16th column): ignored; further such lines are only counted";
+  std::size_t trailing_commas = 0;
+  if (header_comma) {
+    ++trailing_commas;
+    note(LogStream::kIns, "trailing comma", loc(file, 1) + kTrailingComma);
+  }
+  std::vector<std::int64_t> stamps;  // of the rows that parse, in file order
+  std::vector<std::size_t> lines;
+  std::vector<InsPose> rows;
   std::string_view f[robotcar::kInsColumns + 1];
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string_view row = trim(line);
+    std::string_view row = trim(line);
     if (row.empty()) continue;
-    const std::size_t n = split(row, ',', f, robotcar::kInsColumns);
+    std::size_t n = split(row, ',', f, robotcar::kInsColumns);
+    if (n > static_cast<std::size_t>(robotcar::kInsColumns) && row.back() == ',' &&
+        split(row.substr(0, row.size() - 1), ',', f, robotcar::kInsColumns) ==
+            static_cast<std::size_t>(robotcar::kInsColumns)) {
+      // An exporter that ends every row with a comma: the data are intact, said once, not per row.
+      row.remove_suffix(1);
+      n = static_cast<std::size_t>(robotcar::kInsColumns);
+      if (trailing_commas++ == 0) {
+        note(LogStream::kIns, "trailing comma", loc(file, line_no) + kTrailingComma);
+      } else {
+        tally(LogStream::kIns, "trailing comma", std::string());
+      }
+    }
     const auto bad = [&](const std::string& why) {
       ++ins_stats_.skipped_lines;
-      note(loc(file, line_no) + ": " + why + ": row skipped");
+      note(LogStream::kIns, "bad row", loc(file, line_no) + ": " + why + ": row skipped");
     };
     if (n != static_cast<std::size_t>(robotcar::kInsColumns)) {
       bad("expected 15 columns, found " + (n > static_cast<std::size_t>(robotcar::kInsColumns)
@@ -272,24 +440,12 @@ void RobotcarLog::load_ins(const fs::path& file) {
       }
     }
     if (!ok) {
-      bad("column " + std::to_string(bad_col + 1) + " ('" + std::string(trim(f[bad_col])) + "') is not a number");
+      bad("column " + std::to_string(bad_col) + " (" + std::string(kInsColumnNames[bad_col]) +
+          ", counted from 0 as in robotcar-format.md) ('" + std::string(trim(f[bad_col])) + "') is not a number");
       continue;
     }
-    if (ts <= last) {
-      bad("timestamp " + std::to_string(ts) + " does not increase (previous " + std::to_string(last) + ")");
-      continue;
-    }
-    if (last != INT64_MIN && Micros{ts - last} > options_.ins_gap_warn) {
-      ++ins_gaps_;
-      note(file.string() + ":" + std::to_string(last_line) + "-" + std::to_string(line_no) + ": INS gap of " +
-           std::to_string(static_cast<double>(ts - last) * 1e-6) + " s (rows kept; no pose inside the gap "
-           "beyond poses.max_gap)");
-    }
-    last = ts;
-    last_line = line_no;
     InsPose p;
     p.stamp = from_micros(ts);
-    p.seq = ins_.size();
     p.solution_good = trim(f[1]) == robotcar::kInsSolutionGood;
     p.northing_m = v[5];
     p.easting_m = v[6];
@@ -300,7 +456,30 @@ void RobotcarLog::load_ins(const fs::path& file) {
     p.roll_rad = v[12];
     p.pitch_rad = v[13];
     p.yaw_rad = v[14];
-    ins_.push_back(p);
+    stamps.push_back(ts);
+    lines.push_back(line_no);
+    rows.push_back(p);
+  }
+  std::int64_t last = INT64_MIN;
+  std::size_t last_line = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::int64_t ts = stamps[i];
+    if (const char* fault = order_fault(stamps, i, last)) {
+      ++ins_stats_.skipped_lines;
+      note(LogStream::kIns, "out of order", loc(file, lines[i]) + ": timestamp " + std::to_string(ts) + " " + fault + " (last kept: line " +
+           std::to_string(last_line) + ", " + std::to_string(last) + "): row skipped");
+      continue;
+    }
+    if (last != INT64_MIN && Micros{ts - last} > options_.ins_gap_warn) {
+      ++ins_gaps_;
+      note(LogStream::kIns, "INS gap", file.string() + ":" + std::to_string(last_line) + "-" + std::to_string(lines[i]) + ": INS gap of " +
+           std::to_string(static_cast<double>(ts - last) * 1e-6) + " s (rows kept; no pose inside the gap "
+           "beyond poses.max_gap)");
+    }
+    last = ts;
+    last_line = lines[i];
+    rows[i].seq = ins_.size();
+    ins_.push_back(rows[i]);
   }
   ins_stats_.listed = ins_.size();
   ins_stats_.read = ins_.size();
@@ -310,37 +489,122 @@ void RobotcarLog::load_vo(const fs::path& file) {
   std::ifstream in(file);
   if (!in) return;
   std::string line;
-  std::size_t line_no = 1;
-  std::getline(in, line);  // header (its spelling varies between releases; not checked)
+  std::size_t line_no = 0;
   std::string_view f[robotcar::kVoColumns + 1];
-  std::int64_t last = INT64_MIN;
+  static constexpr const char* kColumn[] = {"source_timestamp", "destination_timestamp", "x", "y", "z",
+                                            "roll", "pitch", "yaw"};
+  std::vector<std::int64_t> stamps;  // sources of the rows that parse, in file order
+  std::vector<std::size_t> lines;
+  std::vector<VoRow> rows;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string_view row = trim(line);
+    const std::string_view row = trim(line_no == 1 ? without_bom(line) : std::string_view(line));
+    if (line_no == 1) {
+      // The header's spelling varies between releases, so any non-numeric first line is taken as
+      // the header; a first line that starts with a number is a row of a file without one, kept
+      // (and reported: the file is not as the dataset writes it).
+      std::int64_t probe = 0;
+      if (!parse_int(row.substr(0, row.find(',')), probe)) continue;
+      note(LogStream::kVo, "no header", loc(file, 1) + ": no header '" + std::string(robotcar::kVoHeader) +
+                                            "': line 1 read as a row");
+    }
     if (row.empty()) continue;
     std::int64_t src = 0;
     std::int64_t dst = 0;
     double v[6];
-    bool ok = split(row, ',', f, robotcar::kVoColumns) == static_cast<std::size_t>(robotcar::kVoColumns) &&
-              parse_int(f[0], src) && parse_int(f[1], dst);
-    for (int c = 0; ok && c < 6; ++c) ok = parse_double(f[c + 2], v[c]);
-    if (!ok || src <= last) {
+    const std::size_t n = split(row, ',', f, robotcar::kVoColumns);
+    std::string why;
+    if (n != static_cast<std::size_t>(robotcar::kVoColumns)) {
+      why = "expected 8 columns, found " + (n > static_cast<std::size_t>(robotcar::kVoColumns) ? std::string("more")
+                                                                                          : std::to_string(n));
+    } else {
+      for (int c = 0; why.empty() && c < 8; ++c) {
+        const bool ok = c == 0 ? parse_int(f[0], src) : c == 1 ? parse_int(f[1], dst) : parse_double(f[c], v[c - 2]);
+        if (!ok) {
+          why = "column " + std::to_string(c) + " (" + kColumn[c] + ", counted from 0) ('" +
+                std::string(trim(f[c])) + "') is not " + (c < 2 ? "an integer timestamp" : "a number");
+        }
+      }
+    }
+    if (!why.empty()) {
       ++vo_stats_.skipped_lines;
-      note(loc(file, line_no) + (ok ? ": source timestamp does not increase" : ": malformed row (8 columns expected)") +
-           ": row skipped");
+      note(LogStream::kVo, "bad row", loc(file, line_no) + ": " + why + ": row skipped");
       continue;
     }
-    last = src;
-    vo_.push_back(VoRow{from_micros(src), from_micros(dst), robotcar::XyzRpy{v[0], v[1], v[2], v[3], v[4], v[5]}});
+    stamps.push_back(src);
+    lines.push_back(line_no);
+    rows.push_back(VoRow{from_micros(src), from_micros(dst), robotcar::XyzRpy{v[0], v[1], v[2], v[3], v[4], v[5]},
+                         line_no});
+  }
+  std::int64_t last = INT64_MIN;
+  std::size_t last_line = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (const char* fault = order_fault(stamps, i, last)) {
+      ++vo_stats_.skipped_lines;
+      note(LogStream::kVo, "out of order", loc(file, lines[i]) + ": source timestamp " + std::to_string(stamps[i]) + " " + fault + " (last kept: line " +
+           std::to_string(last_line) + "): row skipped");
+      continue;
+    }
+    last = stamps[i];
+    last_line = lines[i];
+    vo_.push_back(rows[i]);
   }
   vo_stats_.listed = vo_.size();
   vo_stats_.read = vo_.size();
 }
 
+fs::path RobotcarLog::stereo_timestamps_file(const fs::path& folder) {
+  // The SDK's play_images.py looks for <camera>.timestamps next to the camera folders
+  // (stereo/stereo.timestamps) first, then in the log root (where the downloads put it); so do we.
+  std::error_code ec;
+  const fs::path inside = folder / kStereoDir / robotcar::kStereoTimestamps;
+  if (fs::is_regular_file(inside, ec)) return inside;
+  return folder / robotcar::kStereoTimestamps;
+}
+
+namespace {
+/// True when `dir` holds at least one file ending in `ext`.
+bool has_file_with_extension(const fs::path& dir, std::string_view ext) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().extension() == ext) return true;
+  }
+  return false;
+}
+}  // namespace
+
+void RobotcarLog::report_missing_streams(const fs::path& stereo_index) {
+  std::error_code ec;
+  const fs::path ldmrs_index = folder_ / robotcar::kLdmrsTimestamps;
+  if (!fs::exists(ldmrs_index, ec)) {
+    missing(LogStream::kLdmrs, ldmrs_index.string() + ": absent: no LD-MRS scans are replayed" +
+            (has_file_with_extension(folder_ / robotcar::kLdmrsDir, ".bin")
+                 ? std::string(" (") + std::string(robotcar::kLdmrsDir) + "/ holds .bin files, but without the index "
+                   "they have no listed time)"
+                 : std::string()));
+  }
+  if (!fs::exists(stereo_index, ec)) {
+    missing(LogStream::kStereo, (folder_ / kStereoDir / robotcar::kStereoTimestamps).string() + " and " +
+            stereo_index.string() + ": both absent: no stereo pairs are replayed" +
+            (has_file_with_extension(folder_ / robotcar::kStereoLeftDir, ".png")
+                 ? std::string(" (") + std::string(robotcar::kStereoLeftDir) + "/ holds PNGs, but without the index "
+                   "they have no listed time)"
+                 : std::string()));
+  }
+  const fs::path ins = folder_ / robotcar::kInsCsv;
+  const fs::path vo = folder_ / robotcar::kVoCsv;
+  if (!fs::exists(ins, ec)) {
+    // vo.csv is optional beside ins.csv, so its absence alone is no warning.
+    missing(LogStream::kIns, ins.string() + ": absent (the GPS/INS is a separate download): no INS poses" +
+            (fs::exists(vo, ec) ? std::string("; poses come from ") + vo.string() + " only"
+                                : std::string(" and ") + vo.string() + " absent too: no poses: nothing can be mapped"));
+  }
+}
+
 RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) throw LogError(folder.string() + ": not a folder");
-  const bool any = fs::exists(folder / robotcar::kStereoTimestamps, ec) ||
+  const bool any = fs::exists(stereo_timestamps_file(folder), ec) ||
                    fs::exists(folder / robotcar::kLdmrsTimestamps, ec) || fs::exists(folder / robotcar::kInsCsv, ec);
   if (!any) {
     throw LogError(folder.string() + ": not a RobotCar log folder (no stereo.timestamps, ldmrs.timestamps or gps/ins.csv)");
@@ -349,14 +613,19 @@ RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
   log.folder_ = folder;
   log.folder_string_ = folder.string();
   log.path_.reserve(log.folder_string_.size() + 64);  // data_path() never reallocates it
+  log.dir_.reserve(log.folder_string_.size() + 64);
   log.buffer_.reserve(std::size_t{4} << 20);  // a 1280x960 8-bit PNG is at most ~1.3 MB
   log.options_ = options;
   log.calibration_ = load_calibration(options.calibration_dir.empty() ? folder : options.calibration_dir,
                                      options.image_size);
-  log.index_timestamps(folder / robotcar::kLdmrsTimestamps, log.ldmrs_stamps_, log.ldmrs_stats_);
-  log.index_timestamps(folder / robotcar::kStereoTimestamps, log.stereo_stamps_, log.stereo_stats_);
+  log.index_timestamps(LogStream::kLdmrs, folder / robotcar::kLdmrsTimestamps, log.ldmrs_stamps_, log.ldmrs_widths_,
+                       log.ldmrs_chunks_, log.ldmrs_stats_);
+  const fs::path stereo_index = stereo_timestamps_file(folder);
+  log.index_timestamps(LogStream::kStereo, stereo_index, log.stereo_stamps_, log.stereo_widths_, log.stereo_chunks_,
+                       log.stereo_stats_);
   log.load_ins(folder / robotcar::kInsCsv);
   log.load_vo(folder / robotcar::kVoCsv);
+  log.report_missing_streams(stereo_index);
   return log;
 }
 
@@ -384,25 +653,54 @@ std::optional<Timestamp> RobotcarLog::last_stamp() const {
 
 // --- reading samples ------------------------------------------------------------------------------
 
+namespace {
+bool absent(const std::string& file) {
+  struct stat st {};
+  return ::stat(file.c_str(), &st) != 0 && errno == ENOENT;
+}
+
+/// <dir>/<stamp><ext> into `path` (its capacity reused): the stamp zero-padded to `width` digits as
+/// the index wrote it (play_images.py names files by the token as written); when that file is absent
+/// but the integer form exists (build_pointcloud.py uses str(int(token))), the integer form.
+void sample_path(std::string& path, std::string_view dir_prefix, Timestamp t, std::uint8_t width,
+                 std::string_view ext) {
+  path.assign(dir_prefix);
+  char digits[24];
+  const auto r = std::to_chars(digits, digits + sizeof(digits), to_micros(t));
+  const auto n = static_cast<std::size_t>(r.ptr - digits);
+  const std::size_t stamp_at = path.size();
+  const std::size_t w = width;
+  const std::size_t pad = w > n ? w - n : 0;
+  path.append(pad, '0');
+  path.append(digits, r.ptr);
+  path += ext;
+  if (pad == 0 || !absent(path)) return;  // unpadded (the usual case): no extra system call
+  path.erase(stamp_at, pad);
+  if (absent(path)) path.insert(stamp_at, pad, '0');  // neither exists: report the name as listed
+}
+}  // namespace
+
 fs::path RobotcarLog::ldmrs_file(std::size_t index) const {
-  return folder_ / robotcar::kLdmrsDir / (std::to_string(to_micros(ldmrs_stamps_.at(index))) + ".bin");
+  std::string p;
+  sample_path(p, (folder_ / robotcar::kLdmrsDir).string() + "/", ldmrs_stamps_.at(index), ldmrs_widths_.at(index),
+              ".bin");
+  return p;
 }
 
 fs::path RobotcarLog::stereo_file(std::size_t index, bool right) const {
-  return folder_ / (right ? robotcar::kStereoRightDir : robotcar::kStereoLeftDir) /
-         (std::to_string(to_micros(stereo_stamps_.at(index))) + ".png");
+  std::string p;
+  sample_path(p, (folder_ / (right ? robotcar::kStereoRightDir : robotcar::kStereoLeftDir)).string() + "/",
+              stereo_stamps_.at(index), stereo_widths_.at(index), ".png");
+  return p;
 }
 
-void RobotcarLog::data_path(std::string_view dir, Timestamp t, std::string_view ext) {
-  // Into a buffer reserved at open(): building a fs::path per frame would allocate.
-  path_.assign(folder_string_);
-  path_ += '/';
-  path_ += dir;
-  path_ += '/';
-  char digits[24];
-  const auto r = std::to_chars(digits, digits + sizeof(digits), to_micros(t));
-  path_.append(digits, r.ptr);
-  path_ += ext;
+void RobotcarLog::data_path(std::string_view dir, Timestamp t, std::uint8_t width, std::string_view ext) {
+  // Into buffers reserved at open(): building a fs::path per frame would allocate.
+  dir_.assign(folder_string_);
+  dir_ += '/';
+  dir_ += dir;
+  dir_ += '/';
+  sample_path(path_, dir_, t, width, ext);
 }
 
 namespace {
@@ -428,7 +726,9 @@ bool read_whole_file(const std::string& file, std::vector<unsigned char>& bytes,
     const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      why = file + ": byte offset " + std::to_string(done) + ": read failed";
+      // The OS error says what is wrong (a directory in place of a file: "Is a directory").
+      why = file + ": byte offset " + std::to_string(done) + ": read failed: " +
+            (n < 0 ? std::string(std::strerror(errno)) : std::string("the file ended early (shrank while read?)"));
       ::close(fd);
       return false;
     }
@@ -444,7 +744,7 @@ bool RobotcarLog::read_file(const std::string& file, std::string& why, bool& mis
 }
 
 ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::string* why_out) {
-  data_path(robotcar::kLdmrsDir, ldmrs_stamps_.at(index), ".bin");
+  data_path(robotcar::kLdmrsDir, ldmrs_stamps_.at(index), ldmrs_widths_.at(index), ".bin");
   const std::string& file = path_;
   std::string why;
   bool missing = false;
@@ -458,10 +758,25 @@ ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::strin
     status = ReadStatus::kBad;
   }
   if (status != ReadStatus::kOk) {
-    ++(status == ReadStatus::kMissing ? ldmrs_stats_.skipped_missing : ldmrs_stats_.skipped_bad);
-    note(why);
+    if (status == ReadStatus::kMissing) {
+      ++ldmrs_stats_.skipped_missing;
+      missing_sample(LogStream::kLdmrs, ldmrs_chunks_[index], why);
+    } else {
+      ++ldmrs_stats_.skipped_bad;
+      note(LogStream::kLdmrs, "corrupt file", why);
+    }
     if (why_out != nullptr) *why_out = why;
     return status;
+  }
+  if (buffer_.empty()) {
+    // The format allows an empty scan (no returns), so it is published; but a 0-byte file is as
+    // likely an interrupted copy, so it is counted and the first one named.
+    ++ldmrs_stats_.empty;
+    if (tally(LogStream::kLdmrs, "empty scan (0 bytes, published)", file)) {
+      const std::string message = file + ": 0 bytes: published as an empty scan (further ones only counted)";
+      if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+      spdlog::warn("replay: {}", message);
+    }
   }
   const Timestamp t = ldmrs_stamps_[index];
   out.stamp = out.start = out.end = t;
@@ -676,9 +991,9 @@ ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::str
   std::string why;
   ReadStatus status = ReadStatus::kOk;
   if (!side_) side_ = std::unique_ptr<SideDecoder, void (*)(SideDecoder*)>(new SideDecoder, &destroy_side);
-  data_path(robotcar::kStereoRightDir, stereo_stamps_.at(index), ".png");
+  data_path(robotcar::kStereoRightDir, stereo_stamps_.at(index), stereo_widths_.at(index), ".png");
   side_->start(path_, out.right);
-  data_path(robotcar::kStereoLeftDir, stereo_stamps_.at(index), ".png");
+  data_path(robotcar::kStereoLeftDir, stereo_stamps_.at(index), stereo_widths_.at(index), ".png");
   bool missing = false;
   if (!read_file(path_, why, missing)) {
     status = missing ? ReadStatus::kMissing : ReadStatus::kBad;
@@ -695,9 +1010,32 @@ ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::str
     why = side_->path + ": right image size differs from the left one";
     status = ReadStatus::kBad;
   }
+  const char* bad_kind = "corrupt file";
+  if (status == ReadStatus::kOk) {
+    // With a LUT the images must have its size (Options::image_size) to be rectified at all; without
+    // one, every pair must have the size of the first pair read, as the stereo stage is set up once.
+    const bool lut = calibration_.has_lut();
+    const cv::Size expected = lut ? options_.image_size : stereo_size_;
+    if (expected.area() > 0 && out.left.size() != expected) {
+      const auto wxh = [](cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); };
+      why = path_ + ": image " + wxh(out.left.size()) + ", expected " + wxh(expected) +
+            (lut ? " (the distortion LUTs' size, replay image size)" : " (as the first pair read, " + first_pair_ + ")") +
+            ": pair skipped";
+      status = ReadStatus::kBad;
+      bad_kind = "wrong image size";
+    } else if (stereo_size_.area() == 0) {
+      stereo_size_ = out.left.size();
+      first_pair_ = path_;
+    }
+  }
   if (status != ReadStatus::kOk) {
-    ++(status == ReadStatus::kMissing ? stereo_stats_.skipped_missing : stereo_stats_.skipped_bad);
-    note(why);
+    if (status == ReadStatus::kMissing) {
+      ++stereo_stats_.skipped_missing;
+      missing_sample(LogStream::kStereo, stereo_chunks_[index], why);
+    } else {
+      ++stereo_stats_.skipped_bad;
+      note(LogStream::kStereo, bad_kind, why);
+    }
     if (why_out != nullptr) *why_out = why;
     return status;
   }

@@ -4,15 +4,30 @@
 // models/*.txt, models/*_distortion_lut.bin) from a configurable folder.
 //
 // Error policy (documented, tested in tests/drivers/replay/test_robotcar_reader.cpp):
+//  * an absent index or pose file (ldmrs.timestamps; stereo/stereo.timestamps and stereo.timestamps;
+//    gps/ins.csv): the stream is empty, and a warning naming the path and what it means is always
+//    logged and kept in missing_streams() (no poses at all when vo/vo.csv is absent too).
 //  * fatal, LogError naming the file (and line): the folder has neither stereo.timestamps,
 //    ldmrs.timestamps nor gps/ins.csv; ins.csv's header is not the 15-column one; a calibration file
 //    is missing or malformed; a LUT whose size does not match the image size.
-//  * counted skips, each logged (rate limited) and kept in diagnostics() as "<file>:<line>: why":
-//    - index lines that do not parse, or whose timestamp does not increase strictly
-//      (`skipped_lines`), in .timestamps, ins.csv and vo.csv;
-//    - a listed sample whose file is absent (chunk not downloaded): `skipped_missing`;
+//  * counted skips, each logged (at most 20 per stream), kept in diagnostics() as "<file>:<line>: why"
+//    and summarised per stream and kind with the first occurrence in fault_summary():
+//    - index lines that do not parse (`skipped_lines`), in .timestamps, ins.csv and vo.csv;
+//    - order: a .timestamps line listed out of order still names its file, so the index is sorted
+//      (stable) and each such line reported (`reordered`); a repeated stamp is skipped, and so is a
+//      single stamp later than the two lines after it (it jumped ahead; sorting it would stretch the
+//      log to its time and blame every line up to it). In ins.csv
+//      and vo.csv a row at or before the last kept one is skipped, and so is a row whose stamp is
+//      later than both rows after it (a single stamp that jumped ahead costs that row only);
+//    - a listed sample whose file is absent (chunk not downloaded): `skipped_missing`, reported once
+//      per chunk number of the index ("chunk N not found", the summary counts the files); a file is
+//      looked for under the stamp as written in the index (zero-padded in one release), then under
+//      its integer form;
 //    - a .bin whose size is not a multiple of 24 bytes ("<file>: byte offset N: ..."), a PNG that
-//      is truncated or does not decode, left/right of different sizes: `skipped_bad`.
+//      is truncated or does not decode, left/right of different sizes, a pair whose size is not
+//      Options::image_size when the distortion LUTs are loaded (else: not the first pair's size):
+//      `skipped_bad`.
+//  * a 0-byte .bin is an empty scan (the format allows it): read, counted in `empty`, the first named.
 //  * INS gaps: consecutive ins.csv rows further apart than Options::ins_gap_warn are reported
 //    (`ins_gaps`, with both line numbers); the rows are kept — PoseTrack decides which times have
 //    no pose.
@@ -76,18 +91,34 @@ struct VoRow {
   Timestamp source;
   Timestamp destination;
   robotcar::XyzRpy relative;
+  std::size_t line = 0;  // in vo/vo.csv (1-based), for messages about the row
 };
 
 /// Counts per stream.
 struct StreamStats {
   std::uint64_t listed = 0;           // samples in the index (after skipped lines)
-  std::uint64_t skipped_lines = 0;    // index lines refused (unparsable, not increasing)
+  std::uint64_t skipped_lines = 0;    // index lines refused (unparsable, repeated, out of order in a table)
+  std::uint64_t reordered = 0;        // .timestamps lines listed out of order, put in their place (kept)
   std::uint64_t skipped_missing = 0;  // listed, file absent
   std::uint64_t skipped_bad = 0;      // file present but corrupt
   std::uint64_t read = 0;             // read successfully
+  std::uint64_t empty = 0;            // of those, 0-byte .bin files (empty scans, allowed; warned once)
 };
 
 enum class ReadStatus : std::uint8_t { kOk, kMissing, kBad };
+
+/// The reader's streams, for the per-stream log budget and the fault summary.
+enum class LogStream : std::uint8_t { kLdmrs, kStereo, kIns, kVo };
+inline constexpr std::size_t kLogStreams = 4;
+const char* to_string(LogStream s);
+
+/// One kind of fault of one stream: how often, and the first occurrence ("<file>:<line>: why").
+struct FaultKind {
+  LogStream stream = LogStream::kLdmrs;
+  std::string kind;  // e.g. "unparsable line", "corrupt file", "chunk 3 not found"
+  std::uint64_t count = 0;
+  std::string first;
+};
 
 class RobotcarLog {
  public:
@@ -135,6 +166,15 @@ class RobotcarLog {
   [[nodiscard]] const StreamStats& vo_stats() const { return vo_stats_; }
   /// INS gaps longer than Options::ins_gap_warn.
   [[nodiscard]] std::uint64_t ins_gaps() const { return ins_gaps_; }
+  /// One line per absent index or pose file (ldmrs.timestamps, stereo.timestamps, gps/ins.csv),
+  /// naming the path looked for and what its absence means; also in diagnostics(), always logged.
+  [[nodiscard]] const std::vector<std::string>& missing_streams() const { return missing_streams_; }
+  /// Where the stereo index is read from: stereo/stereo.timestamps when it exists (the SDK's
+  /// play_images.py looks there first), else <folder>/stereo.timestamps.
+  static std::filesystem::path stereo_timestamps_file(const std::filesystem::path& folder);
+  /// Every kind of fault met so far, per stream, with its count and first occurrence, in the order
+  /// first met (for the summary at the end of a replay: later faults are not all logged).
+  [[nodiscard]] const std::vector<FaultKind>& fault_summary() const { return faults_; }
   /// "<file>:<line>: reason" (or "<file>: byte offset N: reason"), in the order found.
   [[nodiscard]] const std::vector<std::string>& diagnostics() const { return diagnostics_; }
 
@@ -143,12 +183,21 @@ class RobotcarLog {
 
  private:
   RobotcarLog() = default;
-  void note(const std::string& message);
-  void index_timestamps(const std::filesystem::path& file, std::vector<Timestamp>& out, StreamStats& stats);
+  /// Counts `message` under (stream, kind); true when it is the first of that kind.
+  bool tally(LogStream s, std::string_view kind, const std::string& message);
+  /// A counted fault: kept, summarised, logged within the stream's budget.
+  void note(LogStream s, std::string_view kind, const std::string& message);
+  void missing(LogStream s, const std::string& message);
+  /// A listed sample without its file: reported once per download chunk.
+  void missing_sample(LogStream s, std::uint32_t chunk, const std::string& why);
+  void report_missing_streams(const std::filesystem::path& stereo_index);
+  void index_timestamps(LogStream stream, const std::filesystem::path& file, std::vector<Timestamp>& out,
+                        std::vector<std::uint8_t>& widths, std::vector<std::uint32_t>& chunks, StreamStats& stats);
   void load_ins(const std::filesystem::path& file);
   void load_vo(const std::filesystem::path& file);
-  /// path_ = <folder>/<dir>/<stamp in µs><ext>, without allocating.
-  void data_path(std::string_view dir, Timestamp t, std::string_view ext);
+  /// path_ = <folder>/<dir>/<stamp in µs, zero-padded to `width` as listed><ext>, without allocating;
+  /// the unpadded name when only that file exists.
+  void data_path(std::string_view dir, Timestamp t, std::uint8_t width, std::string_view ext);
   bool read_file(const std::string& file, std::string& why, bool& missing);
   /// Decodes the PNG in buffer_ (read from `file`) into `into` with libpng.
   bool decode_png(const std::string& file, cv::Mat& into, std::string& why);
@@ -158,15 +207,23 @@ class RobotcarLog {
   Calibration calibration_;
   std::vector<Timestamp> ldmrs_stamps_;
   std::vector<Timestamp> stereo_stamps_;
+  // Digits of each stamp as the index wrote it when zero-padded (one release pads them), else 0.
+  std::vector<std::uint8_t> ldmrs_widths_, stereo_widths_;
+  std::vector<std::uint32_t> ldmrs_chunks_, stereo_chunks_;  // download chunk per stamp (0: not given)
   std::vector<InsPose> ins_;
   std::vector<VoRow> vo_;
   StreamStats ldmrs_stats_, stereo_stats_, ins_stats_, vo_stats_;
   std::uint64_t ins_gaps_ = 0;
   std::vector<std::string> diagnostics_;
-  std::size_t diagnostics_logged_ = 0;
+  std::vector<std::string> missing_streams_;
+  std::vector<FaultKind> faults_;
+  cv::Size stereo_size_;    // of the first pair read (what later pairs must have without a LUT)
+  std::string first_pair_;  // its left file
+  std::size_t logged_[kLogStreams] = {};  // faults logged per stream (LogStream)
   std::vector<unsigned char> buffer_;  // file bytes, reused between reads
   std::string folder_string_;          // folder_ as text, for data_path()
   std::string path_;                   // the data file being read (capacity reserved at open)
+  std::string dir_;                    // its folder, for data_path()
   static constexpr std::size_t kPngArenaBytes = 512 * 1024;  // libpng + zlib state of one image (~50 KB)
   std::vector<unsigned char> png_arena_;
   std::uint64_t png_arena_overflows_ = 0;  // libpng requests beyond the arena (served by malloc)
