@@ -275,7 +275,9 @@ TEST(SimTruth, SeenVacatedFramesCountOnlyObservationsAfterTheObjectLeftForGood) 
   EXPECT_LT(vacated[start], truth.seen_frames()[start]) << "frames that saw the box there do not count";
   EXPECT_EQ(vacated[end], 0) << "the box never left its last cells";
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    if (labels[i] != 3) ASSERT_EQ(vacated[i], 0) << "cell " << i << " never held a moving object";
+    if (labels[i] != 3) {
+      ASSERT_EQ(vacated[i], 0) << "cell " << i << " never held a moving object";
+    }
   }
 }
 
