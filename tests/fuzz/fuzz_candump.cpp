@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -43,6 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   (void)quiet;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   std::size_t lines = 0;
+  std::size_t parsed = 0;
   for (std::size_t at = 0; at < text.size(); ++lines) {
     const std::size_t end = std::min(text.find('\n', at), text.size());
     const std::string_view line = text.substr(at, end - at);
@@ -50,6 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::string error;
     const auto frame = can::parse_candump_line(line, &error);
     if (!frame) continue;
+    ++parsed;
     const std::string again = can::format_candump_line(*frame, "can0");
     const auto back = can::parse_candump_line(again, &error);
     if (!back.has_value() || !same(*frame, *back)) {
@@ -63,7 +66,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
     check(static_cast<bool>(out), "the input file is written");
   }
-  const can::CandumpOdometry r = can::odometry_from_candump(file, can::CanConfig{});
+  can::CandumpOdometry r;
+  try {
+    r = can::odometry_from_candump(file, can::CanConfig{});
+  } catch (const std::runtime_error& e) {
+    // The one refusal: a file in which not one line is a frame.
+    check(parsed == 0 && std::string_view(e.what()).find("no line is a candump -l frame") != std::string_view::npos,
+          "only a file without a single frame line is refused");
+    return 0;
+  }
   check(r.stats.frames + r.stats.malformed + r.stats.other_interface <= r.stats.lines, "every line is accounted for");
   for (const evigrid::Odometry& o : r.odometry) {
     check(std::isfinite(o.speed_mps) && std::isfinite(o.yaw_rate_radps), "odometry values are finite");
