@@ -104,17 +104,22 @@ class LdmrsClient::Session {
     SensorInfo info;
     auto status = command(encode_get_status());
     if (!status || status->failed) return fail_startup("Get Status");
-    if (auto s = decode_status_reply(status->bytes())) info.status = *s;
+    if (auto s = decode_status_reply(status->bytes())) {
+      info.status = *s;
+    } else {
+      count_fault(a_.malformed, source_,
+                  "Get Status reply of " + std::to_string(status->bytes().size()) + " bytes: sensor status unknown");
+    }
     if (cfg_.read_beam_tilt) {
       auto tilt = command(encode_get_parameter(param::kBeamTilt));
       if (!tilt) return fail_startup("Get Parameter beam tilt");
-      if (auto p = decode_parameter_reply(tilt->bytes()); p && !tilt->failed) {
+      if (auto p = parameter_reply(*tilt, param::kBeamTilt)) {
         info.beam_tilt_rad = static_cast<double>(int16_from_param(p->value)) * 1e-4;  // 1/10000 rad
       }
       auto upside = command(encode_get_parameter(param::kUpsideDown));
       if (!upside) return fail_startup("Get Parameter upside down");
       // An error reply means old firmware without the parameter (§13.10): not upside down.
-      if (auto p = decode_parameter_reply(upside->bytes()); p && !upside->failed) {
+      if (auto p = parameter_reply(*upside, param::kUpsideDown)) {
         info.upside_down_supported = true;
         info.upside_down = p->value != 0;
       }
@@ -192,6 +197,21 @@ class LdmrsClient::Session {
     return r && !r->failed ? true : fail_startup(step);
   }
 
+  /// The value of a successful Get Parameter reply for `index`; nullopt for a failed reply (old
+  /// firmware), and, counted as malformed, for one that does not decode or names another parameter.
+  std::optional<ParameterReply> parameter_reply(const StoredReply& reply, std::uint16_t index) {
+    if (reply.failed) return std::nullopt;
+    const auto p = decode_parameter_reply(reply.bytes());
+    if (!p || p->index != index) {
+      count_fault(a_.malformed, source_,
+                  fmt::format("Get Parameter 0x{:04X}: reply {}", index,
+                              p ? fmt::format("names parameter 0x{:04X}", p->index)
+                                : fmt::format("of {} bytes does not decode", reply.bytes().size())));
+      return std::nullopt;
+    }
+    return p;
+  }
+
   /// Moves start and end angle so that start > end holds after each step (§13.11).
   bool set_angles(SensorInfo& info) {
     const std::int16_t start = start_angle_ticks(cfg_.start_angle_deg);
@@ -199,7 +219,7 @@ class LdmrsClient::Session {
     auto cur_end = command(encode_get_parameter(param::kEndAngle));
     if (!cur_end) return fail_startup("Get Parameter end angle");
     std::int16_t current_end = -1920;
-    if (auto p = decode_parameter_reply(cur_end->bytes()); p && !cur_end->failed) current_end = int16_from_param(p->value);
+    if (auto p = parameter_reply(*cur_end, param::kEndAngle)) current_end = int16_from_param(p->value);
     const auto set_start = encode_set_parameter(param::kStartAngle, param_from_int16(start));
     const auto set_end = encode_set_parameter(param::kEndAngle, param_from_int16(end));
     // New start above the current end: start first, then end (< new start). Otherwise the window

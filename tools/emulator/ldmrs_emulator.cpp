@@ -151,7 +151,9 @@ void LdmrsEmulator::handle_command(const ld::DecodedCommand& c, std::vector<std:
     case ld::command::kGetParameter: {
       const auto it = params_.find(c.index);
       if (it == params_.end()) break;
-      const auto data = ld::encode_parameter_reply({c.index, it->second});
+      // Fault: the reply names the next parameter (a confused firmware, a stale reply).
+      const auto named = static_cast<std::uint16_t>(options_.faults.wrong_parameter_index ? c.index + 1 : c.index);
+      const auto data = ld::encode_parameter_reply({named, it->second});
       ld::encode_reply(c.id, false, data, out);
       return;
     }

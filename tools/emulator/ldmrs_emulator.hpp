@@ -33,6 +33,7 @@ struct FaultPlan {
   int bad_size_every = 0;           // the scan's size field 10 bytes too large
   int bad_ticks_every = 0;          // the scan header says 1 angle tick per rotation (not 11520)
   int bad_start_time_every = 0;     // the scan header's start time is 0 (NTP epoch)
+  bool wrong_parameter_index = false;  // Get Parameter replies name the next parameter's index
   int error_every = 0;              // an 0x2030 message with `error_bits` after the scan
   drivers::ldmrs::ErrorWarning error_bits{0x0100, 0x0000, 0x0000, 0x0020};  // APD under-temp, bad command
   int unknown_every = 0;            // a 46-byte vehicle-state message (0x2805) after the scan

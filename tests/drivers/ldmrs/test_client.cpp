@@ -401,6 +401,21 @@ TEST(LdmrsClientEmulator, ReadBeamTiltOffSkipsTheParameterAndLeavesPointsUntilte
   EXPECT_FLOAT_EQ(s.points[0].z_m, want.z_m);
 }
 
+TEST(LdmrsClientEmulator, AParameterReplyNamingAnotherParameterIsNotTakenAndIsCounted) {
+  // The beam tilt is set, but every Get Parameter reply names the next index: the beam tilt and
+  // the current end angle are not taken, both replies are counted as malformed, and the start-up
+  // still reaches Start Measure with the defaults. (The emulator holds no upside-down parameter:
+  // that reply fails, as old firmware's does, and is not a fault.)
+  EmulatorOptions o = fast_emulator(3);
+  o.parameters[param::kBeamTilt] = param_from_int16(-100);
+  o.faults.wrong_parameter_index = true;
+  Link link(o);
+  ASSERT_TRUE(link.run_until([&] { return link.rec.size() >= 3; }));
+  EXPECT_EQ(link.client->sensor_info().beam_tilt_rad, 0.0);
+  EXPECT_FALSE(link.client->sensor_info().upside_down_supported);
+  EXPECT_EQ(link.client->counters().malformed, 2U);
+}
+
 TEST(LdmrsClientEmulator, MountingMovesPointsIntoTheVehicleFrame) {
   Link link(fast_emulator(3), [](LdmrsConfig& cfg) {
     cfg.mounting.enabled = true;
