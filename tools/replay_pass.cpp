@@ -88,9 +88,8 @@ void print_replay_counts(std::FILE* out, const rp::RobotcarLog& log, const rp::R
                counts.stopped_early ? "; stopped before the end" : "");
   // The log names at most 20 faults per stream: the first of each kind, and how many, are here.
   for (const rp::FaultKind& f : log.fault_summary()) {
-    const bool files = f.kind.starts_with("chunk ") || f.kind.starts_with("listed but absent");
     std::fprintf(out, "%-8s %s: %llu%s (first: %s)\n", rp::to_string(f.stream), f.kind.c_str(),
-                 static_cast<unsigned long long>(f.count), files ? " files" : "", f.first.c_str());
+                 static_cast<unsigned long long>(f.count), f.counts_files ? " files" : "", f.first.c_str());
   }
 }
 

@@ -482,8 +482,8 @@ bool StreamDecoder::next(Frame& out) {
 double angle_from_ticks(std::int32_t ticks, std::uint16_t ticks_per_rotation) {
   const double tpr = ticks_per_rotation == 0 ? static_cast<double>(kTicksPerRotation) : static_cast<double>(ticks_per_rotation);
   double a = 2.0 * std::numbers::pi * static_cast<double>(ticks) / tpr;
-  // Normalise to (-pi, pi] (§5), in constant time: a header with 1 tick per rotation makes every
-  // angle thousands of turns (a loop subtracting 2π took 1.5 s for one 65 535-point scan).
+  // Normalise to (-pi, pi] (§5), in constant time: a corrupt header with 1 tick per rotation
+  // makes an angle up to 32 767 turns, which a loop subtracting 2π walked one turn at a time.
   if (a > std::numbers::pi || a <= -std::numbers::pi) {
     a = std::remainder(a, 2.0 * std::numbers::pi);
     if (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;

@@ -254,14 +254,14 @@ const char* to_string(LogStream s) {
   return "?";
 }
 
-bool RobotcarLog::tally(LogStream s, std::string_view kind, const std::string& message) {
+bool RobotcarLog::tally(LogStream s, std::string_view kind, const std::string& message, bool counts_files) {
   for (FaultKind& f : faults_) {
     if (f.stream == s && f.kind == kind) {
       ++f.count;
       return false;
     }
   }
-  faults_.push_back(FaultKind{s, std::string(kind), 1, message});
+  faults_.push_back(FaultKind{s, std::string(kind), 1, message, counts_files});
   return true;
 }
 
@@ -289,16 +289,19 @@ void RobotcarLog::missing(LogStream s, const std::string& message) {
   spdlog::warn("replay: {}", message);
 }
 
+void RobotcarLog::note_first(LogStream s, std::string_view kind, const std::string& first, bool counts_files,
+                             const std::string& message) {
+  if (!tally(s, kind, first, counts_files)) return;
+  if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
+  spdlog::warn("replay: {}: {}", to_string(s), message);
+}
+
 void RobotcarLog::missing_sample(LogStream s, std::uint32_t chunk, const std::string& why) {
   // As the SDK does, once per download chunk that is absent, not once per file; the summary
   // counts the files.
   const std::string kind = chunk == 0 ? std::string("listed but absent (no chunk number)")
                                       : "chunk " + std::to_string(chunk) + " not found";
-  if (tally(s, kind, why)) {
-    const std::string message = kind + " (first: " + why + ")";
-    if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
-    spdlog::warn("replay: {}: {}", to_string(s), message);
-  }
+  note_first(s, kind, why, /*counts_files=*/true, kind + " (first: " + why + ")");
 }
 
 void RobotcarLog::index_timestamps(LogStream stream, const fs::path& file, std::vector<Timestamp>& out,
@@ -494,8 +497,7 @@ void RobotcarLog::load_vo(const fs::path& file) {
   static constexpr const char* kColumn[] = {"source_timestamp", "destination_timestamp", "x", "y", "z",
                                             "roll", "pitch", "yaw"};
   std::vector<std::int64_t> stamps;  // sources of the rows that parse, in file order
-  std::vector<std::size_t> lines;
-  std::vector<VoRow> rows;
+  std::vector<VoRow> rows;           // (each with its line)
   while (std::getline(in, line)) {
     ++line_no;
     const std::string_view row = trim(line_no == 1 ? without_bom(line) : std::string_view(line));
@@ -532,7 +534,6 @@ void RobotcarLog::load_vo(const fs::path& file) {
       continue;
     }
     stamps.push_back(src);
-    lines.push_back(line_no);
     rows.push_back(VoRow{from_micros(src), from_micros(dst), robotcar::XyzRpy{v[0], v[1], v[2], v[3], v[4], v[5]},
                          line_no});
   }
@@ -541,12 +542,12 @@ void RobotcarLog::load_vo(const fs::path& file) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (const char* fault = order_fault(stamps, i, last)) {
       ++vo_stats_.skipped_lines;
-      note(LogStream::kVo, "out of order", loc(file, lines[i]) + ": source timestamp " + std::to_string(stamps[i]) + " " + fault + " (last kept: line " +
+      note(LogStream::kVo, "out of order", loc(file, rows[i].line) + ": source timestamp " + std::to_string(stamps[i]) + " " + fault + " (last kept: line " +
            std::to_string(last_line) + "): row skipped");
       continue;
     }
     last = stamps[i];
-    last_line = lines[i];
+    last_line = rows[i].line;
     vo_.push_back(rows[i]);
   }
   vo_stats_.listed = vo_.size();
@@ -772,11 +773,8 @@ ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::strin
     // The format allows an empty scan (no returns), so it is published; but a 0-byte file is as
     // likely an interrupted copy, so it is counted and the first one named.
     ++ldmrs_stats_.empty;
-    if (tally(LogStream::kLdmrs, "empty scan (0 bytes, published)", file)) {
-      const std::string message = file + ": 0 bytes: published as an empty scan (further ones only counted)";
-      if (diagnostics_.size() < options_.max_diagnostics) diagnostics_.push_back(message);
-      spdlog::warn("replay: {}", message);
-    }
+    note_first(LogStream::kLdmrs, "empty scan (0 bytes, published)", file, /*counts_files=*/true,
+               file + ": 0 bytes: published as an empty scan (further ones only counted)");
   }
   const Timestamp t = ldmrs_stamps_[index];
   out.stamp = out.start = out.end = t;

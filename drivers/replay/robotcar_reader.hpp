@@ -118,6 +118,7 @@ struct FaultKind {
   std::string kind;  // e.g. "unparsable line", "corrupt file", "chunk 3 not found"
   std::uint64_t count = 0;
   std::string first;
+  bool counts_files = false;  // count is of files (absent chunks, empty scans), not of lines
 };
 
 class RobotcarLog {
@@ -184,7 +185,11 @@ class RobotcarLog {
  private:
   RobotcarLog() = default;
   /// Counts `message` under (stream, kind); true when it is the first of that kind.
-  bool tally(LogStream s, std::string_view kind, const std::string& message);
+  bool tally(LogStream s, std::string_view kind, const std::string& message, bool counts_files = false);
+  /// Counted under (stream, kind) with `first` as its first occurrence; `message` logged and kept
+  /// for the first of the kind only (outside the stream's budget: one line per kind).
+  void note_first(LogStream s, std::string_view kind, const std::string& first, bool counts_files,
+                  const std::string& message);
   /// A counted fault: kept, summarised, logged within the stream's budget.
   void note(LogStream s, std::string_view kind, const std::string& message);
   void missing(LogStream s, const std::string& message);

@@ -129,6 +129,31 @@ void expect_identical(const GlobalMap& a, const LifelongLayer& la, const GlobalM
   EXPECT_EQ(la.clock(), lb.clock());
 }
 
+/// A sound saved map as bytes, with where its map and life-long tiles start, to patch a value and
+/// load the result resealed (checksums recomputed: only the value checks can refuse it).
+struct PatchableMap {
+  PatchableMap() {
+    m.save(dir / "good.evigmap");
+    good = evigrid::test::file_bytes(dir / "good.evigmap");
+  }
+  /// What load_map says of the good bytes after `patch`, written to bad.evigmap; empty when it loads.
+  std::string load_patched(const std::function<void(std::string&)>& patch) const {
+    std::string bad = good;
+    patch(bad);
+    EXPECT_TRUE(evigrid::test::reseal_map_file(bad));
+    std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad;
+    return load_error(dir / "bad.evigmap");
+  }
+  [[nodiscard]] fs::path bad_file() const { return dir / "bad.evigmap"; }
+
+  TempDir dir;
+  DrivenMap m{0, 5};
+  std::string good;
+  evigrid::test::MapFileLayout layout{3, tiling().tile_cells};
+  std::size_t tile0 = evigrid::test::MapFileLayout::kHeader + 4;     // the first map tile
+  std::size_t ll0 = tile0 + m.map.tile_count() * (layout.map_tile + 4);  // the first life-long tile
+};
+
 TEST(MapStore, SaveLoadContinueEqualsUninterruptedRun) {
   const TempDir dir;
   const fs::path file = dir / "drive.evigmap";
@@ -213,25 +238,13 @@ TEST(MapStore, ABitFlipInTheVersionFieldIsACorruptFileNotAnotherVersion) {
 TEST(MapStore, LifelongClocksNoMapCanHoldAreRefused) {
   // The started flag is 0 or 1, clock times are not negative, and no cell's timeout clock is later
   // than the layer's (such a cell would never time out).
-  const TempDir dir;
-  const DrivenMap m(0, 5);
-  m.save(dir / "good.evigmap");
-  const std::string good = evigrid::test::file_bytes(dir / "good.evigmap");
-  using evigrid::test::MapFileLayout;
-  const MapFileLayout layout(3, tiling().tile_cells);
-  const std::size_t ll0 = MapFileLayout::kHeader + 4 + m.map.tile_count() * (layout.map_tile + 4);
-  const std::size_t cells = layout.cells;
-  const std::size_t update0 = ll0 + 8 + cells * 5, clock0 = update0 + cells * 8;
+  const PatchableMap p;
+  const std::size_t cells = p.layout.cells;
+  const std::size_t update0 = p.ll0 + 8 + cells * 5, clock0 = update0 + cells * 8;
   const std::size_t cell = 37;
-  const auto timeout_clock = evigrid::test::read_at<std::int64_t>(good, 49);
+  const auto timeout_clock = evigrid::test::read_at<std::int64_t>(p.good, 49);
   ASSERT_GT(timeout_clock, 0);
-  const auto write_and_load = [&](const std::function<void(std::string&)>& patch) {
-    std::string bad = good;
-    patch(bad);
-    EXPECT_TRUE(evigrid::test::reseal_map_file(bad));
-    std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad;
-    return load_error(dir / "bad.evigmap");
-  };
+  const auto write_and_load = [&](const std::function<void(std::string&)>& patch) { return p.load_patched(patch); };
   using evigrid::test::write_at;
   EXPECT_THAT(write_and_load([](std::string& b) { write_at<std::uint8_t>(b, 40, 7); }),
               HasSubstr("byte 40: the life-long clock's started flag is 7, not 0 or 1"));
@@ -278,17 +291,12 @@ TEST(MapStore, CorruptByteIsRefused) {
 
 TEST(MapStore, ValuesNoMapCanHoldAreRefusedDespiteValidChecksums) {
   // A writer's bug is not a disk's: the checksums pass, the values do not.
-  const TempDir dir;
-  const DrivenMap m(0, 5);
-  m.save(dir / "good.evigmap");
-  const std::string good = evigrid::test::file_bytes(dir / "good.evigmap");
-  using evigrid::test::MapFileLayout;
-  const MapFileLayout layout(3, tiling().tile_cells);
-  const std::size_t tile0 = MapFileLayout::kHeader + 4;
-  const std::size_t ll0 = tile0 + m.map.tile_count() * (layout.map_tile + 4);
-  std::string same_bytes = good;
+  const PatchableMap p;
+  const std::size_t tile0 = p.tile0, ll0 = p.ll0;
+  const auto& layout = p.layout;
+  std::string same_bytes = p.good;
   ASSERT_TRUE(evigrid::test::reseal_map_file(same_bytes));
-  ASSERT_EQ(same_bytes, good);  // resealing a sound file changes nothing
+  ASSERT_EQ(same_bytes, p.good);  // resealing a sound file changes nothing
   struct Case {
     std::size_t at;
     float value;
@@ -305,39 +313,27 @@ TEST(MapStore, ValuesNoMapCanHoldAreRefusedDespiteValidChecksums) {
       {ll0 + layout.accumulator(cell), std::numeric_limits<float>::infinity(), "accumulator inf is not a time"},
   };
   for (const Case& c : cases) {
-    std::string bad = good;
-    evigrid::test::write_at(bad, c.at, c.value);
-    ASSERT_TRUE(evigrid::test::reseal_map_file(bad));
-    std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad;
-    const std::string error = load_error(dir / "bad.evigmap");
+    const std::string error = p.load_patched([&](std::string& b) { evigrid::test::write_at(b, c.at, c.value); });
     EXPECT_THAT(error, HasSubstr(c.says));
     // The offset named is where the value lies (for a bad sum the cell's m(∅), patched here).
-    EXPECT_THAT(error, HasSubstr((dir / "bad.evigmap").string() + ": byte " + std::to_string(c.at) + ":")) << c.says;
+    EXPECT_THAT(error, HasSubstr(p.bad_file().string() + ": byte " + std::to_string(c.at) + ":")) << c.says;
   }
-  std::string bad_state = good;
-  evigrid::test::write_at<std::uint8_t>(bad_state, ll0 + 8 + cell, 9);
-  ASSERT_TRUE(evigrid::test::reseal_map_file(bad_state));
-  std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad_state;
-  EXPECT_THAT(load_error(dir / "bad.evigmap"), HasSubstr("byte " + std::to_string(ll0 + 8 + cell) + ": life-long tile"));
-  EXPECT_THAT(load_error(dir / "bad.evigmap"), HasSubstr("cell 37: unknown state 9"));
-  std::string bad_origin = good;
-  evigrid::test::write_at(bad_origin, MapFileLayout::kOriginAt, std::numeric_limits<double>::quiet_NaN());
-  ASSERT_TRUE(evigrid::test::reseal_map_file(bad_origin));
-  std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad_origin;
-  EXPECT_THAT(load_error(dir / "bad.evigmap"), HasSubstr("byte 24: the world origin is not a finite UTM position"));
+  const std::string bad_state =
+      p.load_patched([&](std::string& b) { evigrid::test::write_at<std::uint8_t>(b, ll0 + 8 + cell, 9); });
+  EXPECT_THAT(bad_state, HasSubstr("byte " + std::to_string(ll0 + 8 + cell) + ": life-long tile"));
+  EXPECT_THAT(bad_state, HasSubstr("cell 37: unknown state 9"));
+  EXPECT_THAT(p.load_patched([](std::string& b) {
+                evigrid::test::write_at(b, evigrid::test::MapFileLayout::kOriginAt,
+                                        std::numeric_limits<double>::quiet_NaN());
+              }),
+              HasSubstr("byte 24: the world origin is not a finite UTM position"));
 }
 
 TEST(MapStore, TileCoordinatesBeyondAnyMapsReachAreRefused) {
   // A checksum-valid tile at (INT32_MIN, INT32_MAX) once mapped a whole log and then crashed the
   // whole-map image; the bound is 4000 km from the world origin (32 cells of 0.4 m: 12.8 m tiles).
-  const TempDir dir;
-  const DrivenMap m(0, 5);
-  m.save(dir / "good.evigmap");
-  const std::string good = evigrid::test::file_bytes(dir / "good.evigmap");
-  using evigrid::test::MapFileLayout;
-  const MapFileLayout layout(3, tiling().tile_cells);
-  const std::size_t tile0 = MapFileLayout::kHeader + 4;
-  const std::size_t ll0 = tile0 + m.map.tile_count() * (layout.map_tile + 4);
+  const PatchableMap p;
+  const std::size_t tile0 = p.tile0, ll0 = p.ll0;
   constexpr std::int32_t far = 333'333;  // tiles: the far corner 4266.7 km out
   struct Case {
     std::size_t at;
@@ -352,22 +348,16 @@ TEST(MapStore, TileCoordinatesBeyondAnyMapsReachAreRefused) {
       {ll0, far, 0, ll0, "life-long tile (333333, 0) lies 4267 km"},
   };
   for (const Case& c : cases) {
-    std::string bad = good;
-    evigrid::test::write_at(bad, c.at, c.tx);
-    evigrid::test::write_at(bad, c.at + 4, c.ty);
-    ASSERT_TRUE(evigrid::test::reseal_map_file(bad));
-    std::ofstream(dir / "bad.evigmap", std::ios::binary | std::ios::trunc) << bad;
-    const std::string error = load_error(dir / "bad.evigmap");
+    const std::string error = p.load_patched([&](std::string& b) {
+      evigrid::test::write_at(b, c.at, c.tx);
+      evigrid::test::write_at(b, c.at + 4, c.ty);
+    });
     EXPECT_THAT(error, HasSubstr(c.says));
     EXPECT_THAT(error, HasSubstr("beyond the 4000 km"));
-    EXPECT_THAT(error, HasSubstr((dir / "bad.evigmap").string() + ": byte " + std::to_string(c.says_at) + ":")) << c.says;
+    EXPECT_THAT(error, HasSubstr(p.bad_file().string() + ": byte " + std::to_string(c.says_at) + ":")) << c.says;
   }
   // Just inside the bound loads: a tile whose far corner is 3999.99 km out.
-  std::string near = good;
-  evigrid::test::write_at(near, tile0, std::int32_t{-312'499});
-  ASSERT_TRUE(evigrid::test::reseal_map_file(near));
-  std::ofstream(dir / "near.evigmap", std::ios::binary | std::ios::trunc) << near;
-  EXPECT_EQ(load_error(dir / "near.evigmap"), "");
+  EXPECT_EQ(p.load_patched([&](std::string& b) { evigrid::test::write_at(b, tile0, std::int32_t{-312'499}); }), "");
 }
 
 TEST(MapStore, MismatchedTilingAndForeignFilesAreRefused) {

@@ -121,6 +121,17 @@ TEST(SimLog, ReaderSeesTheWallAtItsDistanceAndInsOnTheUtmGrid) {
   fs::remove_all(dir);
 }
 
+/// The drive's LD-MRS scans (12.5 Hz, no images) simulated with `seed` and added to `truth`.
+void add_laser_pass(const Scene& scene, std::uint64_t seed, TruthAccumulator& truth) {
+  Rng rng(seed);
+  LaserScan scan;
+  LaserTruth lt;
+  for (std::int64_t t = 3000; t <= static_cast<std::int64_t>(scene.duration_s * 1e6); t += 80000) {
+    simulate_ldmrs(scene, scene.start + Micros{t}, rng, scan, &lt);
+    truth.add_scan(scene.start + Micros{t}, scan, lt);
+  }
+}
+
 TEST(SimTruth, FilesDecodeAndAgreeWithTheScene) {
   const fs::path dir = fresh_dir("truth");
   const Scene scene = scene_from_options(small("urban", 1, 1.0));
@@ -252,13 +263,7 @@ TEST(SimTruth, SeenVacatedFramesCountOnlyObservationsAfterTheObjectLeftForGood) 
   wall.pose = {x + 8.0, y1, 0.0};
   scene.objects.push_back(wall);
   TruthAccumulator truth(scene);
-  Rng rng(3);
-  LaserScan scan;
-  LaserTruth lt;
-  for (std::int64_t t = 3000; t <= static_cast<std::int64_t>(scene.duration_s * 1e6); t += 80000) {
-    simulate_ldmrs(scene, scene.start + Micros{t}, rng, scan, &lt);
-    truth.add_scan(scene.start + Micros{t}, scan, lt);
-  }
+  add_laser_pass(scene, 3, truth);
   const auto cell = [&](double cx, double cy) {
     const auto ix = static_cast<std::size_t>(std::floor((cx - scene.truth_min_x_m) / scene.truth_resolution_m));
     const auto iy = static_cast<std::size_t>(std::floor((cy - scene.truth_min_y_m) / scene.truth_resolution_m));
@@ -285,13 +290,7 @@ TEST(SimTruth, UrbanDoorAndGateArmAreNeverHitBicyclesRarely) {
   // The whole default drive's laser pass (no images): the claims the evaluation relies on.
   const Scene scene = make_scenario("urban", 1);
   TruthAccumulator truth(scene);
-  Rng rng(11);
-  LaserScan scan;
-  LaserTruth lt;
-  for (std::int64_t t = 3000; t <= static_cast<std::int64_t>(scene.duration_s * 1e6); t += 80000) {
-    simulate_ldmrs(scene, scene.start + Micros{t}, rng, scan, &lt);
-    truth.add_scan(scene.start + Micros{t}, scan, lt);
-  }
+  add_laser_pass(scene, 11, truth);
   std::uint64_t car_hits = 0;
   for (const ObstacleTruth& o : truth.obstacles()) {
     if (o.cls == ObjectClass::kParkedCar) car_hits = std::max(car_hits, o.laser_hits);

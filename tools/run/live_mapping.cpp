@@ -5,10 +5,10 @@
 #include <cstdint>
 #include <initializer_list>
 #include <memory>
-#include <string>
-#include <utility>
 #include <stdexcept>
+#include <string>
 #include <thread>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
