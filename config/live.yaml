@@ -284,6 +284,11 @@ temporal:
   # in which the camera looked at the cell and saw nothing there; while it lasts, laser free
   # evidence in the cell is discounted by it (global_map.hpp). In [0, 1].
   hidden_decay: 0.5
+  # A frame that sees an obstacle outside the laser band also discounts the free mass the cell
+  # already holds by that frame's hidden mass (the laser's earlier rays vouched for the band only:
+  # a parked car whose roof the rising planes passed over from far). false: only later free
+  # evidence is discounted. README "Obstacles the laser cannot see" measures it.
+  hidden_retracts_free: true
   # How much each further camera frame's occupied evidence counts as new, gamma in [0, 1]: 1 is
   # Dempster's rule over frames (the seed's GG = GG (+) FG: a small mass the matcher puts in the
   # same wrong cell frame after frame becomes certain), 0 the cautious rule (a cell holds what the

@@ -324,7 +324,7 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
           }
           const std::size_t ti = static_cast<std::size_t>((gy - std::int64_t{ty} * n) * n + (gx - std::int64_t{tx} * n));
           EvidenceGrid& g = tile->layer(layer);
-          const Bba prior = g.at(ti);
+          Bba prior = g.at(ti);
           MergeReport::Cell cell;
           cell.tile_slot = static_cast<std::uint32_t>(report.tiles.size() - 1);
           cell.index = static_cast<std::uint32_t>(ti);
@@ -332,6 +332,7 @@ void merge_into_global(GlobalMap& map, const EvidenceGrid& local, const Pose2& w
             float& h = tile->hidden[ti];
             if (hidden_given && hidden[li] > 0.0F) {
               h = 1.0F - (1.0F - h) * (1.0F - std::min(hidden[li], 1.0F));
+              if (params.hidden_retracts_free) prior = discount_free_by_hidden(prior, hidden[li]);
             } else if (hidden_given && hidden[li] == 0.0F) {
               h *= 1.0F - params.hidden_decay;
             }

@@ -34,6 +34,8 @@ void register_sim(CLI::App& app, Context& ctx) {
   sub->callback([&ctx, args] {
     ctx.run = [args](const config::Config& cfg) {
       sim::SimOptions o = cfg.sim;
+      o.truth_laser_range_m = cfg.laser.max_range_m;
+      o.truth_stereo_range_m = cfg.stereo.model.max_range_m;
       if (args->duration_s > 0.0) o.duration_s = args->duration_s;
       if (args->seed >= 0) o.seed = static_cast<std::uint64_t>(args->seed);
       if (!args->scenario.empty()) o.scenario = args->scenario;

@@ -27,7 +27,13 @@
 //   h_new > 0, h ← 1 − (1 − h)·(1 − h_new) (the evidence of independent frames accumulates); with
 //   h_new = 0 (the camera looked at the cell and saw no obstacle there) h ← (1 − hidden_decay)·h;
 //   out of view, h is kept. Then the new free mass is discounted by h (discount_free_by_hidden)
-//   before the combination. So a laser ray passing under an open door does not clear the door the
+//   before the combination. With hidden_retracts_free, a frame with h_new > 0 first discounts the
+//   free mass the cell already holds by h_new as well, so that the cell's free mass is discounted
+//   by the belief it has now, not only by the belief it had when that free evidence came (exact
+//   for a cell holding one free evidence; after Dempster's rule has combined several it discounts
+//   their combination, an approximation): the rising laser planes clear a parked car's cell over its roof from far
+//   before the camera, nearer, sees the car under the band, and without this the laser's earlier
+//   certainty (0.99) outweighs the camera's discounted frames until the car is passed. So a laser ray passing under an open door does not clear the door the
 //   stereo saw, in this frame or a later one while the camera no longer sees it; and an obstacle
 //   that moves away is released once the camera sees its cell empty. A cell re-initialised to
 //   evidence without occupied mass (the obstacle left) sets h to 0.
@@ -88,6 +94,7 @@ struct TemporalParams {
   float min_evidence = 1e-3F;        // local cells with 1 − m(Ω) ≤ this are not merged
   float hidden_decay = 0.5F;         // hidden belief lost per frame that looks at the cell and sees nothing, [0, 1]
   float stereo_independence = 1.0F;  // γ: 1 Dempster over camera frames, 0 the cautious rule, [0, 1]
+  bool hidden_retracts_free = true;   // a hidden frame also discounts the free mass the cell already holds
   friend bool operator==(const TemporalParams&, const TemporalParams&) = default;
 };
 

@@ -20,7 +20,8 @@ laser: {lambda: 0.6, layers: [1, 3], min_range_m: 1.0, max_range_m: 40, clear_to
         reject_ground: false, reject_clutter: false, reject_dirt: false, reject_transparent: true,
         ground_z_m: 1.9, reject_below_height_m: 0.2, ground_echoes_clear: false}
 fusion: {full_confidence_range_m: 15, min_alpha: 0.1, max_alpha: 0.9}
-temporal: {mass_cap: 0.95, conflict_threshold: 0.6, min_evidence: 0.01, hidden_decay: 0.25, stereo_independence: 0.1}
+temporal: {mass_cap: 0.95, conflict_threshold: 0.6, min_evidence: 0.01, hidden_decay: 0.25, stereo_independence: 0.1,
+           hidden_retracts_free: false}
 lifelong: {accumulator_s: 2.5, accumulator_decay: 0.5, release_s: 0.6, timeout_s: 4, timeout_min_rate: 0.5,
            reference_speed_mps: 2.0, max_slot_s: 0.3, max_cell_gap_s: 0.4, min_mass: 0.6}
 )");
@@ -42,7 +43,7 @@ lifelong: {accumulator_s: 2.5, accumulator_decay: 0.5, release_s: 0.6, timeout_s
   EXPECT_EQ(l.reject_below_height_m, 0.2);
   EXPECT_FALSE(l.ground_echoes_clear);
   EXPECT_EQ(c.fusion, (FusionParams{15.0, 0.1, 0.9}));
-  EXPECT_EQ(c.temporal, (TemporalParams{0.95F, 0.6F, 0.01F, 0.25F, 0.1F}));
+  EXPECT_EQ(c.temporal, (TemporalParams{0.95F, 0.6F, 0.01F, 0.25F, 0.1F, false}));
   EXPECT_EQ(c.lifelong, (LifelongParams{2.5, 0.5, 0.6, 4.0, 0.5, 2.0, 0.3, 0.4, 0.6F}));
 }
 

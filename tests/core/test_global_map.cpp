@@ -361,6 +361,40 @@ TEST(GlobalMapHidden, AnObstacleThatLeavesIsReleased) {
   EXPECT_LT(map.find_tile(TileCoord{0, 0})->hidden[0], 0.1F);
 }
 
+TEST(GlobalMapHidden, AHiddenObstacleSeenAfterTheLaserClearedItsCellTakesBackThatFreeMass) {
+  // A parked car far ahead: the rising laser planes pass over its roof and clear its cell (F 0.99)
+  // before the camera, from nearer, sees it under the band: eight frames of the camera's
+  // α-discounted m(O) 0.25, hidden. The laser's earlier free mass vouched for the band only.
+  EvidenceGrid camera(GridGeometry{1.0, 0.0, 0.0, 1, 1, Frame::kVehicle});
+  camera.set(std::size_t{0}, Bba{0.0F, 0.0F, 0.25F, 0.75F});
+  const auto run = [&](bool retract, float hidden_mass) {
+    GlobalMap map(unit_tiling(4));
+    MergeReport report;
+    TemporalParams tp;
+    tp.hidden_retracts_free = retract;
+    for (int f = 0; f < 10; ++f) merge_into_global(map, local_from({"F"}), Pose2{}, tp, MapLayer::kFused, report);
+    EXPECT_FLOAT_EQ(map.at(WorldCell{0, 0}).free, 0.99F);
+    for (int f = 0; f < 8; ++f) {
+      merge_into_global(map, camera, Pose2{}, tp, MapLayer::kFused, report, std::vector<float>{hidden_mass});
+    }
+    return map.at(WorldCell{0, 0});
+  };
+  // Taken back (each frame keeps 0.75 of the cell's free mass, then Dempster's rule): the camera's
+  // evidence holds the cell.
+  const Bba taken = run(true, 0.25F);
+  EXPECT_LT(taken.free, 0.05F);
+  EXPECT_GT(taken.occ, 0.5F);
+  // Kept (hidden_retracts_free off): the conflict of each frame is normalised away, the cell stays free.
+  const Bba kept = run(false, 0.25F);
+  EXPECT_GT(kept.free, 0.85F);
+  EXPECT_LT(kept.occ, 0.1F);
+  // Evidence in the band (hidden plane 0: the laser could have seen it) takes nothing back: laser
+  // and camera are independent and Dempster's rule weighs them.
+  const Bba in_band = run(true, 0.0F);
+  EXPECT_FLOAT_EQ(in_band.free, kept.free);
+  EXPECT_FLOAT_EQ(in_band.occ, kept.occ);
+}
+
 // --- camera frames are not independent (stereo_independence) --------------------------------
 
 // A stereo-only SG' cell with m(O) = o and the plane that says so.

@@ -286,6 +286,38 @@ TEST(SimTruth, SeenVacatedFramesCountOnlyObservationsAfterTheObjectLeftForGood) 
   }
 }
 
+TEST(SimTruth, EchoesBeyondTheMappingLaserRangeObserveOnlyTheirRayUpToIt) {
+  // A wall 30 m ahead of the standing vehicle (28.5 m from the scanner). Counted to the default 50 m
+  // its face is seen and hit; counted to 20 m (laser.max_range_m 20: the mapping makes no occupied
+  // cell there and clears only up to 20 m) neither, and the road is seen up to 20 m only.
+  ScenarioParams p;
+  p.distance_m = 30.0;
+  p.duration_s = 0.5;
+  const Scene full = make_scenario("wall", 1, p);
+  Scene short_range = full;
+  short_range.truth_laser_range_m = 20.0;
+  TruthAccumulator a(full), b(short_range);
+  add_laser_pass(full, 3, a);
+  add_laser_pass(short_range, 3, b);
+  const auto cell = [&](double cx, double cy) {
+    const auto ix = static_cast<std::size_t>(std::floor((cx - full.truth_min_x_m) / full.truth_resolution_m));
+    const auto iy = static_cast<std::size_t>(std::floor((cy - full.truth_min_y_m) / full.truth_resolution_m));
+    return iy * static_cast<std::size_t>(a.width()) + ix;
+  };
+  const std::size_t face = cell(280.05, 351.0);
+  ASSERT_NE(a.static_ids()[face], 0);
+  EXPECT_GT(a.seen_frames()[face], 0);
+  EXPECT_EQ(b.seen_frames()[face], 0) << "an echo the mapping discards observes nothing at its end";
+  EXPECT_GT(a.obstacles().back().laser_hits, 0U);
+  EXPECT_EQ(b.obstacles().back().laser_hits, 0U) << "nor counts as a hit";
+  const std::size_t road_near = cell(265.0, 350.0);  // 13.5 m from the scanner
+  const std::size_t road_far = cell(275.0, 350.0);   // 23.5 m
+  EXPECT_GT(a.seen_frames()[road_near], 0);
+  EXPECT_GT(b.seen_frames()[road_near], 0) << "the ray up to the range is observed";
+  EXPECT_GT(a.seen_frames()[road_far], 0);
+  EXPECT_EQ(b.seen_frames()[road_far], 0);
+}
+
 TEST(SimTruth, UrbanDoorAndGateArmAreNeverHitBicyclesRarely) {
   // The whole default drive's laser pass (no images): the claims the evaluation relies on.
   const Scene scene = make_scenario("urban", 1);

@@ -11,6 +11,7 @@ void read_temporal(ConfigNode node, TemporalParams& out) {
   node.get("hidden_decay", out.hidden_decay, 0.0F, 1.0F);
   node.get("min_evidence", out.min_evidence, 0.0F, 0.5F);
   node.get("stereo_independence", out.stereo_independence, 0.0F, 1.0F);
+  node.get("hidden_retracts_free", out.hidden_retracts_free);
   node.finish();
 }
 

@@ -17,6 +17,10 @@ struct SimOptions {
   double dropout = 0.02;           // probability that an LD-MRS return is lost
   double image_noise = 2.0;        // image noise, grey levels, 1 sigma
   int png_compression = 1;         // 0 (fastest) ... 9 (smallest)
+  // Ranges the ground truth counts as observed (Scene::truth_laser_range_m; `evigrid sim` takes
+  // them from laser.max_range_m and stereo.model.max_range_m of its config).
+  double truth_laser_range_m = 50.0;
+  double truth_stereo_range_m = 40.0;
 };
 
 }  // namespace evigrid::sim

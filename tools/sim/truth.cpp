@@ -146,9 +146,13 @@ void TruthAccumulator::add_scan(Timestamp t, const LaserScan& scan, const LaserT
   const double r = scene_.truth_resolution_m;
   for (std::size_t i = 0; i < scan.points.size(); ++i) {
     const LaserPoint& lp = scan.points[i];
-    const Eigen::Vector3d p = scanner * Eigen::Vector3d(lp.x_m, lp.y_m, lp.z_m);
+    const Eigen::Vector3d local(lp.x_m, lp.y_m, lp.z_m);
+    const double range = local.norm();
+    const bool within = range <= scene_.truth_laser_range_m;
+    // An echo beyond the range the mapping uses observes only its ray up to that range (and hits nothing).
+    const Eigen::Vector3d p = scanner * (within ? local : Eigen::Vector3d(local * (scene_.truth_laser_range_m / range)));
     const int id = i < truth.object_id.size() ? truth.object_id[i] : kGroundId;
-    if (id > 0 && static_cast<std::size_t>(id - 1) < obstacles_.size()) {
+    if (within && id > 0 && static_cast<std::size_t>(id - 1) < obstacles_.size()) {
       ++obstacles_[static_cast<std::size_t>(id - 1)].laser_hits;
     }
     // The 2-D ray to the hit is observed free space, the hit cell (nudged into the surface) observed.
@@ -162,7 +166,7 @@ void TruthAccumulator::add_scan(Timestamp t, const LaserScan& scan, const LaserT
     }
     const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d((b - a) / len) : Eigen::Vector2d::Zero();
     const Eigen::Vector2d in = b + dir * 0.03;
-    mark_seen(cell_of(in.x(), in.y()), frame, now_s, speed, std::max(0, id));
+    if (within) mark_seen(cell_of(in.x(), in.y()), frame, now_s, speed, std::max(0, id));
   }
   // Height band of each obstacle whose reference point lies in the fan (within its reach).
   const LdmrsModel& m = scene_.calib.ldmrs_model;
