@@ -201,8 +201,8 @@ stereo:
     # brackets; robotcar.yaml and live.yaml keep the seed's): d >= 3 reaches 39 m, where the
     # rising laser planes pass over cars, and errors of 2 px along u and 0.25 px in d are what the
     # block matcher makes here (the seed's 20 px smears every facade 0.8 m towards the road).
-    # Default drive (README): fused precision 64 -> 74.5 %, recall of obstacles no laser hit
-    # 27 -> 43 %, SA 80 -> 86 %, moving-object cells ending FO 43 -> 11; fused recall 86 -> 82 %.
+    # Default drive (README, measured 2026-12-17): fused precision 64 -> 74.5 %, recall of obstacles
+    # no laser hit 27 -> 43 %, SA 80 -> 86 %, moving-object cells ending FO 43 -> 11; fused recall 86 -> 82 %.
     udisp_min_disparity: 3    # U-disparity over d in [3, 25] (seed: [5, 25]) [px]
     udisp_max_disparity: 25
     udisp_min_count: 11       # cells with more than 10 pixels kept (the seed's)
@@ -223,8 +223,8 @@ stereo:
     # Pixels under the band (low obstacles far ahead that the rising planes pass over) hidden too.
     # false lets the laser's free rays clear them: with the seed's stereo errors fewer ghosts far
     # ahead (precision 64.4 -> 66.3 %, moving-object cells ending FO 43 -> 19); with the errors
-    # above nothing gained (precision 74.5 -> 73.0 %, FO 11 -> 11) and less of the real low
-    # structure kept (SA 88.6 -> 82.6 %).
+    # above little gained (precision 73.6 -> 72.6 %, FO 13 -> 11) and less of the real low
+    # structure kept (SA 94.3 -> 85.9 %).
     hidden_below_band: true
     # Camera free space (beyond the seed, whose stereo m(F) is 0): each pixel's ray frees what it
     # crossed in front of its own depth, as much as the share of the obstacle heights

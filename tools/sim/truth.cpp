@@ -301,7 +301,12 @@ void TruthAccumulator::write(const std::filesystem::path& dir) const {
             "  truth_labels.png     uint8: 0 never observed or outside, 1 free, 2 static occupied (footprint of\n"
             "                       a static obstacle), 3 occupied by a moving object at some time and never static.\n"
             "                       'Observed' means: crossed by or hit by a simulated LD-MRS ray (2-D projection,\n"
-            "                       any layer), or seen by the left camera within 40 m (every 4th pixel).\n"
+            "                       any layer) within "
+         << scene_.truth_laser_range_m
+         << " m of the scanner (the mapping's laser.max_range_m:\n"
+            "                       a farther echo observes only its ray up to that range, and is no hit), or seen by\n"
+            "                       the left camera within "
+         << scene_.truth_stereo_range_m << " m (stereo.model.max_range_m; every 4th pixel).\n"
             "  truth_obstacle_ids.png uint16: the static obstacle id per cell; where there is none, the id of the\n"
             "                       (last) moving object that covered the cell; 0 none. Independent of observation.\n"
             "  truth_seen_frames.png uint16: number of sensor frames (LD-MRS scans + stereo frames) that\n"
