@@ -40,6 +40,22 @@ void CanFrameHandler::handle(const CanFrame& frame) {
                 fmt::format("{} frame 0x{:X} with {} data bytes: the signal needs bytes {}..{}; skipped", what,
                             frame.id, frame.len, spec.start_byte, spec.start_byte + spec.length_bytes - 1));
   };
+  // A signal laid out as the LD-MRS ego-motion input (standard id 0x303–0x306, the value in bytes
+  // 1..2) is that frame: byte 0 is its version, and a frame of another version is not decoded.
+  const auto wrong_version = [&](const SignalSpec& spec, const char* what) {
+    if (!is_ego_motion_layout(spec) || frame.remote || frame.extended || frame.id != spec.id || frame.len < 1 ||
+        frame.data[0] == kEgoMotionVersion) {
+      return false;
+    }
+    count_fault(wrong_version_frames_, source_,
+                fmt::format("{} frame 0x{:03X}: ego-motion version {} in byte 0 ({} expected); skipped", what, frame.id,
+                            frame.data[0], kEgoMotionVersion));
+    return true;
+  };
+  if (wrong_version(config_.odometry.speed, "speed") ||
+      (config_.odometry.use_yaw_rate && wrong_version(config_.odometry.yaw_rate, "yaw-rate"))) {
+    return;
+  }
   if (auto v = decode_signal(frame, config_.odometry.speed)) {
     speed_mps_ = *v;
     updated = true;
@@ -95,6 +111,7 @@ CanCounters CanFrameHandler::counters() const {
   c.ldmrs_status_frames = ldmrs_status_.count();
   c.ego_motion_sent = ego_motion_sent_.load(std::memory_order_relaxed);
   c.short_frames = short_frames_.count();
+  c.wrong_version_frames = wrong_version_frames_.count();
   return c;
 }
 

@@ -24,6 +24,7 @@ struct CanCounters {
   std::uint64_t ldmrs_status_frames = 0;  // LD-MRS error/warning frames with a bit set
   std::uint64_t ego_motion_sent = 0;
   std::uint64_t short_frames = 0;      // a configured id (odometry signal, LD-MRS status) without its bytes
+  std::uint64_t wrong_version_frames = 0;  // LD-MRS ego-motion frames (0x303–0x306 layout) whose byte 0 is not version 2
 };
 
 class CanFrameHandler {
@@ -56,6 +57,7 @@ class CanFrameHandler {
   RateLimitedCounter error_frames_;
   RateLimitedCounter ldmrs_status_;
   RateLimitedCounter short_frames_;
+  RateLimitedCounter wrong_version_frames_;
 };
 
 }  // namespace evigrid::drivers::can

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "drivers/can/can_frame.hpp"
+#include "drivers/can/signal.hpp"
 #include "drivers/ldmrs/protocol.hpp"
 
 namespace evigrid::drivers::can {
@@ -37,6 +38,13 @@ struct EgoMotionInput {
   std::optional<double> steering_wheel_rad;
   std::optional<double> yaw_rate_radps;
 };
+
+/// True when `spec` reads a value where the LD-MRS ego-motion input frames hold it: a standard
+/// id in 0x303–0x306, a 2-byte field from byte 1 (byte 0 is then the frame's version).
+inline bool is_ego_motion_layout(const SignalSpec& spec) {
+  return !spec.extended && spec.id >= kEgoVelocityId && spec.id <= kEgoYawRateId && spec.start_byte == 1 &&
+         spec.length_bytes == 2;
+}
 
 /// Decodes one of 0x303–0x306 into `out`; false for any other frame or a wrong version byte.
 bool decode_ego_motion(const CanFrame& frame, EgoMotionInput& out);

@@ -83,6 +83,7 @@ void log_driver_counters(const drivers::ldmrs::LdmrsClient* ldmrs, const drivers
                                      {"bus error frames", c.error_frames},
                                      {"LD-MRS status frames with a bit set", c.ldmrs_status_frames},
                                      {"frames too short for their signal", c.short_frames},
+                                     {"ego-motion frames of another version", c.wrong_version_frames},
                                      {"odometry not published (no slot)", c.odometry_dropped}}));
   }
 }

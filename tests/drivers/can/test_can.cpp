@@ -230,6 +230,35 @@ TEST_F(CandumpLog, FramesWithAConfiguredIdButTooFewBytesAreCounted) {
   EXPECT_DOUBLE_EQ(out.messages()[0]->speed_mps, 3.0);
 }
 
+TEST_F(CandumpLog, EgoMotionFramesOfAnotherVersionAreCountedNotDecoded) {
+  // The default odometry reads the LD-MRS ego-motion frames, whose byte 0 is the version (2): a
+  // version-1 speed frame and a version-3 yaw-rate frame carry values of some other layout, so
+  // they are counted and skipped, and the odometry comes from the version-2 frames only.
+  const auto file = write(
+      "(5.000000) can0 303#01FFFF0000000000\n"
+      "(5.010000) can0 306#0300640000000000\n"
+      "(5.020000) can0 303#02012C0000000000\n"
+      "(5.030000) can0 306#02FC180000000000\n");
+  RecordingPublisher<Odometry> out;
+  CanFrameHandler handler(CanConfig{}, &out, "test");
+  read_candump_log(file, "", [&](const CanFrame& f) { handler.handle(f); });
+  EXPECT_EQ(handler.counters().wrong_version_frames, 2U);
+  EXPECT_EQ(handler.counters().short_frames, 0U);
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_DOUBLE_EQ(out.messages()[0]->speed_mps, 3.0);
+  EXPECT_DOUBLE_EQ(out.messages()[0]->yaw_rate_radps, -0.1);
+  // A vehicle signal laid out otherwise on one of those ids (value from byte 0) is not checked.
+  CanConfig own;
+  own.odometry.speed.start_byte = 0;
+  own.odometry.use_yaw_rate = false;
+  RecordingPublisher<Odometry> own_out;
+  CanFrameHandler own_handler(own, &own_out, "test");
+  read_candump_log(write("(1.000000) can0 303#012C\n"), "", [&](const CanFrame& f) { own_handler.handle(f); });
+  EXPECT_EQ(own_handler.counters().wrong_version_frames, 0U);
+  ASSERT_EQ(own_out.size(), 1U);
+  EXPECT_DOUBLE_EQ(own_out.messages()[0]->speed_mps, 3.0);
+}
+
 TEST_F(CandumpLog, EgoMotionIsSentWhenConfiguredAndRateLimited) {
   const auto file = write(
       "(1.000000) can0 0B4#03E8\n"
