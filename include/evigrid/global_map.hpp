@@ -27,16 +27,18 @@
 //   h_new > 0, h ← 1 − (1 − h)·(1 − h_new) (the evidence of independent frames accumulates); with
 //   h_new = 0 (the camera looked at the cell and saw no obstacle there) h ← (1 − hidden_decay)·h;
 //   out of view, h is kept. Then the new free mass is discounted by h (discount_free_by_hidden)
-//   before the combination. With hidden_retracts_free, a frame with h_new > 0 first discounts the
-//   free mass the cell already holds by h_new as well, so that the cell's free mass is discounted
-//   by the belief it has now, not only by the belief it had when that free evidence came (exact
-//   for a cell holding one free evidence; after Dempster's rule has combined several it discounts
-//   their combination, an approximation): the rising laser planes clear a parked car's cell over its roof from far
-//   before the camera, nearer, sees the car under the band, and without this the laser's earlier
-//   certainty (0.99) outweighs the camera's discounted frames until the car is passed. So a laser ray passing under an open door does not clear the door the
+//   before the combination. So a laser ray passing under an open door does not clear the door the
 //   stereo saw, in this frame or a later one while the camera no longer sees it; and an obstacle
 //   that moves away is released once the camera sees its cell empty. A cell re-initialised to
 //   evidence without occupied mass (the obstacle left) sets h to 0.
+//   With hidden_retracts_free (default), a frame with h_new > 0 first discounts the free mass the
+//   cell already holds by h_new as well, so that the cell's free mass is discounted by the belief
+//   it has now, not only by the belief it had when that free evidence came (exact for a cell
+//   holding one free evidence while h has not decayed; after Dempster's rule has combined several
+//   it discounts their combination, an approximation): the rising laser planes clear a parked car's cell over its
+//   roof from far before the camera, nearer, sees the car under the band, and without this the
+//   laser's earlier certainty (0.99) outweighs the camera's discounted frames until the car is
+//   passed.
 // - Camera frames are not independent evidence (stereo_independence, γ ∈ [0, 1]): consecutive
 //   frames of one camera see the same scene through the same matcher, so its errors repeat, and
 //   Dempster's rule turns a small occupied mass that a frame's error tail puts in front of a

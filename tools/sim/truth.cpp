@@ -148,6 +148,7 @@ void TruthAccumulator::add_scan(Timestamp t, const LaserScan& scan, const LaserT
     const LaserPoint& lp = scan.points[i];
     const Eigen::Vector3d local(lp.x_m, lp.y_m, lp.z_m);
     const double range = local.norm();
+    if (!std::isfinite(range)) continue;
     const bool within = range <= scene_.truth_laser_range_m;
     // An echo beyond the range the mapping uses observes only its ray up to that range (and hits nothing).
     const Eigen::Vector3d p = scanner * (within ? local : Eigen::Vector3d(local * (scene_.truth_laser_range_m / range)));
