@@ -119,15 +119,23 @@ struct ThrowingSink final : pipeline::FrameSink {
   void on_finish() override { throw std::runtime_error("sink failed at the end"); }
 };
 
+/// A sink that records that its end ran.
+struct FinishFlagSink final : pipeline::FrameSink {
+  void on_frame(const pipeline::FrameUnit&) override {}
+  void on_finish() override { finished = true; }
+  bool finished = false;
+};
+
 TEST_F(ReplayMapping, AnExceptionAtTheEndIsAnErrorNotATerminate) {
   // wait() throwing used to leave the feeder thread unjoined: std::terminate, exit 134.
   const fs::path out = fs::temp_directory_path() / ("evigrid_test_replay_mapping_throw_" + std::to_string(::getpid()));
   fs::remove_all(out);
   ThrowingSink sink;
+  FinishFlagSink after;
   ReplayMapOptions o;
   o.log_dir = log_;
   o.out_dir = out;
-  o.extra_sinks = {&sink};
+  o.extra_sinks = {&sink, &after};
   EXPECT_THROW(
       {
         try {
@@ -139,6 +147,7 @@ TEST_F(ReplayMapping, AnExceptionAtTheEndIsAnErrorNotATerminate) {
       },
       std::runtime_error);
   EXPECT_TRUE(fs::exists(out / "map.evigmap")) << "the other sinks finished: the map was saved";
+  EXPECT_TRUE(after.finished) << "a sink after the throwing one still finishes";
   fs::remove_all(out);
 }
 
