@@ -34,8 +34,11 @@ void CanFrameHandler::handle(const CanFrame& frame) {
   bool updated = false;
   // A frame with a configured id that does not hold the signal's bytes is counted, not ignored:
   // a DLC change on the vehicle bus must not silently stop the odometry.
+  const auto on_signal_id = [&](const SignalSpec& spec) {
+    return !frame.remote && frame.id == spec.id && frame.extended == spec.extended;
+  };
   const auto wanted = [&](const SignalSpec& spec, const char* what) {
-    if (frame.remote || frame.id != spec.id || frame.extended != spec.extended) return;
+    if (!on_signal_id(spec)) return;
     count_fault(short_frames_, source_,
                 fmt::format("{} frame 0x{:X} with {} data bytes: the signal needs bytes {}..{}; skipped", what,
                             frame.id, frame.len, spec.start_byte, spec.start_byte + spec.length_bytes - 1));
@@ -43,8 +46,7 @@ void CanFrameHandler::handle(const CanFrame& frame) {
   // A signal laid out as the LD-MRS ego-motion input (standard id 0x303–0x306, the value in bytes
   // 1..2) is that frame: byte 0 is its version, and a frame of another version is not decoded.
   const auto wrong_version = [&](const SignalSpec& spec, const char* what) {
-    if (!is_ego_motion_layout(spec) || frame.remote || frame.extended || frame.id != spec.id || frame.len < 1 ||
-        frame.data[0] == kEgoMotionVersion) {
+    if (!is_ego_motion_layout(spec) || !on_signal_id(spec) || frame.len < 1 || frame.data[0] == kEgoMotionVersion) {
       return false;
     }
     count_fault(wrong_version_frames_, source_,

@@ -318,6 +318,32 @@ TEST(SimTruth, EchoesBeyondTheMappingLaserRangeObserveOnlyTheirRayUpToIt) {
   EXPECT_EQ(b.seen_frames()[road_far], 0);
 }
 
+TEST(SimTruth, TheTruthRangesReachTheWrittenLabels) {
+  // The wall 15 m ahead: seen by both sensors at the default ranges (50 m, 40 m), by neither when
+  // the options give 10 m for both, as `evigrid sim` passes laser.max_range_m and
+  // stereo.model.max_range_m. A road cell 5 m ahead is observed either way.
+  SimOptions near = small("wall", 1, 0.3);
+  near.truth_laser_range_m = 10.0;
+  near.truth_stereo_range_m = 10.0;
+  const fs::path full_dir = fresh_dir("ranges_full"), near_dir = fresh_dir("ranges_near");
+  const Scene full_scene = scene_from_options(small("wall", 1, 0.3));
+  write_simulation(full_scene, full_dir);
+  write_simulation(scene_from_options(near), near_dir);
+  const cv::Mat full = cv::imread((full_dir / "ground_truth/truth_labels.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat short_range = cv::imread((near_dir / "ground_truth/truth_labels.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(full.type(), CV_8UC1);
+  ASSERT_EQ(full.size(), short_range.size());
+  const auto label = [&](const cv::Mat& m, double cx, double cy) {
+    const int ix = static_cast<int>(std::floor((cx - full_scene.truth_min_x_m) / full_scene.truth_resolution_m));
+    const int iy = static_cast<int>(std::floor((cy - full_scene.truth_min_y_m) / full_scene.truth_resolution_m));
+    return static_cast<int>(m.at<std::uint8_t>(iy, ix));
+  };
+  EXPECT_EQ(label(full, 265.05, 350.4), 2) << "the wall's face, observed";
+  EXPECT_EQ(label(short_range, 265.05, 350.4), 0) << "beyond both truth ranges";
+  EXPECT_EQ(label(full, 255.0, 350.0), 1);
+  EXPECT_EQ(label(short_range, 255.0, 350.0), 1);
+}
+
 TEST(SimTruth, UrbanDoorAndGateArmAreNeverHitBicyclesRarely) {
   // The whole default drive's laser pass (no images): the claims the evaluation relies on.
   const Scene scene = make_scenario("urban", 1);
