@@ -406,15 +406,13 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
   return projected;
 }
 
-namespace {
-/// The forward distances whose disparity the U-disparity counts (and no farther than max_range_m).
-struct DepthRange {
-  double near_m, far_m;
-};
-DepthRange u_disparity_range(const ScaledCamera& cam, const StereoModelParams& p) {
+DepthRange u_disparity_depth_range(const ScaledCamera& cam, const StereoModelParams& p, int num_disparities) {
   const double fb = cam.f_px * cam.baseline_m;
-  return {fb / std::max(1, p.udisp_max_disparity), std::min(fb / std::max(1, p.udisp_min_disparity), p.max_range_m)};
+  const int d_max = num_disparities > 0 ? std::min(p.udisp_max_disparity, num_disparities - 1) : p.udisp_max_disparity;
+  return {fb / std::max(1, d_max), std::min(fb / std::max(1, p.udisp_min_disparity), p.max_range_m)};
 }
+
+namespace {
 
 /// The points every half cell (of the grid) along each image column's ray, within the
 /// U-disparity range: where stereo_free_space() and stereo_see_through() count the rows.
@@ -444,7 +442,7 @@ struct RaySamples {
 RaySamples ray_samples(const ScaledCamera& cam, const StereoModelParams& params, const GridGeometry& geometry) {
   RaySamples r;
   r.fb = cam.f_px * cam.baseline_m;
-  const auto [near_m, far_m] = u_disparity_range(cam, params);
+  const auto [near_m, far_m] = u_disparity_depth_range(cam, params);
   r.near_m = near_m;
   r.step = 0.5 * geometry.resolution_m;
   if (far_m >= near_m) r.samples = static_cast<int>(std::floor((far_m - near_m) / r.step)) + 1;
@@ -777,7 +775,7 @@ LaserBand laser_band_from_mounting(const Pose3& scanner_in_vehicle, std::uint8_t
 void stereo_view_mask(const ScaledCamera& cam, const Pose3& camera_to_vehicle, const StereoModelParams& params,
                       const GridGeometry& geometry, std::span<std::uint8_t> in_view) {
   if (in_view.size() != geometry.cells()) return;
-  const auto [near_m, far_m] = u_disparity_range(cam, params);
+  const auto [near_m, far_m] = u_disparity_depth_range(cam, params);
   const Pose3 vehicle_to_camera = camera_to_vehicle.inverse();
   for (int iy = 0; iy < geometry.height; ++iy) {
     for (int ix = 0; ix < geometry.width; ++ix) {

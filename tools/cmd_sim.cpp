@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "evigrid/stereo_model.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/sim/simulate.hpp"
 
@@ -34,8 +35,11 @@ void register_sim(CLI::App& app, Context& ctx) {
   sub->callback([&ctx, args] {
     ctx.run = [args](const config::Config& cfg) {
       sim::SimOptions o = cfg.sim;
-      o.truth_laser_range_m = cfg.laser.max_range_m;
-      o.truth_stereo_range_m = cfg.stereo.model.max_range_m;
+      // The truth observes what the mapping can use: echoes within laser.max_range_m, camera pixels
+      // at the depths the stereo model's U-disparity counts (with this config's camera and scale).
+      const DepthRange stereo_depths = u_disparity_depth_range(
+          scale_camera(cfg.stereo.camera, cfg.stereo.image.scale), cfg.stereo.model, cfg.stereo.disparity.num_disparities);
+      o.truth_ranges = {cfg.laser.max_range_m, stereo_depths.near_m, stereo_depths.far_m};
       if (args->duration_s > 0.0) o.duration_s = args->duration_s;
       if (args->seed >= 0) o.seed = static_cast<std::uint64_t>(args->seed);
       if (!args->scenario.empty()) o.scenario = args->scenario;

@@ -85,6 +85,16 @@ struct ProjectedCell {
 };
 ProjectedCell project_gd(const ScaledCamera& cam, double u, double d);
 
+/// The depths (forward distance from the camera) [m] whose pixels the U-disparity counts:
+/// disparity in [udisp_min_disparity, udisp_max_disparity] (and at most num_disparities − 1 when
+/// num_disparities > 0, the matcher's range), and no deeper than max_range_m. Nearer or farther
+/// obstacle pixels give a frame no evidence; the ground truth of `evigrid sim` counts camera
+/// pixels as observed only within this range.
+struct DepthRange {
+  double near_m = 0.0, far_m = 0.0;
+};
+DepthRange u_disparity_depth_range(const ScaledCamera& cam, const StereoModelParams& p, int num_disparities = 0);
+
 /// Projects every U-disparity cell with more than the count threshold (Sec. III-B-3) into C_total
 /// over `geometry` (vehicle frame), adding to c_total (size geometry.cells()): the mean of each
 /// cell goes to the vehicle frame through camera_to_vehicle (z = 0 in the camera frame, i.e. the

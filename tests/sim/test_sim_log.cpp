@@ -295,7 +295,7 @@ TEST(SimTruth, EchoesBeyondTheMappingLaserRangeObserveOnlyTheirRayUpToIt) {
   p.duration_s = 0.5;
   const Scene full = make_scenario("wall", 1, p);
   Scene short_range = full;
-  short_range.truth_laser_range_m = 20.0;
+  short_range.truth_ranges.laser_m = 20.0;
   TruthAccumulator a(full), b(short_range);
   add_laser_pass(full, 3, a);
   add_laser_pass(short_range, 3, b);
@@ -323,8 +323,8 @@ TEST(SimTruth, TheTruthRangesReachTheWrittenLabels) {
   // the options give 10 m for both, as `evigrid sim` passes laser.max_range_m and
   // stereo.model.max_range_m. A road cell 5 m ahead is observed either way.
   SimOptions near = small("wall", 1, 0.3);
-  near.truth_laser_range_m = 10.0;
-  near.truth_stereo_range_m = 10.0;
+  near.truth_ranges.laser_m = 10.0;
+  near.truth_ranges.stereo_far_m = 10.0;
   const fs::path full_dir = fresh_dir("ranges_full"), near_dir = fresh_dir("ranges_near");
   const Scene full_scene = scene_from_options(small("wall", 1, 0.3));
   write_simulation(full_scene, full_dir);
@@ -342,6 +342,49 @@ TEST(SimTruth, TheTruthRangesReachTheWrittenLabels) {
   EXPECT_EQ(label(short_range, 265.05, 350.4), 0) << "beyond both truth ranges";
   EXPECT_EQ(label(full, 255.0, 350.0), 1);
   EXPECT_EQ(label(short_range, 255.0, 350.0), 1);
+}
+
+TEST(SimTruth, CameraPixelsOutsideTheStereoDepthRangeObserveNothing) {
+  // A wall 10 m ahead of the standing vehicle, one camera frame and no laser. At the default range
+  // (0 to 40 m deep) the camera sees the wall's face and the road before it; with the depths the
+  // stereo model counts starting at 12 m, nothing (the matcher gives no evidence nearer); ending at
+  // 8 m, the road up to 8 m but not the wall.
+  ScenarioParams p;
+  p.distance_m = 10.0;
+  p.duration_s = 0.2;
+  p.image_width = 320;
+  p.image_height = 240;
+  const Scene all = make_scenario("wall", 1, p);
+  Scene from_12 = all, to_8 = all;
+  from_12.truth_ranges.stereo_near_m = 12.0;
+  to_8.truth_ranges.stereo_far_m = 8.0;
+  Rng rng(5);
+  StereoPair pair;
+  StereoTruth st;
+  render_stereo(all, all.start, rng, pair, &st);
+  TruthAccumulator a(all), b(from_12), c(to_8);
+  for (TruthAccumulator* t : {&a, &b, &c}) t->add_stereo(all.start, st);
+  const Pose3 cam = left_camera_in_scene(all, all.start);
+  const auto cell = [&](double ahead_m) {
+    const Eigen::Vector3d q = cam * Eigen::Vector3d(ahead_m, 0.1, 0.0);
+    const auto ix = static_cast<std::size_t>(std::floor((q.x() - all.truth_min_x_m) / all.truth_resolution_m));
+    const auto iy = static_cast<std::size_t>(std::floor((q.y() - all.truth_min_y_m) / all.truth_resolution_m));
+    return iy * static_cast<std::size_t>(a.width()) + ix;
+  };
+  // The road 5-7 m ahead (nearer is below the view), in the cells of one column of the grid.
+  const auto road_seen = [&](const TruthAccumulator& t) {
+    int n = 0;
+    for (double x = 5.1; x < 7.0; x += 0.2) n += t.seen_frames()[cell(x)] > 0 ? 1 : 0;
+    return n;
+  };
+  const std::size_t face = cell(10.05);
+  ASSERT_NE(a.static_ids()[face], 0) << "the wall's face";
+  EXPECT_GT(a.seen_frames()[face], 0);
+  EXPECT_GT(road_seen(a), 0);
+  EXPECT_EQ(b.seen_frames()[face], 0) << "nearer than the depths counted";
+  EXPECT_EQ(std::count_if(b.seen_frames().begin(), b.seen_frames().end(), [](auto n) { return n > 0; }), 0);
+  EXPECT_EQ(c.seen_frames()[face], 0) << "deeper than the depths counted";
+  EXPECT_EQ(road_seen(c), road_seen(a));
 }
 
 TEST(SimTruth, UrbanDoorAndGateArmAreNeverHitBicyclesRarely) {

@@ -105,6 +105,25 @@ TEST(StereoGround, LineFromMountingRoundTrips) {
   EXPECT_FALSE(mounting_from_line(cam, 0.0, 3.0, h, pitch));  // a vertical obstacle's line
 }
 
+TEST(StereoModel, DepthRangeIsWhereTheUDisparityCountsPixels) {
+  // The U-disparity counts obstacle pixels with disparity in [udisp_min, udisp_max] (3..25 at the
+  // shipped half resolution), below the matcher's num_disparities, and none deeper than max_range_m.
+  const ScaledCamera cam = scale_camera(test::test_camera(1280, 1.8, 0.0), 0.5);
+  const double fb = cam.f_px * cam.baseline_m;
+  StereoModelParams p;
+  p.udisp_min_disparity = 3;
+  p.udisp_max_disparity = 25;
+  p.max_range_m = 40.0;
+  DepthRange r = u_disparity_depth_range(cam, p);
+  EXPECT_DOUBLE_EQ(r.near_m, fb / 25.0);
+  EXPECT_DOUBLE_EQ(r.far_m, fb / 3.0) << "fb / 3 = " << fb / 3.0 << " m is nearer than max_range_m";
+  EXPECT_DOUBLE_EQ(u_disparity_depth_range(cam, p, 32).near_m, fb / 25.0) << "the matcher reaches d 31";
+  EXPECT_DOUBLE_EQ(u_disparity_depth_range(cam, p, 16).near_m, fb / 15.0) << "the matcher stops at d 15";
+  p.max_range_m = 20.0;
+  r = u_disparity_depth_range(cam, p);
+  EXPECT_DOUBLE_EQ(r.far_m, 20.0);
+}
+
 TEST(StereoModel, BoxAt20mLandsInTheRightCells) {
   TestScene sc;
   sc.camera = test::test_camera(1280, 1.8, 0.0);

@@ -21,6 +21,7 @@
 #include "drivers/common/robotcar_format.hpp"
 #include "evigrid/geometry.hpp"
 #include "evigrid/time.hpp"
+#include "tools/sim/sim_options.hpp"
 
 namespace evigrid::sim {
 
@@ -167,11 +168,11 @@ struct Scene {
   Calibration calib;
   /// Ground-truth raster extent in the scene frame and resolution [m].
   double truth_resolution_m = 0.2;
-  /// What the ground truth counts as observed: LD-MRS echoes up to truth_laser_range_m from the
+  /// What the ground truth counts as observed: LD-MRS echoes up to truth_ranges.laser_m from the
   /// scanner (the mapping's laser.max_range_m: a farther echo makes no occupied cell and clears
-  /// only up to that range) and camera pixels up to truth_stereo_range_m deep (stereo.model.max_range_m).
-  double truth_laser_range_m = 50.0;
-  double truth_stereo_range_m = 40.0;
+  /// only up to that range) and camera pixels whose depth lies in [stereo_near_m, stereo_far_m]
+  /// (the depths the stereo model's U-disparity counts).
+  TruthRanges truth_ranges;
   double truth_min_x_m = 0.0, truth_max_x_m = 0.0, truth_min_y_m = 0.0, truth_max_y_m = 0.0;
 };
 

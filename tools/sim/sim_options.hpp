@@ -6,6 +6,15 @@
 
 namespace evigrid::sim {
 
+/// What the ground truth counts as observed: the ranges the mapping uses. `evigrid sim` sets them
+/// from its config (laser.max_range_m; the depths the stereo model's U-disparity counts,
+/// u_disparity_depth_range()); the values here are for scenes made without a config.
+struct TruthRanges {
+  double laser_m = 50.0;       // LD-MRS echoes up to this from the scanner; a farther one observes its ray up to it
+  double stereo_near_m = 0.0;  // camera pixels at least this deep (forward distance from the camera) ...
+  double stereo_far_m = 40.0;  // ... and at most this deep
+};
+
 struct SimOptions {
   std::string scenario = "urban";  // urban, wall, box, empty (tools/sim/README.md)
   std::uint64_t seed = 1;          // every random draw follows from it: same seed, same files
@@ -17,10 +26,7 @@ struct SimOptions {
   double dropout = 0.02;           // probability that an LD-MRS return is lost
   double image_noise = 2.0;        // image noise, grey levels, 1 sigma
   int png_compression = 1;         // 0 (fastest) ... 9 (smallest)
-  // Ranges the ground truth counts as observed (Scene::truth_laser_range_m; `evigrid sim` takes
-  // them from laser.max_range_m and stereo.model.max_range_m of its config).
-  double truth_laser_range_m = 50.0;
-  double truth_stereo_range_m = 40.0;
+  TruthRanges truth_ranges;        // what the ground truth counts as observed (Scene::truth_ranges)
 };
 
 }  // namespace evigrid::sim

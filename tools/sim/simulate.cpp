@@ -95,8 +95,7 @@ Scene scene_from_options(const SimOptions& o) {
   s.calib.ldmrs_model.range_noise_m = o.range_noise_m;
   s.calib.ldmrs_model.dropout = o.dropout;
   s.calib.stereo_model.noise_sigma = o.image_noise;
-  s.truth_laser_range_m = o.truth_laser_range_m;
-  s.truth_stereo_range_m = o.truth_stereo_range_m;
+  s.truth_ranges = o.truth_ranges;
   if (o.truth_resolution_m != s.truth_resolution_m) {
     const double r = o.truth_resolution_m;
     s.truth_resolution_m = r;
@@ -176,7 +175,7 @@ SimSummary write_simulation(const Scene& scene, const std::filesystem::path& out
     StereoPair& pair = pairs[k % 2];
     render_stereo(scene, from_micros(t0 + ts), camera_rng, pair, &stereo_truth);
     pair.seq = stereo_seq++;
-    truth.add_stereo(pair.stamp, stereo_truth, /*stride=*/4, scene.truth_stereo_range_m);
+    truth.add_stereo(pair.stamp, stereo_truth, /*stride=*/4);
     background.wait();
     batch_ins.swap(pending_ins);
     pending_ins.clear();

@@ -149,9 +149,9 @@ void TruthAccumulator::add_scan(Timestamp t, const LaserScan& scan, const LaserT
     const Eigen::Vector3d local(lp.x_m, lp.y_m, lp.z_m);
     const double range = local.norm();
     if (!std::isfinite(range)) continue;
-    const bool within = range <= scene_.truth_laser_range_m;
+    const bool within = range <= scene_.truth_ranges.laser_m;
     // An echo beyond the range the mapping uses observes only its ray up to that range (and hits nothing).
-    const Eigen::Vector3d p = scanner * (within ? local : Eigen::Vector3d(local * (scene_.truth_laser_range_m / range)));
+    const Eigen::Vector3d p = scanner * (within ? local : Eigen::Vector3d(local * (scene_.truth_ranges.laser_m / range)));
     const int id = i < truth.object_id.size() ? truth.object_id[i] : kGroundId;
     if (within && id > 0 && static_cast<std::size_t>(id - 1) < obstacles_.size()) {
       ++obstacles_[static_cast<std::size_t>(id - 1)].laser_hits;
@@ -198,7 +198,9 @@ void TruthAccumulator::add_scan(Timestamp t, const LaserScan& scan, const LaserT
   }
 }
 
-void TruthAccumulator::add_stereo(Timestamp t, const StereoTruth& truth, int stride, double max_range_m) {
+void TruthAccumulator::add_stereo(Timestamp t, const StereoTruth& truth, int stride) {
+  const auto near_m = static_cast<float>(scene_.truth_ranges.stereo_near_m);
+  const auto far_m = static_cast<float>(scene_.truth_ranges.stereo_far_m);
   const std::uint32_t frame = ++frame_;
   const double now_s = scene_time_s(scene_, t);
   const double speed = speed_factor_at(t);
@@ -207,7 +209,7 @@ void TruthAccumulator::add_stereo(Timestamp t, const StereoTruth& truth, int str
   for (int v = stride / 2; v < truth.depth_m.rows; v += stride) {
     for (int u = stride / 2; u < truth.depth_m.cols; u += stride) {
       const float depth = truth.depth_m.at<float>(v, u);
-      if (depth <= 0.0F || depth > max_range_m) continue;
+      if (depth <= 0.0F || depth < near_m || depth > far_m) continue;
       const Eigen::Vector3d d(1.0, (u - m.cx_px) / m.fx_px, (v - m.cy_px) / m.fy_px);
       const Eigen::Vector3d p = cam * (d * (depth + 0.03));
       mark_seen(cell_of(p.x(), p.y()), frame, now_s, speed);
@@ -303,11 +305,13 @@ void TruthAccumulator::write(const std::filesystem::path& dir) const {
             "                       a static obstacle), 3 occupied by a moving object at some time and never static.\n"
             "                       'Observed' means: crossed by or hit by a simulated LD-MRS ray (2-D projection,\n"
             "                       any layer) within "
-         << scene_.truth_laser_range_m
+         << scene_.truth_ranges.laser_m
          << " m of the scanner (the mapping's laser.max_range_m:\n"
             "                       a farther echo observes only its ray up to that range, and is no hit), or seen by\n"
-            "                       the left camera within "
-         << scene_.truth_stereo_range_m << " m (stereo.model.max_range_m; every 4th pixel).\n"
+            "                       the left camera at a depth of "
+         << scene_.truth_ranges.stereo_near_m << " to " << scene_.truth_ranges.stereo_far_m
+         << " m (the depths the stereo model's U-disparity\n"
+            "                       counts: udisp_max/min_disparity, stereo.model.max_range_m; every 4th pixel).\n"
             "  truth_obstacle_ids.png uint16: the static obstacle id per cell; where there is none, the id of the\n"
             "                       (last) moving object that covered the cell; 0 none. Independent of observation.\n"
             "  truth_seen_frames.png uint16: number of sensor frames (LD-MRS scans + stereo frames) that\n"

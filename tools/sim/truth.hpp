@@ -47,8 +47,8 @@ class TruthAccumulator {
   /// A simulated scan at t (points in the scanner frame, truth from simulate_ldmrs).
   void add_scan(Timestamp t, const LaserScan& scan, const LaserTruth& truth);
   /// The left view's truth of a stereo frame at t; every `stride`-th pixel marks what it sees
-  /// (within `max_range_m`) as observed.
-  void add_stereo(Timestamp t, const StereoTruth& truth, int stride = 4, double max_range_m = 40.0);
+  /// as observed when its depth lies within the scene's truth_ranges (stereo_near_m .. stereo_far_m).
+  void add_stereo(Timestamp t, const StereoTruth& truth, int stride = 4);
 
   [[nodiscard]] int width() const { return width_; }    // cells along x (northing)
   [[nodiscard]] int height() const { return height_; }  // cells along y (easting)
