@@ -188,6 +188,13 @@ stereo:
     udisp_min_disparity: 5    # U-disparity over d in [5, 25] (the seed's) [px]
     udisp_max_disparity: 25
     udisp_min_count: 11       # cells with more than 10 pixels kept (the seed's)
+    # Adjacent disparity bins of one image column whose mean disparities lie closer than this are
+    # one U-disparity cell at their joint mean, kept by their joint count (0: the seed's, every bin
+    # on its own). One surface's pixels straddling a bin boundary otherwise make two cells, each
+    # biased about 0.2 px away from it: 2 m at 34 m, so far surfaces got their evidence only from
+    # where a bin held them whole. Its halves lie ~0.4 px apart, two surfaces in adjacent bins ~1 px
+    # (README "Evaluation" measures it on the default drive). [px]
+    udisp_merge_px: 0.5
     sigma_u_px: 20.0          # matching error along u (the seed's) [px]
     sigma_d_px: 0.5           # matching error in disparity (the seed's) [px]
     window_forward_cells: 7   # Gaussian spread window, odd (the seed's 5 x 7) [cells]

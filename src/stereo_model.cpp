@@ -315,81 +315,129 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
   constexpr int kMaxWindow = 64 * 64;
   std::array<double, kMaxWindow> w{};
   const int dmax = std::min(params.udisp_max_disparity, ucount.rows - 1);
-  int projected = 0;
-  for (int bin = std::max(1, params.udisp_min_disparity); bin <= dmax; ++bin) {
-    const auto* cnt = ucount.ptr<std::int32_t>(bin);
-    const auto* sum = usum.ptr<float>(bin);
-    const auto* in_band = banded ? uband->ptr<std::int32_t>(bin) : nullptr;
-    for (int u = 0; u < ucount.cols; ++u) {
-      if (cnt[u] < params.udisp_min_count) continue;
-      const double d = static_cast<double>(sum[u]) / cnt[u];  // mean sub-pixel disparity
-      const ProjectedCell pc = project_gd(cam, u, d);
-      if (pc.forward_m > params.max_range_m) continue;
-      // μ = G_D(U_i), then into the vehicle frame (z = 0 in the camera frame).
-      const Eigen::Vector3d mu = camera_to_vehicle * Eigen::Vector3d(pc.forward_m, pc.lateral_m, 0.0);
-      // K = J·diag(σu², σd²)·Jᵀ, J rotated into the vehicle frame with the camera's yaw part.
-      Eigen::Matrix2d j;
-      j << pc.j[0][0], pc.j[0][1], pc.j[1][0], pc.j[1][1];
-      j = r2 * j;
-      const Eigen::Matrix2d k = j * Eigen::Vector2d(su2, sd2).asDiagonal() * j.transpose();
-      const double det = k.determinant();
-      if (!(det > 1e-12)) continue;
-      const Eigen::Matrix2d kinv = k.inverse();
-      const std::int64_t cx = GridGeometry::axis_cell(mu.x(), geometry.origin_x_m, res);
-      const std::int64_t cy = GridGeometry::axis_cell(mu.y(), geometry.origin_y_m, res);
-      // f(U_i, c_k) ∝ exp(−½·‖c_k − μ‖²_K) over the window, normalised to sum 1.
-      double total = 0.0;
-      int idx = 0;
-      for (int dx = -hf; dx <= hf; ++dx) {
-        for (int dy = -hl; dy <= hl; ++dy, ++idx) {
-          const double ex = geometry.origin_x_m + (static_cast<double>(cx + dx) + 0.5) * res - mu.x();
-          const double ey = geometry.origin_y_m + (static_cast<double>(cy + dy) + 0.5) * res - mu.y();
-          const double m2 = ex * (kinv(0, 0) * ex + kinv(0, 1) * ey) + ey * (kinv(1, 0) * ex + kinv(1, 1) * ey);
-          w[static_cast<std::size_t>(idx)] = std::exp(-0.5 * m2);
-          total += w[static_cast<std::size_t>(idx)];
+  // One U-disparity cell (or a run of merged ones): n obstacle pixels at mean disparity d, of
+  // which in_band_n in the laser band, slice_counts[k] in height slice k. False when it projects
+  // nowhere (beyond max_range_m, a degenerate covariance, an empty window).
+  const auto project_one = [&](int u, double d, std::int32_t n, std::int32_t in_band_n,
+                               const std::int32_t* slice_counts) -> bool {
+    const ProjectedCell pc = project_gd(cam, u, d);
+    if (pc.forward_m > params.max_range_m) return false;
+    // μ = G_D(U_i), then into the vehicle frame (z = 0 in the camera frame).
+    const Eigen::Vector3d mu = camera_to_vehicle * Eigen::Vector3d(pc.forward_m, pc.lateral_m, 0.0);
+    // K = J·diag(σu², σd²)·Jᵀ, J rotated into the vehicle frame with the camera's yaw part.
+    Eigen::Matrix2d j;
+    j << pc.j[0][0], pc.j[0][1], pc.j[1][0], pc.j[1][1];
+    j = r2 * j;
+    const Eigen::Matrix2d k = j * Eigen::Vector2d(su2, sd2).asDiagonal() * j.transpose();
+    const double det = k.determinant();
+    if (!(det > 1e-12)) return false;
+    const Eigen::Matrix2d kinv = k.inverse();
+    const std::int64_t cx = GridGeometry::axis_cell(mu.x(), geometry.origin_x_m, res);
+    const std::int64_t cy = GridGeometry::axis_cell(mu.y(), geometry.origin_y_m, res);
+    // f(U_i, c_k) ∝ exp(−½·‖c_k − μ‖²_K) over the window, normalised to sum 1.
+    double total = 0.0;
+    int idx = 0;
+    for (int dx = -hf; dx <= hf; ++dx) {
+      for (int dy = -hl; dy <= hl; ++dy, ++idx) {
+        const double ex = geometry.origin_x_m + (static_cast<double>(cx + dx) + 0.5) * res - mu.x();
+        const double ey = geometry.origin_y_m + (static_cast<double>(cy + dy) + 0.5) * res - mu.y();
+        const double m2 = ex * (kinv(0, 0) * ex + kinv(0, 1) * ey) + ey * (kinv(1, 0) * ex + kinv(1, 1) * ey);
+        w[static_cast<std::size_t>(idx)] = std::exp(-0.5 * m2);
+        total += w[static_cast<std::size_t>(idx)];
+      }
+    }
+    if (!(total > 0.0)) return false;
+    // The seed: I_obst(U_i) (the bin's pixels) spread with weights summing to 1. peak_spread:
+    // tanh(α_a·pixels) at the peak weight, in proportion elsewhere, as −ln(1 − v) so that the
+    // landings in a cell add up as independent evidence.
+    double scale = static_cast<double>(n) / total;
+    if (peak) {
+      double w_peak = 0.0;
+      for (int q = 0; q < idx; ++q) w_peak = std::max(w_peak, w[static_cast<std::size_t>(q)]);
+      scale = std::tanh(params.alpha_a * n) / w_peak;
+    }
+    // In-band share: the seed's path as it always was (in-band pixels over the window's weights).
+    const double band_scale = !banded ? 0.0
+                              : peak    ? static_cast<double>(in_band_n) / n
+                                        : static_cast<double>(in_band_n) / total;
+    idx = 0;
+    for (int dx = -hf; dx <= hf; ++dx) {
+      for (int dy = -hl; dy <= hl; ++dy, ++idx) {
+        const std::int64_t ix = cx + dx, iy = cy + dy;
+        if (ix < 0 || iy < 0 || ix >= geometry.width || iy >= geometry.height) continue;
+        const std::size_t cell = static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
+                                 static_cast<std::size_t>(ix);
+        const double e = w[static_cast<std::size_t>(idx)] * scale;
+        const double add = peak ? -std::log1p(-std::min(e, kMaxEvidence)) : e;
+        c_total[cell] += static_cast<float>(add);
+        if (banded) {
+          c_band[cell] += static_cast<float>((peak ? add : w[static_cast<std::size_t>(idx)]) * band_scale);
         }
-      }
-      if (!(total > 0.0)) continue;
-      // The seed: I_obst(U_i) (the bin's pixels) spread with weights summing to 1. peak_spread:
-      // tanh(α_a·pixels) at the peak weight, in proportion elsewhere, as −ln(1 − v) so that the
-      // landings in a cell add up as independent evidence.
-      double scale = static_cast<double>(cnt[u]) / total;
-      if (peak) {
-        double w_peak = 0.0;
-        for (int q = 0; q < idx; ++q) w_peak = std::max(w_peak, w[static_cast<std::size_t>(q)]);
-        scale = std::tanh(params.alpha_a * cnt[u]) / w_peak;
-      }
-      // In-band share: the seed's path as it always was (in-band pixels over the window's weights).
-      const double band_scale = in_band == nullptr ? 0.0
-                                : peak             ? static_cast<double>(in_band[u]) / cnt[u]
-                                                   : static_cast<double>(in_band[u]) / total;
-      const std::int32_t* slice_counts =
-          sliced ? &uslice[(static_cast<std::size_t>(bin) * static_cast<std::size_t>(ucount.cols) +
-                            static_cast<std::size_t>(u)) * slices]
-                 : nullptr;
-      idx = 0;
-      for (int dx = -hf; dx <= hf; ++dx) {
-        for (int dy = -hl; dy <= hl; ++dy, ++idx) {
-          const std::int64_t ix = cx + dx, iy = cy + dy;
-          if (ix < 0 || iy < 0 || ix >= geometry.width || iy >= geometry.height) continue;
-          const std::size_t cell = static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
-                                   static_cast<std::size_t>(ix);
-          const double e = w[static_cast<std::size_t>(idx)] * scale;
-          const double add = peak ? -std::log1p(-std::min(e, kMaxEvidence)) : e;
-          c_total[cell] += static_cast<float>(add);
-          if (in_band != nullptr) {
-            c_band[cell] += static_cast<float>((peak ? add : w[static_cast<std::size_t>(idx)]) * band_scale);
-          }
-          if (slice_counts != nullptr) {
-            for (std::size_t sl = 0; sl < slices; ++sl) {
-              if (slice_counts[sl] > 0) {
-                c_slice[sl * c_total.size() + cell] += static_cast<float>(e * slice_counts[sl] / cnt[u]);
-              }
+        if (slice_counts != nullptr) {
+          for (std::size_t sl = 0; sl < slices; ++sl) {
+            if (slice_counts[sl] > 0) {
+              c_slice[sl * c_total.size() + cell] += static_cast<float>(e * slice_counts[sl] / n);
             }
           }
         }
       }
-      ++projected;
+    }
+    return true;
+  };
+  const auto slice_ptr = [&](int bin, int u) {
+    return sliced ? &uslice[(static_cast<std::size_t>(bin) * static_cast<std::size_t>(ucount.cols) +
+                             static_cast<std::size_t>(u)) * slices]
+                  : nullptr;
+  };
+  const int dmin = std::max(1, params.udisp_min_disparity);
+  int projected = 0;
+  if (!(params.udisp_merge_px > 0.0)) {
+    // The seed's: every (d, u) cell on its own.
+    for (int bin = dmin; bin <= dmax; ++bin) {
+      const auto* cnt = ucount.ptr<std::int32_t>(bin);
+      const auto* sum = usum.ptr<float>(bin);
+      const auto* in_band = banded ? uband->ptr<std::int32_t>(bin) : nullptr;
+      for (int u = 0; u < ucount.cols; ++u) {
+        if (cnt[u] < params.udisp_min_count) continue;
+        const double d = static_cast<double>(sum[u]) / cnt[u];  // mean sub-pixel disparity
+        if (project_one(u, d, cnt[u], banded ? in_band[u] : 0, slice_ptr(bin, u))) ++projected;
+      }
+    }
+  } else {
+    // Runs of adjacent bins of a column whose mean disparities lie closer than udisp_merge_px are
+    // one surface whose pixels the integer bins split: one cell at their joint mean.
+    std::array<std::int32_t, kMaxSeeThroughSlices> run_slices{};
+    if (slices > run_slices.size()) return 0;  // more slices than the config allows
+    for (int u = 0; u < ucount.cols; ++u) {
+      int bin = dmin;
+      while (bin <= dmax) {
+        if (ucount.ptr<std::int32_t>(bin)[u] == 0) {
+          ++bin;
+          continue;
+        }
+        std::int32_t n = 0, in_band_n = 0;
+        double dsum = 0.0;
+        if (sliced) std::fill_n(run_slices.begin(), slices, 0);
+        double last_mean = 0.0;
+        int b = bin;
+        for (; b <= dmax; ++b) {
+          const std::int32_t c = ucount.ptr<std::int32_t>(b)[u];
+          if (c == 0) break;
+          const double mean = static_cast<double>(usum.ptr<float>(b)[u]) / c;
+          if (n > 0 && !(mean - last_mean < params.udisp_merge_px)) break;
+          n += c;
+          dsum += static_cast<double>(usum.ptr<float>(b)[u]);
+          if (banded) in_band_n += uband->ptr<std::int32_t>(b)[u];
+          if (sliced) {
+            const std::int32_t* sc = slice_ptr(b, u);
+            for (std::size_t k = 0; k < slices; ++k) run_slices[k] += sc[k];
+          }
+          last_mean = mean;
+        }
+        bin = b;
+        if (n < params.udisp_min_count) continue;
+        if (project_one(u, dsum / n, n, in_band_n, sliced ? run_slices.data() : nullptr)) ++projected;
+      }
     }
   }
   if (peak) {

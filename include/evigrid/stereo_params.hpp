@@ -152,6 +152,11 @@ struct StereoModelParams {
   int udisp_min_disparity = 5;
   int udisp_max_disparity = 25;
   int udisp_min_count = 11;  // "more than 10"
+  /// 0: off (the seed's). > 0: adjacent disparity bins of one image column whose mean disparities
+  /// lie closer than this [px] are one U-disparity cell at their joint mean, kept by their joint
+  /// count. One surface's pixels (matching noise σ_d) straddling a bin boundary otherwise make two
+  /// cells, each biased away from the surface by about σ_d (far ahead, metres: 0.2 px is 2 m at 34 m).
+  double udisp_merge_px = 0.0;
 
   // --- Gaussian projection of each kept (u, d) cell (Sec. III-B-3/4).
   double sigma_u_px = 20.0;

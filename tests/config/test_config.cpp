@@ -77,6 +77,18 @@ TEST(Config, CameraFreeSpaceKeysAreRead) {
             std::string::npos);
 }
 
+TEST(Config, UDisparityMergeKeyIsRead) {
+  EXPECT_DOUBLE_EQ(default_config().stereo.model.udisp_merge_px, 0.0) << "built-in default: the seed's bins";
+  Config cfg = default_config();
+  ConfigNode node = parse_yaml("stereo:\n  model:\n    udisp_merge_px: 0.5\n", "t.yaml");
+  read_config(node, cfg);
+  EXPECT_DOUBLE_EQ(cfg.stereo.model.udisp_merge_px, 0.5);
+  for (const char* bad : {"stereo:\n  model:\n    udisp_merge_px: 1.5\n", "stereo:\n  model:\n    udisp_merge_px: -0.1\n",
+                          "stereo:\n  model:\n    udisp_merge_px: half\n"}) {
+    EXPECT_NE(error_of(bad).find("stereo.model.udisp_merge_px"), std::string::npos) << bad;
+  }
+}
+
 TEST(Config, SeeThroughAndPeakSpreadKeysAreRead) {
   Config off = default_config();
   EXPECT_FALSE(off.stereo.model.peak_spread);

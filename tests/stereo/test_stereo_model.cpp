@@ -3,6 +3,7 @@
 // input skipped with a status. Images from tests/stereo/stereo_test_scene.hpp (exact ray casting).
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -792,6 +793,67 @@ TEST(StereoPeakSpread, ThePeakCellGetsTheSeedsActivationOfTheLandingsPixels) {
     }
     EXPECT_GE(peak_strong, 1);
   }
+}
+
+// --- adjacent U-disparity bins of one surface (stereo.model.udisp_merge_px) ------------------
+
+TEST(StereoUDisparityMerge, ASurfaceStraddlingABinBoundaryLandsAtItsJointMean) {
+  // A surface at disparity 3.5 (33.7 m at half resolution) whose pixels the integer bins split:
+  // bin 3 holds the 30 matched at 3.30, bin 4 the 30 at 3.70. The seed's projection puts two cells,
+  // at 35.7 m and 31.9 m, each ~2 m from the surface and outside the other's window: the surface's
+  // own cell gets nothing. Merged (means 0.4 px apart, closer than 0.5 px) one cell at 3.5 holds it.
+  const ScaledCamera cam = scale_camera(test::test_camera(1280, 1.8, 0.0), 0.5);
+  const GridGeometry g = local_geometry();
+  StereoModelParams mp;  // config/sim.yaml's errors and window
+  mp.udisp_min_disparity = 3;
+  mp.sigma_u_px = 2.0;
+  mp.sigma_d_px = 0.25;
+  mp.window_forward_cells = 7;
+  mp.window_lateral_cells = 3;
+  const int u = static_cast<int>(cam.cx_px) + 40;
+  const auto column = [&](int n3, double d3, int n4, double d4) {
+    std::pair<cv::Mat, cv::Mat> h{cv::Mat(32, cam.width, CV_32SC1, cv::Scalar(0)),
+                                  cv::Mat(32, cam.width, CV_32FC1, cv::Scalar(0))};
+    h.first.at<std::int32_t>(3, u) = n3;
+    h.second.at<float>(3, u) = static_cast<float>(n3 * d3);
+    h.first.at<std::int32_t>(4, u) = n4;
+    h.second.at<float>(4, u) = static_cast<float>(n4 * d4);
+    return h;
+  };
+  const auto run = [&](const std::pair<cv::Mat, cv::Mat>& h, double merge_px, std::vector<float>& c) {
+    StereoModelParams q = mp;
+    q.udisp_merge_px = merge_px;
+    c.assign(g.cells(), 0.0F);
+    return project_u_disparity(h.first, h.second, cam, Pose3::Identity(), q, g, c);
+  };
+  const ProjectedCell truth = project_gd(cam, u, 3.5);
+  const auto cell = g.cell_of(truth.forward_m, truth.lateral_m);
+  ASSERT_TRUE(cell.has_value());
+  const std::size_t at = g.index(*cell);
+
+  const auto split = column(30, 3.30, 30, 3.70);
+  std::vector<float> seed, merged;
+  EXPECT_EQ(run(split, 0.0, seed), 2);
+  EXPECT_EQ(run(split, 0.5, merged), 1);
+  EXPECT_EQ(seed[at], 0.0F) << "the two biased cells' windows miss the surface";
+  EXPECT_GT(merged[at], 0.0F);
+  // The merged cell's evidence is centred on the surface (the window is nearly flat this far: the
+  // depth error there is 2.4 m).
+  double sum = 0.0, forward = 0.0;
+  for (std::size_t i = 0; i < merged.size(); ++i) {
+    sum += merged[i];
+    forward += merged[i] * g.centre_x(static_cast<int>(i % static_cast<std::size_t>(g.width)));
+  }
+  EXPECT_NEAR(forward / sum, truth.forward_m, 0.2);
+  EXPECT_NEAR(std::accumulate(merged.begin(), merged.end(), 0.0), 60.0, 1e-3) << "all 60 pixels, once";
+
+  // Two surfaces a pixel apart (39 m and 30 m): their means 0.9 px apart are not merged.
+  std::vector<float> two;
+  EXPECT_EQ(run(column(30, 3.05, 30, 3.95), 0.5, two), 2);
+  // A surface split 6 + 6 (each under the 11-pixel threshold) is kept by its joint count.
+  std::vector<float> small;
+  EXPECT_EQ(run(column(6, 3.40, 6, 3.60), 0.0, small), 0);
+  EXPECT_EQ(run(column(6, 3.40, 6, 3.60), 0.5, small), 1);
 }
 
 }  // namespace

@@ -130,6 +130,7 @@ void read_stereo_model(ConfigNode node, StereoModelParams& p, int num_disparitie
                                          std::to_string(num_disparities) + ")");
   }
   node.get("udisp_min_count", p.udisp_min_count, 1, 100000);
+  node.get("udisp_merge_px", p.udisp_merge_px, 0.0, 1.0);
   node.get("sigma_u_px", p.sigma_u_px, 0.01, 1000.0);
   node.get("sigma_d_px", p.sigma_d_px, 0.01, 100.0);
   node.get("window_forward_cells", p.window_forward_cells, 1, 63);
