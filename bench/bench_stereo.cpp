@@ -239,6 +239,7 @@ void BM_Projection(benchmark::State& state) {
     p.model.see_through_slices = 7;
     p.model.peak_spread = true;
   }
+  if (state.range(2) == 3) p.model.udisp_merge_px = 0.5;  // adjacent bins of one surface merged
   StereoProcessor proc(p);
   EvidenceGrid sg(test::test_local_geometry());
   const StereoPair& in = input_pair();
@@ -251,9 +252,10 @@ void BM_Projection(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(cells = proc.project(sg));
   report_allocs(state, a0);
   state.counters["udisp_cells"] = cells;
-  state.SetLabel(p.model.free_space            ? "with free space"
-                 : p.model.see_through_slices > 0 ? "see-through (7 slices), peak spread"
-                                                  : "seed's model");
+  state.SetLabel(p.model.free_space                ? "with free space"
+                 : p.model.see_through_slices > 0     ? "see-through (7 slices), peak spread"
+                 : p.model.udisp_merge_px > 0.0       ? "merged bins (udisp_merge_px 0.5)"
+                                                      : "seed's model");
 }
 
 void BM_WholeChain(benchmark::State& state) {
@@ -284,15 +286,18 @@ BENCHMARK(BM_VDisparity)->Apply(sizes);
 BENCHMARK(BM_GroundFit)->Apply(sizes);
 BENCHMARK(BM_ObstaclesUDisparity)->Apply(sizes);
 // U-disparity → SG: the seed's model, with the camera's free space (stereo.model.free_space),
-// with see-through and peak spread (stereo.model.see_through_slices 7, peak_spread).
-// Arguments: input width, matcher (0: evigrid BM), 0 / 1 free space / 2 see-through.
+// with see-through and peak spread (stereo.model.see_through_slices 7, peak_spread),
+// with merged U-disparity bins (stereo.model.udisp_merge_px 0.5).
+// Arguments: input width, matcher (0: evigrid BM), 0 / 1 free space / 2 see-through / 3 merged.
 BENCHMARK(BM_Projection)
     ->Args({640, 0, 0})
     ->Args({640, 0, 1})
     ->Args({640, 0, 2})
+    ->Args({640, 0, 3})
     ->Args({1280, 0, 0})
     ->Args({1280, 0, 1})
     ->Args({1280, 0, 2})
+    ->Args({1280, 0, 3})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WholeChain)->Apply(sizes_and_matchers);
 
