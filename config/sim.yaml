@@ -230,8 +230,8 @@ stereo:
     # Pixels under the band (low obstacles far ahead that the rising planes pass over) hidden too.
     # false lets the laser's free rays clear them: with the seed's stereo errors fewer ghosts far
     # ahead (precision 64.4 -> 66.3 %, moving-object cells ending FO 43 -> 19); with the errors
-    # above little gained (precision 73.6 -> 72.6 %, FO 13 -> 11) and less of the real low
-    # structure kept (SA 94.3 -> 85.9 %).
+    # above little gained (precision 75.0 -> 73.8 %, FO 13 -> 11) and less of the real low
+    # structure kept (SA 95.2 -> 86.5 %).
     hidden_below_band: true
     # Camera free space (beyond the seed, whose stereo m(F) is 0): each pixel's ray frees what it
     # crossed in front of its own depth, as much as the share of the obstacle heights
