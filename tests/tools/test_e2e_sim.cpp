@@ -76,9 +76,9 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   EXPECT_TRUE(fs::exists(out / "eval_fused_errors.png")) << "the error picture";
   const std::string json = evigrid::test::file_bytes(out / "eval.json");
   ASSERT_FALSE(json.empty()) << "no eval.json";
-  // Issue 7's thresholds that hold on this 5 s drive (measured 11:13: fused unhit recall 17 %, laser
-  // unhit 14.5 %, fused precision 78 %, SA 0 % since the ego stands still for 3 s: those are not met
-  // yet and are not asserted here; see the e2e report).
+  // Issue 7's figures are for the 35 s drive (README); on this 5 s one (measured 2026-12-18,
+  // session 11) fused unhit recall is 75.9 %, laser-only 9.5 %, fused precision 69.5 %, and SA has
+  // no cell to score (the ego stands still for 3 s). Asserted here are the relations below.
   EXPECT_GT(json_number(json, "fused", "unhit_surface_cells"), 0) << json;
   // Stereo sees the obstacles the laser never hit better than the laser does.
   EXPECT_GT(json_number(json, "stereo", "unhit_recall"), json_number(json, "laser", "unhit_recall") + 0.2) << json;
@@ -103,8 +103,8 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   EXPECT_GT(json_number(json0, "fused", "recall"), json_number(json0, "laser", "recall")) << json0;
 
   // stereo.model.free_space (README "Camera free space (option)"): the camera's own free space
-  // clears part of its smear. Measured on this drive: stereo precision 58.7 % -> 67.5 %, fused
-  // 69.3 % -> 74.1 %, no moving object FO either way.
+  // clears part of its smear. Measured on this drive (2026-12-18, session 11): stereo precision
+  // 59.1 % -> 68.4 %, fused 69.5 % -> 73.6 %, no moving object FO either way.
   const std::string json_free = variant_eval(dir, "free", cfg, sim, "    free_space: false\n", "    free_space: true\n");
   ASSERT_FALSE(json_free.empty());
   EXPECT_GT(json_number(json_free, "stereo", "precision"), json_number(json, "stereo", "precision") + 0.05) << json_free;
@@ -112,12 +112,13 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   EXPECT_EQ(json_number(json_free, "lifelong", "dynamic_fo"), 0) << json_free;
   // Not asserted: the fused grid's specificity above both single-sensor grids in every frame. The
   // stereo-only grid now holds undiscounted free mass, the fused one α_c-discounted camera mass: in
-  // the first 9 of 123 frames of this drive the stereo-only grid is more specific (README).
+  // 9 of 123 frames of this drive, at the standstill start, the stereo-only grid is more specific (README).
 
   // stereo.model.see_through_slices and peak_spread (README "Camera see-through and peak spread
   // (options)"): the camera's rays through its own ghosts take their evidence away. Measured on
-  // this drive: stereo precision 58.7 % -> 70.2 %, fused 69.3 % -> 81.1 %, fused unhit recall
-  // 75.9 % -> 72.4 %, fused specificity above both grids in all 123 frames, no moving object FO.
+  // this drive (2026-12-18, session 11): stereo precision 59.1 % -> 70.8 %, fused 69.5 % -> 81.6 %,
+  // fused unhit recall 75.9 % -> 72.4 %, fused specificity above both grids in all 123 frames, no
+  // moving object FO.
   const std::string json_see = variant_eval(dir, "see", cfg, sim, "    peak_spread: false\n    see_through_slices: 0\n",
                                             "    peak_spread: true\n    see_through_slices: 7\n");
   ASSERT_FALSE(json_see.empty());
