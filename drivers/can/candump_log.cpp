@@ -91,9 +91,21 @@ bool parse_frame(std::string_view s, CanFrame& f, std::string* error) {
     else if (data.size() != 1) return fail(error, "bad remote frame length");
     return true;
   }
+  // candump writes a classic 8-byte frame's raw DLC 9..15 after the data: "123#0011223344556677_A".
+  if (!f.fd && data.size() == 18 && data[16] == '_') {
+    const int dlc = hex_value(data[17]);
+    if (dlc < 9) return fail(error, "DLC after '_' must be a hex digit 9..F");
+    f.len8_dlc = static_cast<std::uint8_t>(dlc);
+    data = data.substr(0, 16);
+  }
   if (data.size() % 2 != 0) return fail(error, "odd number of data hex digits");
   if (data.size() / 2 > max_len) return fail(error, "too many data bytes");
   f.len = static_cast<std::uint8_t>(data.size() / 2);
+  // A CAN FD frame carries 0..8, 12, 16, 20, 24, 32, 48 or 64 bytes: no DLC codes another length.
+  if (f.fd && f.len > 8 && f.len != 12 && f.len != 16 && f.len != 20 && f.len != 24 && f.len != 32 &&
+      f.len != 48 && f.len != 64) {
+    return fail(error, "CAN FD frame of " + std::to_string(f.len) + " bytes: not a CAN FD length");
+  }
   for (std::size_t i = 0; i < f.len; ++i) {
     const int hi = hex_value(data[2 * i]);
     const int lo = hex_value(data[2 * i + 1]);
@@ -130,6 +142,9 @@ std::string format_candump_line(const CanFrame& frame, const std::string& interf
   } else {
     if (frame.fd) data = "#0";
     for (std::size_t i = 0; i < frame.len; ++i) data += fmt::format("{:02X}", frame.data[i]);
+    if (!frame.fd && frame.len == 8 && frame.len8_dlc > 8 && frame.len8_dlc <= 15) {
+      data += fmt::format("_{:X}", frame.len8_dlc);
+    }
   }
   return fmt::format("({}.{:06d}) {} {}#{}", us / 1000000, us % 1000000, interface, id, data);
 }

@@ -1,5 +1,6 @@
 // Reading `candump -l` logs: lines "(1436509052.249713) can0 123#DEADBEEF" (classic), extended
-// 8-digit ids, "123#R" remote frames, "123##1..." CAN FD frames. Feeds the same CanFrameHandler a
+// 8-digit ids, "123#R" remote frames, "123##1..." CAN FD frames (of a valid CAN FD length), and
+// "123#0011223344556677_A" (8 bytes with a raw DLC 9..15). Feeds the same CanFrameHandler a
 // live socket does, so a recorded bus replays exactly like the live one.
 #pragma once
 

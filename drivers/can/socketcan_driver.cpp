@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstddef>
 #include <cstring>
 #include <stdexcept>
 
@@ -78,6 +79,13 @@ bool SocketCan::read(CanFrame& frame, int timeout_ms) {
   frame.id = raw.can_id & (frame.extended || frame.error ? CAN_EFF_MASK : CAN_SFF_MASK);
   frame.len = std::min<std::uint8_t>(raw.len, frame.fd ? 64 : 8);
   std::memcpy(frame.data.data(), raw.data, frame.len);
+  if (!frame.fd && frame.len == 8) {
+    // A classic frame's raw DLC 9..15 (interfaces in CAN_CTRLMODE_CC_LEN8_DLC), where can_frame
+    // keeps it: recorded as candump's "_X" suffix.
+    std::uint8_t dlc = 0;
+    std::memcpy(&dlc, reinterpret_cast<const unsigned char*>(&raw) + offsetof(can_frame, len8_dlc), 1);
+    if (dlc > 8 && dlc <= 15) frame.len8_dlc = dlc;
+  }
   return true;
 }
 

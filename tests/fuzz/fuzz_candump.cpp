@@ -5,7 +5,7 @@
 //  * the reader never throws for a readable file and never crashes; every line is a frame, a
 //    counted malformed line or a counted other-interface line;
 //  * each line that parses formats back (format_candump_line) into a line that parses to the same
-//    frame (id, flags, length, data, stamp);
+//    frame (id, flags, length, raw DLC, data, stamp);
 //  * odometry values are finite.
 // Built only with EVIGRID_FUZZ=ON; run by tools/fuzz.sh --target fuzz_candump.
 #include <cmath>
@@ -31,7 +31,7 @@ using evigrid::fuzz::check;
 
 bool same(const can::CanFrame& a, const can::CanFrame& b) {
   return a.stamp == b.stamp && a.id == b.id && a.extended == b.extended && a.remote == b.remote && a.error == b.error &&
-         a.fd == b.fd && a.len == b.len && std::memcmp(a.data.data(), b.data.data(), a.len) == 0;
+         a.fd == b.fd && a.len == b.len && a.len8_dlc == b.len8_dlc && std::memcmp(a.data.data(), b.data.data(), a.len) == 0;
 }
 
 }  // namespace

@@ -51,12 +51,19 @@ TEST(CandumpLine, ParsesExtendedRemoteFdAndErrorFrames) {
   EXPECT_EQ(fd.len, 12);
   const CanFrame err = frame_of("(3.000000) can0 20000004#0004000000000000");
   EXPECT_TRUE(err.error);
+  // 8 bytes with a raw DLC of 9..15 (candump's "_X"): the 8 bytes, the DLC kept.
+  const CanFrame dlc = frame_of("(4.000000) can0 303#0201F4000000000A_C");
+  EXPECT_EQ(dlc.len, 8);
+  EXPECT_EQ(dlc.len8_dlc, 0xC);
+  EXPECT_EQ(dlc.data[2], 0xF4);
+  EXPECT_EQ(dlc.data[7], 0x0A);
 }
 
 TEST(CandumpLine, RejectsMalformedLinesSayingWhy) {
   for (const char* bad : {"", "(1.0) can0", "(1.0) can0 12#00", "1.0 can0 123#00", "(1.0) can0 123#0",
                           "(1.0) can0 123#GG", "(1.0) can0 123#000102030405060708", "(x.0) can0 123#00",
-                          "(1.0) can0 800#00"}) {
+                          "(1.0) can0 800#00", "(1.0) can0 123#0011223344556677_8", "(1.0) can0 123#00112233_9",
+                          "(1.0) can0 123##0" "00112233445566778899"}) {
     std::string error;
     EXPECT_FALSE(parse_candump_line(bad, &error).has_value()) << bad;
     EXPECT_FALSE(error.empty()) << bad;
@@ -70,8 +77,9 @@ TEST(CandumpLine, RejectsMalformedLinesSayingWhy) {
 
 TEST(CandumpLine, FormatRoundTrips) {
   for (const char* line : {"(1436509052.249713) can0 123#DEADBEEF", "(1.000001) can0 18FEF100#0102",
-                           "(1.500000) can0 321#R", "(1.600000) can0 321#R6", "(7.000042) can0 0AB##0" "00112233445566778899",
-                           "(3.000000) can0 20000004#0004000000000000", "(0.000000) can0 7FF#"}) {
+                           "(1.500000) can0 321#R", "(1.600000) can0 321#R6", "(7.000042) can0 0AB##0" "00112233445566778899AABB",
+                           "(3.000000) can0 20000004#0004000000000000", "(0.000000) can0 7FF#",
+                           "(4.000000) can0 303#0201F4000000000A_C"}) {
     const CanFrame f = frame_of(line);
     EXPECT_EQ(format_candump_line(f, "can0"), line);
   }
