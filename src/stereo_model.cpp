@@ -295,6 +295,50 @@ ProjectedCell project_gd(const ScaledCamera& cam, double u, double d) {
   return p;
 }
 
+namespace {
+/// The runs of column u over bins [dmin, dmax] (udisp_merge_px): adjacent non-empty bins whose
+/// consecutive mean disparities lie closer than merge_px; f(first bin, last bin, pixels, sum of
+/// their disparities) for each, in ascending bins.
+template <class F>
+void for_each_merged_run(const cv::Mat& ucount, const cv::Mat& usum, double merge_px, int dmin, int dmax, int u, F&& f) {
+  int bin = dmin;
+  while (bin <= dmax) {
+    if (ucount.ptr<std::int32_t>(bin)[u] == 0) {
+      ++bin;
+      continue;
+    }
+    std::int32_t n = 0;
+    double dsum = 0.0, last_mean = 0.0;
+    int b = bin;
+    for (; b <= dmax; ++b) {
+      const std::int32_t c = ucount.ptr<std::int32_t>(b)[u];
+      if (c == 0) break;
+      const double sum = static_cast<double>(usum.ptr<float>(b)[u]);
+      const double mean = sum / c;
+      if (n > 0 && !(mean - last_mean < merge_px)) break;
+      n += c;
+      dsum += sum;
+      last_mean = mean;
+    }
+    f(bin, b - 1, n, dsum);
+    bin = b;
+  }
+}
+}  // namespace
+
+void u_disparity_run_counts(const cv::Mat& ucount, const cv::Mat& usum, const StereoModelParams& params,
+                            cv::Mat& counts) {
+  ucount.copyTo(counts);
+  if (!(params.udisp_merge_px > 0.0) || usum.size() != ucount.size()) return;
+  const int dmin = std::max(1, params.udisp_min_disparity);
+  const int dmax = std::min(params.udisp_max_disparity, ucount.rows - 1);
+  for (int u = 0; u < ucount.cols; ++u) {
+    for_each_merged_run(ucount, usum, params.udisp_merge_px, dmin, dmax, u, [&](int b0, int b1, std::int32_t n, double) {
+      for (int b = b0; b <= b1; ++b) counts.ptr<std::int32_t>(b)[u] = n;
+    });
+  }
+}
+
 int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const ScaledCamera& cam,
                         const Pose3& camera_to_vehicle, const StereoModelParams& params,
                         const GridGeometry& geometry, std::span<float> c_total, const cv::Mat* uband,
@@ -409,35 +453,19 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
     std::array<std::int32_t, kMaxSeeThroughSlices> run_slices{};
     if (slices > run_slices.size()) return 0;  // more slices than the config allows
     for (int u = 0; u < ucount.cols; ++u) {
-      int bin = dmin;
-      while (bin <= dmax) {
-        if (ucount.ptr<std::int32_t>(bin)[u] == 0) {
-          ++bin;
-          continue;
-        }
-        std::int32_t n = 0, in_band_n = 0;
-        double dsum = 0.0;
+      for_each_merged_run(ucount, usum, params.udisp_merge_px, dmin, dmax, u, [&](int b0, int b1, std::int32_t n, double dsum) {
+        if (n < params.udisp_min_count) return;
+        std::int32_t in_band_n = 0;
         if (sliced) std::fill_n(run_slices.begin(), slices, 0);
-        double last_mean = 0.0;
-        int b = bin;
-        for (; b <= dmax; ++b) {
-          const std::int32_t c = ucount.ptr<std::int32_t>(b)[u];
-          if (c == 0) break;
-          const double mean = static_cast<double>(usum.ptr<float>(b)[u]) / c;
-          if (n > 0 && !(mean - last_mean < params.udisp_merge_px)) break;
-          n += c;
-          dsum += static_cast<double>(usum.ptr<float>(b)[u]);
+        for (int b = b0; b <= b1; ++b) {
           if (banded) in_band_n += uband->ptr<std::int32_t>(b)[u];
           if (sliced) {
             const std::int32_t* sc = slice_ptr(b, u);
             for (std::size_t k = 0; k < slices; ++k) run_slices[k] += sc[k];
           }
-          last_mean = mean;
         }
-        bin = b;
-        if (n < params.udisp_min_count) continue;
         if (project_one(u, dsum / n, n, in_band_n, sliced ? run_slices.data() : nullptr)) ++projected;
-      }
+      });
     }
   }
   if (peak) {

@@ -34,6 +34,7 @@ StereoProcessor::StereoProcessor(const StereoParams& params, RemapTables maps)
   ucount_.create(nd, cam.width, CV_32SC1);
   usum_.create(nd, cam.width, CV_32FC1);
   uband_.create(nd, cam.width, CV_32SC1);
+  urun_.create(nd, cam.width, CV_32SC1);
   if (params.model.see_through_slices > 0) {
     uslice_.assign(static_cast<std::size_t>(nd) * static_cast<std::size_t>(cam.width) *
                        static_cast<std::size_t>(params.model.see_through_slices),
@@ -107,7 +108,10 @@ int StereoProcessor::project(EvidenceGrid& sg) {
   }
   std::span<const float> free_mass;
   if (params_.model.free_space) {
-    stereo_free_space(disparity_, ground_, ucount_, processing_camera(), params_.camera.camera_to_vehicle,
+    // A bin of a merged U-disparity cell is an obstacle bin for the free space too.
+    const bool merged = params_.model.udisp_merge_px > 0.0;
+    if (merged) u_disparity_run_counts(ucount_, usum_, params_.model, urun_);
+    stereo_free_space(disparity_, ground_, merged ? urun_ : ucount_, processing_camera(), params_.camera.camera_to_vehicle,
                       params_.model, sg.geometry(), row_begin(), row_end(), free_columns_, free_);
     free_mass = free_;
   }

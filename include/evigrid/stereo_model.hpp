@@ -118,6 +118,14 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
                         std::span<float> c_band = {}, std::span<const std::int32_t> uslice = {},
                         std::span<float> c_slice = {});
 
+/// The pixel count of the U-disparity cell each (d, u) belongs to: with params.udisp_merge_px > 0,
+/// every bin of a merged run holds the run's joint count (project_u_disparity()); otherwise, and
+/// outside [udisp_min_disparity, udisp_max_disparity], its own count. `counts` is ucount's size
+/// (allocated once). stereo_free_space() is given it, so that a bin of a kept merged run is an
+/// obstacle bin there too.
+void u_disparity_run_counts(const cv::Mat& ucount, const cv::Mat& usum, const StereoModelParams& params,
+                            cv::Mat& counts);
+
 /// Camera see-through per height slice (params.see_through_slices = N > 0): for each grid cell
 /// and slice k, the largest share, over the points of each image column's ray in the cell
 /// (sampled every half cell within the U-disparity range), of the rows whose ray passes that point
@@ -151,7 +159,8 @@ void discount_seen_through(std::span<const float> c_slice, std::span<const float
 /// road in front of the first obstacle, the heights above the roof on a pavement behind a parked
 /// car, all but the door's own rows under an open door. A 2D cell cannot say "free above the roof,
 /// unknown below", so m_free = free_confidence · share. Nothing is freed at a disparity where the
-/// column has an obstacle bin (ucount ≥ udisp_min_count), where fewer than free_min_rays rows
+/// column has an obstacle bin (ucount ≥ udisp_min_count; with merged bins the caller passes
+/// u_disparity_run_counts() as ucount), where fewer than free_min_rays rows
 /// crossed, or outside the U-disparity's range. Each column is sampled every half cell along its
 /// ray; a cell keeps the largest m_free of the samples in it (order-free: deterministic).
 /// `columns` is scratch (width × 2·(samples + 1), CV_32SC1, allocated once); free_mass has

@@ -94,6 +94,7 @@ class StereoProcessor {
   cv::Mat ground_mask_, obstacle_mask_;    // CV_8U
   cv::Mat ucount_, usum_;                  // CV_32S / CV_32F disparities × columns
   cv::Mat uband_;                          // CV_32S disparities × columns: in-band obstacle pixels
+  cv::Mat urun_;                           // CV_32S: u_disparity_run_counts() (free space with merged bins)
   std::vector<float> c_total_;             // per SG cell, resized only when the grid changes
   std::vector<float> c_band_, hidden_;     // likewise
   std::vector<std::uint8_t> in_view_;      // likewise: stereo_view_mask() of the grid

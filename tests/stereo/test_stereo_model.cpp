@@ -856,5 +856,37 @@ TEST(StereoUDisparityMerge, ASurfaceStraddlingABinBoundaryLandsAtItsJointMean) {
   EXPECT_EQ(run(column(6, 3.40, 6, 3.60), 0.5, small), 1);
 }
 
+TEST(StereoUDisparityMerge, RunCountsGiveEveryBinOfARunItsJointCount) {
+  // What stereo_free_space() is given with merged bins: a bin of a kept run is an obstacle bin even
+  // when its own count is under udisp_min_count.
+  cv::Mat uc(32, 4, CV_32SC1, cv::Scalar(0)), us(32, 4, CV_32FC1, cv::Scalar(0));
+  const auto put = [&](int bin, int u, int n, double mean) {
+    uc.at<std::int32_t>(bin, u) = n;
+    us.at<float>(bin, u) = static_cast<float>(n * mean);
+  };
+  put(3, 1, 6, 3.4);   // one surface split 6 + 6 ...
+  put(4, 1, 6, 3.6);
+  put(6, 1, 30, 6.0);  // ... a second one, and a third 1 px beyond it
+  put(7, 1, 2, 7.0);
+  put(1, 2, 9, 1.2);   // below udisp_min_disparity: left as it is
+  put(2, 2, 9, 1.6);
+  StereoModelParams p;
+  p.udisp_min_disparity = 3;
+  p.udisp_merge_px = 0.5;
+  cv::Mat counts;
+  u_disparity_run_counts(uc, us, p, counts);
+  ASSERT_EQ(counts.size(), uc.size());
+  EXPECT_EQ(counts.at<std::int32_t>(3, 1), 12);
+  EXPECT_EQ(counts.at<std::int32_t>(4, 1), 12);
+  EXPECT_EQ(counts.at<std::int32_t>(5, 1), 0);
+  EXPECT_EQ(counts.at<std::int32_t>(6, 1), 30);
+  EXPECT_EQ(counts.at<std::int32_t>(7, 1), 2);
+  EXPECT_EQ(counts.at<std::int32_t>(1, 2), 9);
+  EXPECT_EQ(counts.at<std::int32_t>(2, 2), 9);
+  p.udisp_merge_px = 0.0;  // the seed's bins: the counts themselves
+  u_disparity_run_counts(uc, us, p, counts);
+  EXPECT_EQ(cv::countNonZero(counts != uc), 0);
+}
+
 }  // namespace
 }  // namespace evigrid
