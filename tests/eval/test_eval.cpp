@@ -101,6 +101,39 @@ class EvalFixture : public ::testing::Test {
   cv::Mat seen_moving_ms_;
 };
 
+TEST_F(EvalFixture, UnhitObstaclesCountTheSurfaceASensorSawWhileMoving) {
+  // The raised obstacle (id 2, truth x 40..41, y 5..9): only its cells y 5..6 were seen while
+  // moving (a camera pixel or laser point on them); y 7..9 count as surface only by their free
+  // neighbours. Fused predicts truth y 4..5 (map row 2): it recalls y 5..7 (within 0.5 m), of which
+  // the seen y 5..6; stereo predicts y 8..9 (map row 4): it recalls y 6..9, of which the seen y 6.
+  seen_moving_ms_(cv::Rect(40, 7, 2, 3)) = 0;
+  write_seen();
+  occupy(fused_, 20, 2);
+  occupy(stereo_, 20, 4);
+  write_map();
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  ASSERT_EQ(r.unhit_obstacles.size(), 1U);
+  const UnhitObstacleScore& o = r.unhit_obstacles[0];
+  EXPECT_EQ(o.surface_cells, 10U);
+  EXPECT_TRUE(o.seen_known);
+  EXPECT_EQ(o.seen_surface_cells, 4U);
+  EXPECT_EQ(o.fused_recalled, 6U);
+  EXPECT_EQ(o.fused_recalled_seen, 4U);
+  EXPECT_EQ(o.stereo_recalled, 8U);
+  EXPECT_EQ(o.stereo_recalled_seen, 2U);
+  EXPECT_EQ(o.laser_recalled_seen, 0U);
+  EXPECT_NE(to_table(r, EvalParams{}).find("seen while moving 4: laser 0 stereo 2 fused 4"), std::string::npos)
+      << to_table(r, EvalParams{});
+  // Without the speed condition the raster is not read: the counts are unknown, null in the JSON.
+  EvalParams no_speed;
+  no_speed.min_seen_moving_s = 0.0;
+  const EvalResult u = evaluate(root_ / "out", root_ / "sim", no_speed);
+  ASSERT_EQ(u.unhit_obstacles.size(), 1U);
+  EXPECT_FALSE(u.unhit_obstacles[0].seen_known);
+  EXPECT_NE(to_json(u, no_speed).find("\"seen_surface_cells\": null"), std::string::npos);
+  EXPECT_EQ(to_table(u, no_speed).find("seen while moving"), std::string::npos);
+}
+
 TEST_F(EvalFixture, ScoresMatchHandCount) {
   for (int iy = 2; iy <= 7; ++iy) {  // the wall: map x 15 covers truth x 30..31
     occupy(fused_, 15, iy);
@@ -164,7 +197,9 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
   const std::string json = to_json(r, EvalParams{});
   EXPECT_NE(json.find("\"unhit_recall\": 1.000000"), std::string::npos) << json;
   EXPECT_NE(json.find("{\"id\": 2, \"class\": \"gate\", \"surface_cells\": 10, \"laser_recalled\": 0, "
-                      "\"stereo_recalled\": 10, \"fused_recalled\": 10, \"closest_m\": -1.00}"),
+                      "\"stereo_recalled\": 10, \"fused_recalled\": 10, \"closest_m\": -1.00, "
+                      "\"seen_surface_cells\": 10, \"laser_recalled_seen\": 0, \"stereo_recalled_seen\": 10, "
+                      "\"fused_recalled_seen\": 10}"),
             std::string::npos)
       << json;
   EXPECT_NE(to_table(r, EvalParams{}).find("fused"), std::string::npos);

@@ -237,11 +237,16 @@ TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) 
 
 void paint(cv::Mat& img, int r, int c, ErrorColour k) { img.at<cv::Vec3b>(r, c) = cv::Vec3b(k.b, k.g, k.r); }
 
+/// Per unhit obstacle id: its surface cells recalled, and of them the ones a sensor saw while moving.
+struct UnhitRecalled {
+  std::uint64_t all = 0, seen = 0;
+};
+
 /// `unhit_recalled` (optional): per obstacle id, its unhit surface cells recalled. `picture`
 /// (optional, CV_8UC3 of the truth's size): the errors painted (kError* colours).
 DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses, const std::vector<std::int64_t>& map_of,
                            const cv::Mat& region, const EvalParams& p,
-                           std::map<int, std::uint64_t>* unhit_recalled = nullptr, cv::Mat* picture = nullptr) {
+                           std::map<int, UnhitRecalled>* unhit_recalled = nullptr, cv::Mat* picture = nullptr) {
   const int rows = t.labels.rows;
   const int cols = t.labels.cols;
   cv::Mat predicted = cv::Mat::zeros(rows, cols, CV_8U);
@@ -270,7 +275,11 @@ DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses,
         if (t.unhit_surface.at<std::uint8_t>(r, c)) {
           ++s.unhit_surface_cells;
           s.unhit_recalled += hit ? 1 : 0;
-          if (unhit_recalled != nullptr) (*unhit_recalled)[t.ids.at<std::uint16_t>(r, c)] += hit ? 1 : 0;
+          if (unhit_recalled != nullptr && hit) {
+            UnhitRecalled& u = (*unhit_recalled)[t.ids.at<std::uint16_t>(r, c)];
+            ++u.all;
+            if (!t.seen_moving_ms.empty() && t.seen_moving_ms.at<std::uint16_t>(r, c) > 0) ++u.seen;
+          }
         }
       }
       if (predicted.at<std::uint8_t>(r, c)) {
@@ -326,7 +335,7 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
       }
     }
   }
-  std::map<int, std::uint64_t> laser_unhit, stereo_unhit, fused_unhit;
+  std::map<int, UnhitRecalled> laser_unhit, stereo_unhit, fused_unhit;
   r.laser = score_layer(t, laser, map_of, region, p, &laser_unhit);
   r.stereo = score_layer(t, stereo, map_of, region, p, &stereo_unhit);
   cv::Mat picture;
@@ -348,6 +357,8 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
         UnhitObstacleScore& o = per[id];
         o.id = id;
         ++o.surface_cells;
+        o.seen_known = !t.seen_moving_ms.empty();
+        if (o.seen_known && t.seen_moving_ms.at<std::uint16_t>(y, x) > 0) ++o.seen_surface_cells;
         const double n = t.geometry.centre_northing(x), e = t.geometry.centre_easting(y);
         for (const auto& [vn, ve] : t.vehicle) {
           const double d = std::hypot(vn - n, ve - e);
@@ -358,9 +369,12 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
     for (auto& [id, o] : per) {
       const auto it = t.obstacles.find(id);
       o.cls = it != t.obstacles.end() ? it->second.cls : "";
-      o.laser_recalled = laser_unhit[id];
-      o.stereo_recalled = stereo_unhit[id];
-      o.fused_recalled = fused_unhit[id];
+      o.laser_recalled = laser_unhit[id].all;
+      o.stereo_recalled = stereo_unhit[id].all;
+      o.fused_recalled = fused_unhit[id].all;
+      o.laser_recalled_seen = laser_unhit[id].seen;
+      o.stereo_recalled_seen = stereo_unhit[id].seen;
+      o.fused_recalled_seen = fused_unhit[id].seen;
       r.unhit_obstacles.push_back(o);
       if (o.closest_m >= 0.0 && o.closest_m <= p.unhit_near_m) {
         for (auto [score, recalled] : {std::pair{&r.laser, o.laser_recalled}, std::pair{&r.stereo, o.stereo_recalled},
@@ -475,10 +489,14 @@ namespace {
 std::string unhit_json(const std::vector<UnhitObstacleScore>& v) {
   std::string out;
   for (const UnhitObstacleScore& o : v) {
+    const auto seen = [&](std::uint64_t v) { return o.seen_known ? std::to_string(v) : std::string("null"); };
     out += fmt::format("{}\n    {{\"id\": {}, \"class\": \"{}\", \"surface_cells\": {}, \"laser_recalled\": {}, "
-                       "\"stereo_recalled\": {}, \"fused_recalled\": {}, \"closest_m\": {:.2f}}}",
+                       "\"stereo_recalled\": {}, \"fused_recalled\": {}, \"closest_m\": {:.2f}, "
+                       "\"seen_surface_cells\": {}, \"laser_recalled_seen\": {}, \"stereo_recalled_seen\": {}, "
+                       "\"fused_recalled_seen\": {}}}",
                        out.empty() ? "" : ",", o.id, o.cls, o.surface_cells, o.laser_recalled, o.stereo_recalled,
-                       o.fused_recalled, o.closest_m);
+                       o.fused_recalled, o.closest_m, seen(o.seen_surface_cells), seen(o.laser_recalled_seen),
+                       seen(o.stereo_recalled_seen), seen(o.fused_recalled_seen));
   }
   return out.empty() ? out : out + "\n  ";
 }
@@ -531,8 +549,13 @@ std::string to_table(const EvalResult& r, const EvalParams& params) {
   row("stereo", r.stereo);
   row("fused", r.fused);
   for (const UnhitObstacleScore& o : r.unhit_obstacles) {
-    t += fmt::format("  unhit obstacle {} ({}): {} surface cells, recalled laser {} stereo {} fused {}; vehicle came within {:.1f} m\n",
+    t += fmt::format("  unhit obstacle {} ({}): {} surface cells, recalled laser {} stereo {} fused {}; vehicle came within {:.1f} m",
                      o.id, o.cls, o.surface_cells, o.laser_recalled, o.stereo_recalled, o.fused_recalled, o.closest_m);
+    if (o.seen_known) {
+      t += fmt::format("; seen while moving {}: laser {} stereo {} fused {}", o.seen_surface_cells, o.laser_recalled_seen,
+                       o.stereo_recalled_seen, o.fused_recalled_seen);
+    }
+    t += '\n';
   }
   const LifelongScore& l = r.lifelong;
   t += fmt::format("life-long: SA {} ({} of {} static cells seen long enough FO)  DA {} ({} of {} moving-object cells FO)  AA {}\n",

@@ -11,7 +11,8 @@
 //   sensor can see of an obstacle;
 // - recall: surface cells in the region with a predicted-occupied cell within tolerance_m; the
 //   unhit recall counts the same over the obstacles no laser point hit, and unhit_obstacles lists
-//   them one by one with the closest distance of the vehicle (vehicle.csv) to their cells; the
+//   them one by one with the closest distance of the vehicle (vehicle.csv) to their cells and
+//   their surface cells a sensor saw while moving (truth_seen_moving_ms > 0), recalled or not; the
 //   near unhit recall counts only the unhit obstacles the vehicle came within unhit_near_m of
 //   (default 20 m: where the stereo model's depth error, Z²·σd/(f·b) with σd 0.25 px and the
 //   simulated XB3's f·b of 236 px·m, reaches the 0.5 m tolerance; an obstacle seen only from
@@ -105,6 +106,15 @@ struct UnhitObstacleScore {
   std::uint64_t stereo_recalled = 0;
   std::uint64_t fused_recalled = 0;
   double closest_m = -1.0;           // nearest the vehicle origin came to those cells; −1 without vehicle.csv
+  /// Of those surface cells, the ones a sensor saw while moving (truth_seen_moving_ms > 0: a camera
+  /// pixel or a laser point on them, not a ray passing over), and how many of them each grid
+  /// recalled: a diagnosis of how much of the obstacle could be seen at all. False when the truth
+  /// has no truth_seen_moving_ms.png (or eval.min_seen_moving_s is 0 and it is not read).
+  bool seen_known = false;
+  std::uint64_t seen_surface_cells = 0;
+  std::uint64_t laser_recalled_seen = 0;
+  std::uint64_t stereo_recalled_seen = 0;
+  std::uint64_t fused_recalled_seen = 0;
 };
 
 /// From OUT/metrics.csv: per frame, the mean specificity over all cells of the fused global grid
