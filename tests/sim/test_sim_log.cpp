@@ -319,9 +319,9 @@ TEST(SimTruth, EchoesBeyondTheMappingLaserRangeObserveOnlyTheirRayUpToIt) {
 }
 
 TEST(SimTruth, TheTruthRangesReachTheWrittenLabels) {
-  // The wall 15 m ahead: seen by both sensors at the default ranges (50 m, 40 m), by neither when
-  // the options give 10 m for both, as `evigrid sim` passes laser.max_range_m and
-  // stereo.model.max_range_m. A road cell 5 m ahead is observed either way.
+  // The wall 15 m ahead: seen by both sensors at the default ranges (50 m, 0-40 m deep), by neither
+  // when the options give 10 m for both, as `evigrid sim` passes laser.max_range_m and the stereo
+  // model's depth range. A road cell 5 m ahead is observed either way.
   SimOptions near = small("wall", 1, 0.3);
   near.truth_ranges.laser_m = 10.0;
   near.truth_ranges.stereo_far_m = 10.0;

@@ -357,8 +357,7 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
         UnhitObstacleScore& o = per[id];
         o.id = id;
         ++o.surface_cells;
-        o.seen_known = !t.seen_moving_ms.empty();
-        if (o.seen_known && t.seen_moving_ms.at<std::uint16_t>(y, x) > 0) ++o.seen_surface_cells;
+        if (!t.seen_moving_ms.empty() && t.seen_moving_ms.at<std::uint16_t>(y, x) > 0) ++o.seen_surface_cells;
         const double n = t.geometry.centre_northing(x), e = t.geometry.centre_easting(y);
         for (const auto& [vn, ve] : t.vehicle) {
           const double d = std::hypot(vn - n, ve - e);
@@ -369,6 +368,7 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
     for (auto& [id, o] : per) {
       const auto it = t.obstacles.find(id);
       o.cls = it != t.obstacles.end() ? it->second.cls : "";
+      o.seen_known = !t.seen_moving_ms.empty();
       o.laser_recalled = laser_unhit[id].all;
       o.stereo_recalled = stereo_unhit[id].all;
       o.fused_recalled = fused_unhit[id].all;
@@ -489,7 +489,7 @@ namespace {
 std::string unhit_json(const std::vector<UnhitObstacleScore>& v) {
   std::string out;
   for (const UnhitObstacleScore& o : v) {
-    const auto seen = [&](std::uint64_t v) { return o.seen_known ? std::to_string(v) : std::string("null"); };
+    const auto seen = [&](std::uint64_t n) { return o.seen_known ? std::to_string(n) : std::string("null"); };
     out += fmt::format("{}\n    {{\"id\": {}, \"class\": \"{}\", \"surface_cells\": {}, \"laser_recalled\": {}, "
                        "\"stereo_recalled\": {}, \"fused_recalled\": {}, \"closest_m\": {:.2f}, "
                        "\"seen_surface_cells\": {}, \"laser_recalled_seen\": {}, \"stereo_recalled_seen\": {}, "
