@@ -74,6 +74,11 @@ bool parse_frame(std::string_view s, CanFrame& f, std::string* error) {
     v = (v << 4) | static_cast<std::uint32_t>(h);
   }
   f.extended = id.size() == 8;
+  // candump writes an extended id as its 29 bits and the error flag (can_id & (CAN_ERR_MASK |
+  // CAN_ERR_FLAG)); bits 30-31 (RTR, EFF) are never in the digits, so such an id is not a frame.
+  if (f.extended && (v & ~(0x1FFFFFFFU | kCanErrFlag)) != 0) {
+    return fail(error, "extended identifier has bit 30 or 31 set (candump writes 29 bits and the error flag)");
+  }
   f.error = f.extended && (v & kCanErrFlag) != 0;
   f.id = f.extended ? (v & 0x1FFFFFFFU) : v;
   if (!f.extended && f.id > 0x7FF) return fail(error, "standard identifier above 0x7FF");

@@ -68,6 +68,12 @@ TEST(CandumpLine, RejectsMalformedLinesSayingWhy) {
     EXPECT_FALSE(parse_candump_line(bad, &error).has_value()) << bad;
     EXPECT_FALSE(error.empty()) << bad;
   }
+  // Bits 30-31 of an 8-digit id are flags candump never writes: refused, not masked away.
+  for (const char* flagged : {"(1.0) can0 98FEF100#01", "(1.0) can0 40000123#01", "(1.0) can0 E0000004#00"}) {
+    std::string why;
+    EXPECT_FALSE(parse_candump_line(flagged, &why).has_value()) << flagged;
+    EXPECT_NE(why.find("bit 30 or 31"), std::string::npos) << why;
+  }
   // Seconds whose microseconds overflow the stamp (found by tests/fuzz/fuzz_candump.cpp: UB before).
   std::string error;
   EXPECT_FALSE(parse_candump_line("(14365036509052.249713) can0 123#00", &error).has_value());
