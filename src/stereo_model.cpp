@@ -240,8 +240,9 @@ int classify_and_u_disparity(const cv::Mat& disparity16, const GroundLine& groun
   const auto h = static_cast<float>(ground.height_m);
   const auto min_h = static_cast<float>(params.min_height_m);
   const auto max_h = static_cast<float>(params.max_height_m);
-  const auto dmin = static_cast<float>(params.udisp_min_disparity);
-  const auto dmax = static_cast<float>(std::min(params.udisp_max_disparity, num_disparities - 1));
+  const DisparityBins bins = u_disparity_bins(params, num_disparities);
+  const auto dmin = static_cast<float>(bins.lo);
+  const auto dmax = static_cast<float>(bins.hi);
   constexpr float kInvScale = 1.0F / kDisparityScale;
   const float slices_per_m = sliced ? static_cast<float>(slices) / (max_h - min_h) : 0.0F;
   int obstacles = 0;
@@ -330,8 +331,9 @@ void u_disparity_run_counts(const cv::Mat& ucount, const cv::Mat& usum, const St
                             cv::Mat& counts) {
   ucount.copyTo(counts);
   if (!(params.udisp_merge_px > 0.0) || usum.size() != ucount.size()) return;
-  const int dmin = std::max(1, params.udisp_min_disparity);
-  const int dmax = std::min(params.udisp_max_disparity, ucount.rows - 1);
+  const DisparityBins bins = u_disparity_bins(params, ucount.rows);
+  const int dmin = bins.lo;
+  const int dmax = bins.hi;
   for (int u = 0; u < ucount.cols; ++u) {
     for_each_merged_run(ucount, usum, params.udisp_merge_px, dmin, dmax, u, [&](int b0, int b1, std::int32_t n, double) {
       for (int b = b0; b <= b1; ++b) counts.ptr<std::int32_t>(b)[u] = n;
@@ -358,7 +360,9 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
   const double res = geometry.resolution_m;
   constexpr int kMaxWindow = 64 * 64;
   std::array<double, kMaxWindow> w{};
-  const int dmax = std::min(params.udisp_max_disparity, ucount.rows - 1);
+  const DisparityBins bins = u_disparity_bins(params, ucount.rows);
+  const int dmin = bins.lo;
+  const int dmax = bins.hi;
   // One U-disparity cell (or a run of merged ones): n obstacle pixels at mean disparity d, of
   // which in_band_n in the laser band, slice_counts[k] in height slice k. False when it projects
   // nowhere (beyond max_range_m, a degenerate covariance, an empty window).
@@ -433,7 +437,6 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
                              static_cast<std::size_t>(u)) * slices]
                   : nullptr;
   };
-  const int dmin = std::max(1, params.udisp_min_disparity);
   int projected = 0;
   if (!(params.udisp_merge_px > 0.0)) {
     // The seed's: every (d, u) cell on its own.
@@ -482,10 +485,17 @@ int project_u_disparity(const cv::Mat& ucount, const cv::Mat& usum, const Scaled
   return projected;
 }
 
+DisparityBins u_disparity_bins(const StereoModelParams& p, int num_disparities) {
+  DisparityBins b;
+  b.lo = std::max(1, p.udisp_min_disparity);
+  b.hi = num_disparities > 0 ? std::min(p.udisp_max_disparity, num_disparities - 1) : p.udisp_max_disparity;
+  return b;
+}
+
 DepthRange u_disparity_depth_range(const ScaledCamera& cam, const StereoModelParams& p, int num_disparities) {
   const double fb = cam.f_px * cam.baseline_m;
-  const int d_max = num_disparities > 0 ? std::min(p.udisp_max_disparity, num_disparities - 1) : p.udisp_max_disparity;
-  return {fb / std::max(1, d_max), std::min(fb / std::max(1, p.udisp_min_disparity), p.max_range_m)};
+  const DisparityBins bins = u_disparity_bins(p, num_disparities);
+  return {fb / std::max(1, bins.hi), std::min(fb / bins.lo, p.max_range_m)};
 }
 
 namespace {

@@ -85,6 +85,14 @@ struct ProjectedCell {
 };
 ProjectedCell project_gd(const ScaledCamera& cam, double u, double d);
 
+/// The U-disparity bins that count: [max(1, udisp_min_disparity), udisp_max_disparity], the top
+/// bounded by num_disparities − 1 when num_disparities > 0 (the matcher's range). Every step that
+/// reads the U-disparity (classification, merged runs, projection, depth range) takes this one.
+struct DisparityBins {
+  int lo = 1, hi = 0;
+};
+[[nodiscard]] DisparityBins u_disparity_bins(const StereoModelParams& p, int num_disparities = 0);
+
 /// The depths (forward distance from the camera) [m] whose pixels the U-disparity counts:
 /// disparity in [udisp_min_disparity, udisp_max_disparity] (and at most num_disparities − 1 when
 /// num_disparities > 0, the matcher's range), and no deeper than max_range_m. Nearer or farther

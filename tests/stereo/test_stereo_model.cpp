@@ -123,6 +123,12 @@ TEST(StereoModel, DepthRangeIsWhereTheUDisparityCountsPixels) {
   p.max_range_m = 20.0;
   r = u_disparity_depth_range(cam, p);
   EXPECT_DOUBLE_EQ(r.far_m, 20.0);
+  // The bins behind the range: bin 0 (infinite depth) never counts, the matcher's range caps the top.
+  EXPECT_EQ(u_disparity_bins(p).lo, 3);
+  EXPECT_EQ(u_disparity_bins(p).hi, 25);
+  EXPECT_EQ(u_disparity_bins(p, 16).hi, 15);
+  p.udisp_min_disparity = 0;
+  EXPECT_EQ(u_disparity_bins(p).lo, 1);
 }
 
 TEST(StereoModel, BoxAt20mLandsInTheRightCells) {
