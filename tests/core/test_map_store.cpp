@@ -1,6 +1,7 @@
 // The persistent map: save → load → continue equals an uninterrupted run; interrupted saves keep
 // the previous file; damaged and mismatched files are refused with the file named.
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -397,6 +398,58 @@ TEST(MapStore, SavesNeverFollowASymlinkAtATemporaryNameAndLeaveNoTemporaryFile) 
     temporaries += name.find(".saving.") != std::string::npos && !fs::is_symlink(e.path()) ? 1U : 0U;
   }
   EXPECT_EQ(temporaries, 0U);
+}
+
+/// While it lives, writes past `bytes` in any file of this process fail with EFBIG (RLIMIT_FSIZE,
+/// SIGXFSZ ignored): a disk that fills up during a save, without filling a disk.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    ::getrlimit(RLIMIT_FSIZE, &old_);
+    old_handler_ = ::signal(SIGXFSZ, SIG_IGN);
+    rlimit lim = old_;
+    lim.rlim_cur = bytes;
+    ok_ = ::setrlimit(RLIMIT_FSIZE, &lim) == 0;
+  }
+  ~FileSizeLimit() {
+    ::setrlimit(RLIMIT_FSIZE, &old_);
+    ::signal(SIGXFSZ, old_handler_);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+  [[nodiscard]] bool ok() const { return ok_; }
+
+ private:
+  rlimit old_{};
+  sighandler_t old_handler_ = SIG_DFL;
+  bool ok_ = false;
+};
+
+TEST(MapStore, ASaveTheDiskCannotHoldFailsNamingTheFileAndLeavesThePreviousMap) {
+  const TempDir dir;
+  const fs::path file = dir / "full.evigmap";
+  DrivenMap(0, 3).save(file);
+  const std::string before = evigrid::test::file_bytes(file);
+  const DrivenMap longer(0, 8);  // a different map: had the save gone through, the bytes would differ
+  std::string error;
+  {
+    const FileSizeLimit limit(before.size() / 2);
+    ASSERT_TRUE(limit.ok());
+    try {
+      longer.save(file);
+    } catch (const MapFileError& e) {
+      error = e.what();
+    }
+  }
+  EXPECT_THAT(error, HasSubstr("full.evigmap"));
+  EXPECT_THAT(error, HasSubstr("write failed"));
+  EXPECT_EQ(evigrid::test::file_bytes(file), before);
+  EXPECT_EQ(load_error(file), "");
+  for (const auto& e : fs::directory_iterator(dir.path)) {
+    EXPECT_EQ(e.path().filename().string().find(".saving."), std::string::npos) << e.path();
+  }
+  longer.save(file);  // with room again, the same save goes through
+  EXPECT_NE(evigrid::test::file_bytes(file), before);
 }
 
 TEST(MapStore, KillDuringSaveLeavesThePreviousMapLoadable) {
