@@ -1,5 +1,6 @@
 // evigrid: the composition root. Parses the command line and the config, sets up logging and the
 // thread count, and runs one subcommand. Exit 0 on success, non-zero with a one-line reason.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -30,6 +31,9 @@ int not_implemented(const std::string& what, int issue) {
 
 int main(int argc, char** argv) {
   using namespace evigrid;
+  // A file-size limit (ulimit -f) makes a write fail with EFBIG, which every writer reports naming
+  // its file, instead of killing the process (SIGXFSZ's default) with the map unsaved.
+  std::signal(SIGXFSZ, SIG_IGN);
   auto logger = spdlog::stderr_color_mt("evigrid");
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");

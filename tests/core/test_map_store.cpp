@@ -1,7 +1,6 @@
 // The persistent map: save → load → continue equals an uninterrupted run; interrupted saves keep
 // the previous file; damaged and mismatched files are refused with the file named.
 #include <signal.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "evigrid/map_store.hpp"
+#include "tests/support/file_size_limit.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/map_file_reseal.hpp"
 
@@ -400,31 +400,6 @@ TEST(MapStore, SavesNeverFollowASymlinkAtATemporaryNameAndLeaveNoTemporaryFile) 
   EXPECT_EQ(temporaries, 0U);
 }
 
-/// While it lives, writes past `bytes` in any file of this process fail with EFBIG (RLIMIT_FSIZE,
-/// SIGXFSZ ignored): a disk that fills up during a save, without filling a disk.
-class FileSizeLimit {
- public:
-  explicit FileSizeLimit(rlim_t bytes) {
-    ::getrlimit(RLIMIT_FSIZE, &old_);
-    old_handler_ = ::signal(SIGXFSZ, SIG_IGN);
-    rlimit lim = old_;
-    lim.rlim_cur = bytes;
-    ok_ = ::setrlimit(RLIMIT_FSIZE, &lim) == 0;
-  }
-  ~FileSizeLimit() {
-    ::setrlimit(RLIMIT_FSIZE, &old_);
-    ::signal(SIGXFSZ, old_handler_);
-  }
-  FileSizeLimit(const FileSizeLimit&) = delete;
-  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
-  [[nodiscard]] bool ok() const { return ok_; }
-
- private:
-  rlimit old_{};
-  sighandler_t old_handler_ = SIG_DFL;
-  bool ok_ = false;
-};
-
 TEST(MapStore, ASaveTheDiskCannotHoldFailsNamingTheFileAndLeavesThePreviousMap) {
   const TempDir dir;
   const fs::path file = dir / "full.evigmap";
@@ -433,7 +408,7 @@ TEST(MapStore, ASaveTheDiskCannotHoldFailsNamingTheFileAndLeavesThePreviousMap) 
   const DrivenMap longer(0, 8);  // a different map: had the save gone through, the bytes would differ
   std::string error;
   {
-    const FileSizeLimit limit(before.size() / 2);
+    const evigrid::test::FileSizeLimit limit(before.size() / 2);
     ASSERT_TRUE(limit.ok());
     try {
       longer.save(file);

@@ -22,6 +22,7 @@
 #include "tools/output/plot.hpp"
 #include "tools/output/render.hpp"
 #include "tools/output/run_outputs.hpp"
+#include "tests/support/file_size_limit.hpp"
 #include "tests/support/files.hpp"
 
 namespace evigrid::output {
@@ -100,6 +101,7 @@ struct Drive {
     }
     for (pipeline::FrameSink* s : outputs->sinks()) s->on_finish();
   }
+  [[nodiscard]] bool saver_failed() const { return outputs->saver().final_state_unsaved(); }
 };
 
 OutputConfig test_config() {
@@ -307,6 +309,41 @@ TEST(FrameImages, SideBySideOffDropsTheCameraPanel) {
   ASSERT_FALSE(img.empty());
   EXPECT_EQ(img.cols, 3 * 200 + 240);
   EXPECT_FALSE(fs::exists(d.out / "drive.avi"));
+}
+
+TEST(OutputFailures, ADiskThatFillsUpIsCountedAndSaidNamingTheFilesAndLeavesNoBrokenImage) {
+  const OutputConfig c = test_config();
+  {
+    Drive whole("whole", c);
+    EXPECT_TRUE(whole.outputs->write_failures().empty());
+  }
+  // Room for some files, not all: metrics.csv (8 KB here), the frame images (11 KB), the plots
+  // and the map file outgrow it; the final map images (1 KB) fit.
+  std::unique_ptr<Drive> d;
+  {
+    const test::FileSizeLimit limit(6000);
+    ASSERT_TRUE(limit.ok());
+    d = std::make_unique<Drive>("full_disk", c);
+  }
+  const std::vector<std::string> failed = d->outputs->write_failures();
+  ASSERT_FALSE(failed.empty());
+  std::string all;
+  for (const std::string& f : failed) all += f + "\n";
+  EXPECT_NE(all.find("metrics.csv: write failed: File too large"), std::string::npos) << all;
+  EXPECT_NE(all.find("metrics and plots:"), std::string::npos) << all;
+  EXPECT_TRUE(d->saver_failed()) << all;
+  // Every image left in frames/ is whole (a failed one is removed, not left truncated), and the
+  // count of written images is what is there.
+  std::size_t frames = 0;
+  if (fs::exists(d->out / "frames")) {
+    for (const auto& e : fs::directory_iterator(d->out / "frames")) {
+      EXPECT_FALSE(cv::imread(e.path().string(), cv::IMREAD_COLOR).empty()) << e.path();
+      ++frames;
+    }
+  }
+  EXPECT_LT(frames, static_cast<std::size_t>(kFrames / c.every_n_frames));
+  EXPECT_NE(all.find("frame and map images: 4 not written"), std::string::npos) << all;
+  EXPECT_FALSE(cv::imread((d->out / "map_lifelong.png").string(), cv::IMREAD_COLOR).empty());
 }
 
 TEST(Metrics, OneRowPerFrameWithValuesOfTheWholeGlobalGrids) {

@@ -238,6 +238,23 @@ TEST_F(OutputsCli, TruncatedMapFileIsRefusedNamingTheFile) {
   EXPECT_FALSE(fs::exists(dir_ / "trunc_out" / "map.evigmap"));
 }
 
+TEST_F(OutputsCli, AFullDiskFailsTheRunNamingEachFileItCouldNotWrite) {
+  // ulimit -f 40 KB: config.yaml, trajectory.csv (25 KB) and the log fit, metrics.csv (48 KB here),
+  // the frame images and the map file do not. evigrid is not killed by SIGXFSZ; it maps to the end and exits 1 saying what is missing.
+  const fs::path log = dir_ / "full_disk.log";
+  const int code = test::wait_exit(test::spawn_cli({"replay", (dir_ / "sim").string(), "--out",
+                                                     (dir_ / "full_disk").string(), "--config",
+                                                     (dir_ / "small.yaml").string(), "--log-level", "warn"},
+                                                    log, true, 40 * 1024));
+  const std::string err = file_bytes(log);
+  EXPECT_EQ(code, 1) << err;
+  EXPECT_NE(err.find("evigrid: error:"), std::string::npos) << err;
+  EXPECT_NE(err.find((dir_ / "full_disk" / "metrics.csv").string() + ": write failed: File too large"), std::string::npos)
+      << err;
+  EXPECT_NE(err.find("map.evigmap: the map was not saved at the end"), std::string::npos) << err;
+  EXPECT_EQ(file_bytes(dir_ / "full_disk" / "config.yaml"), file_bytes(dir_ / "full" / "config.yaml"));
+}
+
 /// Every regular file under `dir` with its bytes, by path relative to `dir`.
 std::map<std::string, std::string> folder_bytes(const fs::path& dir) {
   std::map<std::string, std::string> files;

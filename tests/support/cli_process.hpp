@@ -1,6 +1,7 @@
 // Running the built evigrid executable (EVIGRID_CLI, tests/CMakeLists.txt) as a child process.
 #pragma once
 
+#include <sys/resource.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,11 +14,18 @@
 namespace evigrid::test {
 
 /// Starts `evigrid args...` with its stderr in `log` (and stdout too unless quiet_stdout, which
-/// sends it to /dev/null); returns the child's pid.
+/// sends it to /dev/null); returns the child's pid. file_size_limit > 0: the child's RLIMIT_FSIZE
+/// (ulimit -f), a disk that is full for every file past that size, the log included.
 inline pid_t spawn_cli(const std::vector<std::string>& args, const std::filesystem::path& log,
-                       bool quiet_stdout = false) {
+                       bool quiet_stdout = false, rlim_t file_size_limit = 0) {
   const pid_t pid = fork();
   if (pid == 0) {
+    if (file_size_limit > 0) {
+      rlimit lim{};
+      if (::getrlimit(RLIMIT_FSIZE, &lim) != 0) _exit(125);
+      lim.rlim_cur = file_size_limit;
+      if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) _exit(125);
+    }
     if (std::freopen(log.c_str(), "w", stderr) == nullptr) _exit(126);
     if (quiet_stdout && std::freopen("/dev/null", "w", stdout) == nullptr) _exit(126);
     std::vector<char*> argv;

@@ -2,6 +2,7 @@
 #include "tools/output/frame_images.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -103,20 +104,28 @@ FrameImageSink::FrameImageSink(const pipeline::CoreMapStage& map, const OutputCo
   frame_path_.reserve(frame_dir_chars_ + 64);
 }
 
-void FrameImageSink::write_png(const std::string& file, const cv::Mat& image) {
+bool FrameImageSink::write_png(const std::string& file, const cv::Mat& image) {
   const std::size_t raw = image.total() * image.elemSize() + static_cast<std::size_t>(image.rows) + 4096;
   if (png_.capacity() < raw) png_.reserve(raw);  // an image's worst case: stored, not compressed
   if (!encode_png(image, 3, png_)) {  // flat colour images: level 3 is fast and small
-    spdlog::warn("could not encode {}", file);
-    return;
+    failures_.add(file + ": could not encode the PNG");
+    return false;
   }
+  errno = 0;
   std::FILE* f = std::fopen(file.c_str(), "wb");
-  const bool ok = f != nullptr && std::fwrite(png_.data(), 1, png_.size(), f) == png_.size();
-  if (f != nullptr && std::fclose(f) != 0) {
-    spdlog::warn("could not write {}", file);
-    return;
+  if (f == nullptr) {
+    failures_.add(WriteFailures::message(file, errno));
+    return false;
   }
-  if (!ok) spdlog::warn("could not write {}", file);
+  const bool wrote = std::fwrite(png_.data(), 1, png_.size(), f) == png_.size();
+  int err = wrote ? 0 : errno;
+  if (std::fclose(f) != 0 && err == 0) err = errno != 0 ? errno : EIO;
+  if (!wrote || err != 0) {
+    failures_.add(WriteFailures::message(file, err));
+    std::remove(file.c_str());  // no truncated PNG left behind to be taken for an image
+    return false;
+  }
+  return true;
 }
 
 void FrameImageSink::on_frame(const pipeline::FrameUnit& unit) {
@@ -191,8 +200,7 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
   const int len = std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(unit.seq));
   frame_path_.resize(frame_dir_chars_);
   frame_path_.append(name, static_cast<std::size_t>(std::max(0, len)));
-  write_png(frame_path_, composite_);
-  ++images_written_;
+  if (write_png(frame_path_, composite_)) ++images_written_;
 
   if (config_.video && !video_failed_) {
     if (!video_.isOpened()) {

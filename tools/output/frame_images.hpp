@@ -28,6 +28,7 @@
 #include "pipeline/core_stages.hpp"
 #include "pipeline/sink.hpp"
 #include "tools/output/output_config.hpp"
+#include "tools/output/write_failures.hpp"
 
 namespace evigrid::output {
 
@@ -48,10 +49,12 @@ class FrameImageSink final : public pipeline::FrameSink {
   void on_finish() override;
 
   [[nodiscard]] std::uint64_t images_written() const { return images_written_; }
+  /// Frame and final map images that could not be written (counted, the first few logged).
+  [[nodiscard]] const WriteFailures& failures() const { return failures_; }
 
  private:
   void render(const pipeline::FrameUnit& unit);
-  void write_png(const std::string& file, const cv::Mat& image);
+  bool write_png(const std::string& file, const cv::Mat& image);  // false: counted in failures_
 
   const pipeline::CoreMapStage& map_;
   OutputConfig config_;
@@ -66,6 +69,7 @@ class FrameImageSink final : public pipeline::FrameSink {
   std::uint64_t units_ = 0;
   std::uint64_t images_written_ = 0;
   bool video_failed_ = false;
+  WriteFailures failures_;
   cv::VideoWriter video_;
   // Reused buffers (each keeps one size over the run, so none is reallocated after the first image).
   cv::Mat grid_, panel_, camera_bgr_, composite_, window_, window_panel_, final_;

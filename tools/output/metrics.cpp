@@ -2,6 +2,7 @@
 #include "tools/output/metrics.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -42,9 +43,9 @@ GridQuality QualitySums::mean() const {
 MetricsSink::MetricsSink(const pipeline::CoreMapStage& map, const std::filesystem::path& out_dir)
     : map_(map), out_dir_(out_dir) {
   std::filesystem::create_directories(out_dir_);
-  const auto file = out_dir_ / "metrics.csv";
-  f_ = std::fopen(file.string().c_str(), "w");
-  if (f_ == nullptr) throw std::runtime_error("cannot write " + file.string());
+  file_ = (out_dir_ / "metrics.csv").string();
+  f_ = std::fopen(file_.c_str(), "w");
+  if (f_ == nullptr) throw std::runtime_error("cannot write " + file_);
   std::fputs("frame,seq,t_us", f_);
   for (const char* g : {"laser", "stereo", "fused"}) {
     std::fprintf(f_, ",%s_entropy,%s_specificity,%s_obs_entropy,%s_obs_specificity,%s_observed_cells", g, g, g, g, g);
@@ -137,10 +138,17 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
     std::fprintf(f_, ",%.6f,%.6f,%.6f,%.6f,%zu", q.mean_entropy, q.mean_specificity, q.observed_mean_entropy,
                  q.observed_mean_specificity, q.observed_cells);
   }
-  std::fprintf(f_, ",%zu,%.6f,%.4f,%.4f,%zu,%llu,%llu,%llu,%llu,%llu\n", sums[2].cells, conflict, arrived, left,
-               report.changed_cells, static_cast<unsigned long long>(states[0]),
-               static_cast<unsigned long long>(states[1]), static_cast<unsigned long long>(states[2]),
-               static_cast<unsigned long long>(states[3]), static_cast<unsigned long long>(states[4]));
+  errno = 0;
+  const int last = std::fprintf(f_, ",%zu,%.6f,%.4f,%.4f,%zu,%llu,%llu,%llu,%llu,%llu\n", sums[2].cells, conflict,
+                                arrived, left, report.changed_cells, static_cast<unsigned long long>(states[0]),
+                                static_cast<unsigned long long>(states[1]), static_cast<unsigned long long>(states[2]),
+                                static_cast<unsigned long long>(states[3]), static_cast<unsigned long long>(states[4]));
+  if (!csv_failed_ && (last < 0 || std::ferror(f_) != 0)) {
+    // The stream's buffer could not be written out: said now (a live run goes on), reported at the end.
+    csv_failed_ = true;
+    failures_.add(WriteFailures::message(file_, errno) + " at frame " + std::to_string(frames_) +
+                  " (metrics.csv is incomplete from there)");
+  }
   if (frames_ % rows_step_ == 0) {
     if (rows_.size() == kMaxPlotRows) {
       // Full at frame kMaxPlotRows·step: keep rows 0, 2, 4, … (frames 0, 2·step, …); this frame is
@@ -155,12 +163,18 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
 }
 
 void MetricsSink::on_finish() {
-  if (f_ != nullptr) std::fflush(f_);
-  write_metric_plots(out_dir_ / "plots", rows_, rows_step_);
+  if (f_ != nullptr && !csv_failed_) {
+    errno = 0;
+    if (std::fflush(f_) != 0 || std::ferror(f_) != 0) {
+      csv_failed_ = true;
+      failures_.add(WriteFailures::message(file_, errno) + " (metrics.csv is incomplete)");
+    }
+  }
+  write_metric_plots(out_dir_ / "plots", rows_, rows_step_, &failures_);
 }
 
 void write_metric_plots(const std::filesystem::path& dir, const std::vector<MetricsSink::Row>& rows,
-                        std::uint64_t rows_step) {
+                        std::uint64_t rows_step, WriteFailures* failures) {
   std::filesystem::create_directories(dir);
   const std::array<const char*, 3> names{"laser", "stereo", "fused"};
   const std::array<cv::Scalar, 3> colours{cv::Scalar(200, 90, 0), cv::Scalar(0, 150, 0), cv::Scalar(0, 0, 220)};
@@ -179,7 +193,16 @@ void write_metric_plots(const std::filesystem::path& dir, const std::vector<Metr
       draw_line_plot(image, cv::Rect(0, static_cast<int>(panel) * 300, 720, 300), title, "frame", series);
     }
     const auto file = dir / (std::string(what[k]) + ".png");
-    if (!cv::imwrite(file.string(), image)) spdlog::warn("could not write {}", file.string());
+    bool written = false;
+    try {
+      written = cv::imwrite(file.string(), image);
+    } catch (const cv::Exception&) {
+      written = false;  // OpenCV throws for some encoder failures, returns false for others
+    }
+    if (!written) {
+      if (failures != nullptr) failures->add(file.string() + ": write failed");
+      else spdlog::warn("could not write {}", file.string());
+    }
   }
 }
 

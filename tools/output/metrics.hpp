@@ -33,6 +33,7 @@
 #include "evigrid/quality.hpp"
 #include "pipeline/core_stages.hpp"
 #include "pipeline/sink.hpp"
+#include "tools/output/write_failures.hpp"
 
 namespace evigrid::output {
 
@@ -68,6 +69,8 @@ class MetricsSink final : public pipeline::FrameSink {
   [[nodiscard]] const std::vector<Row>& rows() const { return rows_; }
   [[nodiscard]] std::uint64_t rows_step() const { return rows_step_; }
   static constexpr std::size_t kMaxPlotRows = 4096;
+  /// metrics.csv and the plots: what could not be written (counted, the first few logged).
+  [[nodiscard]] const WriteFailures& failures() const { return failures_; }
 
  private:
   const pipeline::CoreMapStage& map_;
@@ -77,11 +80,14 @@ class MetricsSink final : public pipeline::FrameSink {
   std::vector<Row> rows_;
   std::uint64_t rows_step_ = 1;
   std::uint64_t frames_ = 0;
+  std::string file_;        // OUT/metrics.csv
+  bool csv_failed_ = false; // its stream's error flag seen (counted once)
+  WriteFailures failures_;
 };
 
 /// Writes the two plot images of `rows` (entropy.png, specificity.png) into `dir`.
-/// rows[i] is frame i * rows_step.
+/// rows[i] is frame i * rows_step. An image that cannot be written goes to `failures` (if given).
 void write_metric_plots(const std::filesystem::path& dir, const std::vector<MetricsSink::Row>& rows,
-                        std::uint64_t rows_step = 1);
+                        std::uint64_t rows_step = 1, WriteFailures* failures = nullptr);
 
 }  // namespace evigrid::output

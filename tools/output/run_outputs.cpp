@@ -49,6 +49,17 @@ RunOutputs::RunOutputs(const pipeline::CoreMapStage& map, const OutputConfig& co
   saver_ = std::make_unique<MapSaveSink>(map, out_dir / "map.evigmap", config.map_save_interval_s);
 }
 
+std::vector<std::string> RunOutputs::write_failures() const {
+  std::vector<std::string> out;
+  const auto add = [&out](const char* what, const WriteFailures& f) {
+    if (f.count() == 0) return;
+    out.push_back(std::string(what) + ": " + std::to_string(f.count()) + " not written (the first: " + f.first() + ")");
+  };
+  if (metrics_) add("metrics and plots", metrics_->failures());
+  if (images_) add("frame and map images", images_->failures());
+  return out;
+}
+
 std::vector<pipeline::FrameSink*> RunOutputs::sinks() const {
   std::vector<pipeline::FrameSink*> s;
   if (metrics_) s.push_back(metrics_.get());

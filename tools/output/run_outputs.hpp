@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "evigrid/pose_track.hpp"
@@ -50,6 +51,9 @@ class RunOutputs {
   RunOutputs(const pipeline::CoreMapStage& map, const OutputConfig& config, const std::filesystem::path& out_dir);
   [[nodiscard]] std::vector<pipeline::FrameSink*> sinks() const;
   [[nodiscard]] const MapSaveSink& saver() const { return *saver_; }
+  /// One line per output that is incomplete (metrics.csv, plots, frame and map images), empty when
+  /// everything was written; the map saves are the saver's.
+  [[nodiscard]] std::vector<std::string> write_failures() const;
 
  private:
   std::unique_ptr<MetricsSink> metrics_;

@@ -135,21 +135,33 @@ void MappingSession::finish() {
   if (bad > 0) spdlog::warn("stereo: {} frames gave no evidence (no texture, no valid disparity, wrong size)", bad);
   if (poses_.refused() > 0) spdlog::warn("poses: {} INS fixes refused", poses_.refused());
   const LocalOrigin origin = stages_.poses->origin().value_or(LocalOrigin{});
-  output::write_map(out_dir_ / "map", map_.map(), map_.lifelong_layer(), lifelong_params_, origin);
-  spdlog::info("wrote {} ({} tiles) and {}", (out_dir_ / "map").string(), map_.map().tile_count(),
-               (out_dir_ / "trajectory.csv").string());
+  // Every output that failed is said at the end, in one error: OUT/map/ first (it refuses a map
+  // too large to raster, and fails like the others on a full disk), then the sinks, then the save.
+  std::vector<std::string> failed;
+  try {
+    output::write_map(out_dir_ / "map", map_.map(), map_.lifelong_layer(), lifelong_params_, origin);
+    spdlog::info("wrote {} ({} tiles) and {}", (out_dir_ / "map").string(), map_.map().tile_count(),
+                 (out_dir_ / "trajectory.csv").string());
+  } catch (const std::exception& e) {
+    failed.emplace_back(e.what());
+  }
   const output::MapSaveSink& saver = outputs_->saver();
   if (saver.failures() > 0) {
     spdlog::warn("{}: {} of {} map saves failed", saver.file().string(), saver.failures(),
                  saver.failures() + saver.saves());
   }
   // The persistent map is what the next drive continues: a run whose final state is in no file
-  // has failed, whatever else it wrote.
+  // has failed, whatever else it wrote; so has one whose outputs are incomplete.
+  for (std::string& f : outputs_->write_failures()) failed.push_back(std::move(f));
   if (saver.final_state_unsaved()) {
-    throw std::runtime_error(saver.file().string() + ": the map was not saved at the end (" +
-                             std::to_string(saver.failures()) + " of " +
-                             std::to_string(saver.failures() + saver.saves()) +
-                             " saves failed, the reason above); the mapped state is lost");
+    failed.push_back(saver.file().string() + ": the map was not saved at the end (" +
+                     std::to_string(saver.failures()) + " of " + std::to_string(saver.failures() + saver.saves()) +
+                     " saves failed, the reason above); the mapped state is lost");
+  }
+  if (!failed.empty()) {
+    std::string what = failed.front();
+    for (std::size_t i = 1; i < failed.size(); ++i) what += "; " + failed[i];
+    throw std::runtime_error(what);
   }
 }
 
