@@ -342,7 +342,9 @@ TEST(OutputFailures, ADiskThatFillsUpIsCountedAndSaidNamingTheFilesAndLeavesNoBr
     }
   }
   EXPECT_LT(frames, static_cast<std::size_t>(kFrames / c.every_n_frames));
-  EXPECT_NE(all.find("frame and map images: 4 not written"), std::string::npos) << all;
+  // The 4 frame images and the video, whose frames cannot all be read back (the whole drive above
+  // had no failure: a complete video passes the read-back).
+  EXPECT_NE(all.find("frame and map images: 5 not written"), std::string::npos) << all;
   EXPECT_FALSE(cv::imread((d->out / "map_lifelong.png").string(), cv::IMREAD_COLOR).empty());
 }
 

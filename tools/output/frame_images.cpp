@@ -213,11 +213,32 @@ void FrameImageSink::render(const pipeline::FrameUnit& unit) {
       }
     }
     video_.write(composite_);
+    ++video_frames_;
+  }
+}
+
+void FrameImageSink::check_video() {
+  // OpenCV's VideoWriter reports no failed write: the video is read back (demuxed, not decoded),
+  // and a file with fewer frames than were written is an incomplete output.
+  const std::string file = (out_dir_ / "drive.avi").string();
+  std::uint64_t readable = 0;
+  try {
+    cv::VideoCapture back(file);
+    while (back.isOpened() && readable < video_frames_ && back.grab()) ++readable;
+  } catch (const cv::Exception&) {
+    // counted as what was read before
+  }
+  if (readable < video_frames_) {
+    failures_.add(file + ": incomplete: " + std::to_string(readable) + " of " + std::to_string(video_frames_) +
+                  " frames readable (a write failed)");
   }
 }
 
 void FrameImageSink::on_finish() {
-  if (video_.isOpened()) video_.release();
+  if (video_.isOpened()) {
+    video_.release();
+    check_video();
+  }
   const GlobalMap& map = map_.map();
   if (map.tile_count() == 0) return;
   if (const std::string why = raster_too_large(map, nullptr); !why.empty()) {

@@ -55,6 +55,7 @@ class FrameImageSink final : public pipeline::FrameSink {
  private:
   void render(const pipeline::FrameUnit& unit);
   bool write_png(const std::string& file, const cv::Mat& image);  // false: counted in failures_
+  void check_video();  // after release: every frame written is in the file, or a failure
 
   const pipeline::CoreMapStage& map_;
   OutputConfig config_;
@@ -69,6 +70,7 @@ class FrameImageSink final : public pipeline::FrameSink {
   std::uint64_t units_ = 0;
   std::uint64_t images_written_ = 0;
   bool video_failed_ = false;
+  std::uint64_t video_frames_ = 0;
   WriteFailures failures_;
   cv::VideoWriter video_;
   // Reused buffers (each keeps one size over the run, so none is reallocated after the first image).
