@@ -36,10 +36,12 @@ void register_sim(CLI::App& app, Context& ctx) {
     ctx.run = [args](const config::Config& cfg) {
       sim::SimOptions o = cfg.sim;
       // The truth observes what the mapping can use: echoes within laser.max_range_m, camera pixels
-      // at the depths the stereo model's U-disparity counts (with this config's camera and scale).
+      // at the depths the stereo model's U-disparity counts (with this config's camera and scale) and
+      // in the image rows it processes.
       const DepthRange stereo_depths = u_disparity_depth_range(
           scale_camera(cfg.stereo.camera, cfg.stereo.image.scale), cfg.stereo.model, cfg.stereo.disparity.num_disparities);
-      o.truth_ranges = {cfg.laser.max_range_m, stereo_depths.near_m, stereo_depths.far_m};
+      o.truth_ranges = {cfg.laser.max_range_m, stereo_depths.near_m, stereo_depths.far_m,
+                        cfg.stereo.model.roi_top_frac, cfg.stereo.model.roi_bottom_frac};
       if (args->duration_s > 0.0) o.duration_s = args->duration_s;
       if (args->seed >= 0) o.seed = static_cast<std::uint64_t>(args->seed);
       if (!args->scenario.empty()) o.scenario = args->scenario;

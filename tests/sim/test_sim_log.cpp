@@ -387,6 +387,45 @@ TEST(SimTruth, CameraPixelsOutsideTheStereoDepthRangeObserveNothing) {
   EXPECT_EQ(road_seen(c), road_seen(a));
 }
 
+TEST(SimTruth, CameraRowsOutsideTheStereoRegionObserveNothing) {
+  // The wall 10 m ahead again, with the stereo model's region of interest cut to the upper half
+  // of the image (stereo.model.roi_bottom_frac 0.5): the road in front lies in the rows below it
+  // and is not observed; the wall's face, above the horizon too, is. Cut to the lower half
+  // (roi_top_frac 0.5), the road is observed as with every row.
+  ScenarioParams p;
+  p.distance_m = 10.0;
+  p.duration_s = 0.2;
+  p.image_width = 320;
+  p.image_height = 240;
+  const Scene all = make_scenario("wall", 1, p);
+  Scene upper = all, lower = all;
+  upper.truth_ranges.stereo_roi_bottom_frac = 0.5;
+  lower.truth_ranges.stereo_roi_top_frac = 0.5;
+  Rng rng(5);
+  StereoPair pair;
+  StereoTruth st;
+  render_stereo(all, all.start, rng, pair, &st);
+  TruthAccumulator a(all), b(upper), c(lower);
+  for (TruthAccumulator* t : {&a, &b, &c}) t->add_stereo(all.start, st);
+  const Pose3 cam = left_camera_in_scene(all, all.start);
+  const auto cell = [&](double ahead_m) {
+    const Eigen::Vector3d q = cam * Eigen::Vector3d(ahead_m, 0.1, 0.0);
+    const auto ix = static_cast<std::size_t>(std::floor((q.x() - all.truth_min_x_m) / all.truth_resolution_m));
+    const auto iy = static_cast<std::size_t>(std::floor((q.y() - all.truth_min_y_m) / all.truth_resolution_m));
+    return iy * static_cast<std::size_t>(a.width()) + ix;
+  };
+  const auto road_seen = [&](const TruthAccumulator& t) {
+    int n = 0;
+    for (double x = 5.1; x < 7.0; x += 0.2) n += t.seen_frames()[cell(x)] > 0 ? 1 : 0;
+    return n;
+  };
+  const std::size_t face = cell(10.05);
+  ASSERT_GT(road_seen(a), 0);
+  EXPECT_EQ(road_seen(b), 0) << "the road is in the rows below the region";
+  EXPECT_GT(b.seen_frames()[face], 0) << "the wall above the horizon";
+  EXPECT_EQ(road_seen(c), road_seen(a));
+}
+
 TEST(SimTruth, UrbanDoorAndGateArmAreNeverHitBicyclesRarely) {
   // The whole default drive's laser pass (no images): the claims the evaluation relies on.
   const Scene scene = make_scenario("urban", 1);

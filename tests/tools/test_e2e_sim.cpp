@@ -67,10 +67,12 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   // 5 s: the truck door and the raised gate arm (never hit by the laser) are seen from standstill.
   ASSERT_EQ(run(dir, "sim", {"sim", "--config", cfg, "--out", sim.string(), "--duration", "5"}), 0);
   // The truth counts camera pixels at the depths the config's stereo model counts: f·b = 983.04 ·
-  // 0.5 · 0.24 = 118 px·m at half resolution over disparities 25 .. 3 (README.txt says so).
+  // 0.5 · 0.24 = 118 px·m at half resolution over disparities 25 .. 3, in the rows the model
+  // processes (README.txt says so).
   const std::string truth_readme = evigrid::test::file_bytes(sim / "ground_truth" / "README.txt");
   EXPECT_NE(truth_readme.find("at a depth of 4.71"), std::string::npos) << truth_readme;
   EXPECT_NE(truth_readme.find(" to 39.3"), std::string::npos) << truth_readme;
+  EXPECT_NE(truth_readme.find("rows from 0 to 0.78125 of its height"), std::string::npos) << truth_readme;
   ASSERT_EQ(run(dir, "replay", {"replay", "--config", cfg, sim.string(), "--out", out.string()}), 0);
   ASSERT_EQ(run(dir, "eval", {"eval", "--config", cfg, out.string(), "--truth", sim.string()}), 0);
   EXPECT_TRUE(fs::exists(out / "eval_fused_errors.png")) << "the error picture";

@@ -8,11 +8,14 @@ namespace evigrid::sim {
 
 /// What the ground truth counts as observed: the ranges the mapping uses. `evigrid sim` sets them
 /// from its config (laser.max_range_m; the depths the stereo model's U-disparity counts,
-/// u_disparity_depth_range()); the values here are for scenes made without a config.
+/// u_disparity_depth_range(), and the rows it processes); the values here are for scenes made
+/// without a config.
 struct TruthRanges {
   double laser_m = 50.0;       // LD-MRS echoes up to this from the scanner; a farther one observes its ray up to it
   double stereo_near_m = 0.0;  // camera pixels at least this deep (forward distance from the camera) ...
   double stereo_far_m = 40.0;  // ... and at most this deep
+  double stereo_roi_top_frac = 0.0;     // ... in the image rows the stereo model processes, as
+  double stereo_roi_bottom_frac = 1.0;  // fractions of the height (stereo.model.roi_*_frac)
 };
 
 struct SimOptions {

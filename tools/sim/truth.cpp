@@ -206,7 +206,12 @@ void TruthAccumulator::add_stereo(Timestamp t, const StereoTruth& truth, int str
   const double speed = speed_factor_at(t);
   const Pose3 cam = left_camera_in_scene(scene_, t);
   const StereoModel& m = scene_.calib.stereo_model;
+  // Rows outside the stereo model's region of interest are never matched: they observe nothing.
+  const double rows = truth.depth_m.rows;
+  const int v_begin = static_cast<int>(std::floor(scene_.truth_ranges.stereo_roi_top_frac * rows));
+  const int v_end = static_cast<int>(std::ceil(scene_.truth_ranges.stereo_roi_bottom_frac * rows));
   for (int v = stride / 2; v < truth.depth_m.rows; v += stride) {
+    if (v < v_begin || v >= v_end) continue;
     for (int u = stride / 2; u < truth.depth_m.cols; u += stride) {
       const float depth = truth.depth_m.at<float>(v, u);
       if (depth <= 0.0F || depth < near_m || depth > far_m) continue;
@@ -311,7 +316,10 @@ void TruthAccumulator::write(const std::filesystem::path& dir) const {
             "                       the left camera at a depth of "
          << scene_.truth_ranges.stereo_near_m << " to " << scene_.truth_ranges.stereo_far_m
          << " m (the depths the stereo model's U-disparity\n"
-            "                       counts: udisp_max/min_disparity, stereo.model.max_range_m; every 4th pixel).\n"
+            "                       counts: udisp_max/min_disparity, stereo.model.max_range_m; every 4th pixel) in\n"
+            "                       the image rows from "
+         << scene_.truth_ranges.stereo_roi_top_frac << " to " << scene_.truth_ranges.stereo_roi_bottom_frac
+         << " of its height (stereo.model.roi_top/bottom_frac).\n"
             "  truth_obstacle_ids.png uint16: the static obstacle id per cell; where there is none, the id of the\n"
             "                       (last) moving object that covered the cell; 0 none. Independent of observation.\n"
             "  truth_seen_frames.png uint16: number of sensor frames (LD-MRS scans + stereo frames) that\n"
