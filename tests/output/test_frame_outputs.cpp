@@ -348,6 +348,34 @@ TEST(OutputFailures, ADiskThatFillsUpIsCountedAndSaidNamingTheFilesAndLeavesNoBr
   EXPECT_FALSE(cv::imread((d->out / "map_lifelong.png").string(), cv::IMREAD_COLOR).empty());
 }
 
+TEST(OutputFailures, ATrajectoryTheDiskCannotHoldIsCountedNotThrown) {
+  // The trajectory writer is the first sink: a throw from it kept the later ones (the map save)
+  // from finishing cleanly. Now a failed row is counted, named, and said at the run's end.
+  const fs::path dir = fresh_dir("trajectory_full");
+  pipeline::FrameUnit unit(local_grid_geometry(LocalGridParams{}));
+  unit.origin = LocalOrigin{5'735'000.0, 620'000.0};
+  unit.has_laser = true;
+  std::unique_ptr<TrajectoryWriter> w;
+  {
+    const test::FileSizeLimit limit(4096);  // about 60 rows
+    ASSERT_TRUE(limit.ok());
+    w = std::make_unique<TrajectoryWriter>(dir / "trajectory.csv");
+    for (int k = 0; k < 400; ++k) {
+      unit.laser_stamp = Timestamp{Micros{1'600'000'000'000'000LL + 80'000LL * k}};
+      w->on_frame(unit);
+    }
+    EXPECT_NO_THROW(w->on_finish());
+  }
+  EXPECT_EQ(w->failures().count(), 1U);
+  EXPECT_NE(w->failures().first().find("trajectory.csv: write failed: File too large"), std::string::npos)
+      << w->failures().first();
+  // With room, the same rows go through.
+  TrajectoryWriter ok(dir / "trajectory_ok.csv");
+  for (int k = 0; k < 400; ++k) ok.on_frame(unit);
+  ok.on_finish();
+  EXPECT_EQ(ok.failures().count(), 0U);
+}
+
 TEST(Metrics, OneRowPerFrameWithValuesOfTheWholeGlobalGrids) {
   Drive d("metrics", test_config());
   const auto rows = read_csv(d.out / "metrics.csv");

@@ -159,13 +159,28 @@ void TrajectoryWriter::on_frame(const pipeline::FrameUnit& u) {
   const LocalOrigin o = u.origin.value_or(LocalOrigin{});
   // Frames in time order within the unit (both are in the map at the unit's place in the sequence).
   const bool laser_first = u.has_laser && (!u.has_stereo || u.laser_stamp <= u.stereo_stamp);
+  errno = 0;
   if (laser_first) write_row(f_, u.laser_stamp, "laser", u.laser_pose, o);
   if (u.has_stereo) write_row(f_, u.stereo_stamp, "stereo", u.stereo_pose, o);
   if (u.has_laser && !laser_first) write_row(f_, u.laser_stamp, "laser", u.laser_pose, o);
+  check();
+}
+
+void TrajectoryWriter::check() {
+  // A sink does not throw (the other sinks, the map save among them, must still finish): a failed
+  // write is counted and the run fails at its end (MappingSession::finish).
+  if (failed_ || std::ferror(f_) == 0) return;
+  failed_ = true;
+  failures_.add(WriteFailures::message(file_.string(), errno) + " (trajectory.csv is incomplete)");
 }
 
 void TrajectoryWriter::on_finish() {
-  if (std::fflush(f_) != 0) throw std::runtime_error(file_.string() + ": write failed: " + std::strerror(errno));
+  errno = 0;
+  if (std::fflush(f_) != 0 && !failed_) {
+    failed_ = true;
+    failures_.add(WriteFailures::message(file_.string(), errno) + " (trajectory.csv is incomplete)");
+  }
+  check();
 }
 
 }  // namespace evigrid::output

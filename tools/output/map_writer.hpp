@@ -18,6 +18,7 @@
 #include "evigrid/lifelong.hpp"
 #include "evigrid/pose_track.hpp"
 #include "pipeline/sink.hpp"
+#include "tools/output/write_failures.hpp"
 #include "tools/output/raster_geometry.hpp"
 
 namespace evigrid::output {
@@ -50,10 +51,15 @@ class TrajectoryWriter final : public pipeline::FrameSink {
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
   void on_frame(const pipeline::FrameUnit& unit) override;
   void on_finish() override;
+  /// Rows that could not be written (the first failure logged; the file is incomplete from there).
+  [[nodiscard]] const WriteFailures& failures() const { return failures_; }
 
  private:
+  void check();  // the stream's error flag: counted once
   std::FILE* f_ = nullptr;
   std::filesystem::path file_;
+  bool failed_ = false;
+  WriteFailures failures_;
 };
 
 }  // namespace evigrid::output

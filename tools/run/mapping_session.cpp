@@ -152,6 +152,7 @@ void MappingSession::finish() {
   }
   // The persistent map is what the next drive continues: a run whose final state is in no file
   // has failed, whatever else it wrote; so has one whose outputs are incomplete.
+  if (trajectory_.failures().count() > 0) failed.push_back(trajectory_.failures().first());
   for (std::string& f : outputs_->write_failures()) failed.push_back(std::move(f));
   if (saver.final_state_unsaved()) {
     failed.push_back(saver.file().string() + ": the map was not saved at the end (" +
