@@ -170,7 +170,11 @@ void MetricsSink::on_finish() {
       failures_.add(WriteFailures::message(file_, errno) + " (metrics.csv is incomplete)");
     }
   }
-  write_metric_plots(out_dir_ / "plots", rows_, rows_step_, &failures_);
+  try {
+    write_metric_plots(out_dir_ / "plots", rows_, rows_step_, &failures_);
+  } catch (const std::exception& e) {  // the plots folder cannot be made: said at the run's end
+    failures_.add((out_dir_ / "plots").string() + ": " + e.what());
+  }
 }
 
 void write_metric_plots(const std::filesystem::path& dir, const std::vector<MetricsSink::Row>& rows,
