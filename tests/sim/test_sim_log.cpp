@@ -344,86 +344,81 @@ TEST(SimTruth, TheTruthRangesReachTheWrittenLabels) {
   EXPECT_EQ(label(short_range, 255.0, 350.0), 1);
 }
 
-TEST(SimTruth, CameraPixelsOutsideTheStereoDepthRangeObserveNothing) {
-  // A wall 10 m ahead of the standing vehicle, one camera frame and no laser. At the default range
-  // (0 to 40 m deep) the camera sees the wall's face and the road before it; with the depths the
-  // stereo model counts starting at 12 m, nothing (the matcher gives no evidence nearer); ending at
-  // 8 m, the road up to 8 m but not the wall.
-  ScenarioParams p;
-  p.distance_m = 10.0;
-  p.duration_s = 0.2;
-  p.image_width = 320;
-  p.image_height = 240;
-  const Scene all = make_scenario("wall", 1, p);
-  Scene from_12 = all, to_8 = all;
-  from_12.truth_ranges.stereo_near_m = 12.0;
-  to_8.truth_ranges.stereo_far_m = 8.0;
-  Rng rng(5);
-  StereoPair pair;
-  StereoTruth st;
-  render_stereo(all, all.start, rng, pair, &st);
-  TruthAccumulator a(all), b(from_12), c(to_8);
-  for (TruthAccumulator* t : {&a, &b, &c}) t->add_stereo(all.start, st);
-  const Pose3 cam = left_camera_in_scene(all, all.start);
-  const auto cell = [&](double ahead_m) {
+/// One camera frame of a wall 10 m ahead of the standing vehicle (320 x 240 images, no laser),
+/// put into truths of variants of the scene (each with other TruthRanges).
+struct WallFrame {
+  WallFrame() {
+    ScenarioParams p;
+    p.distance_m = 10.0;
+    p.duration_s = 0.2;
+    p.image_width = 320;
+    p.image_height = 240;
+    scene = make_scenario("wall", 1, p);
+    Rng rng(5);
+    StereoPair pair;
+    render_stereo(scene, scene.start, rng, pair, &truth);
+    cam = left_camera_in_scene(scene, scene.start);
+    width = TruthAccumulator(scene).width();
+  }
+  /// The truth of `variant` (the scene with other ranges) after the frame.
+  [[nodiscard]] TruthAccumulator observed(const Scene& variant) const {
+    TruthAccumulator t(variant);
+    t.add_stereo(scene.start, truth);
+    return t;
+  }
+  /// The truth cell `ahead_m` in front of the camera, 0.1 m to its right.
+  [[nodiscard]] std::size_t cell(double ahead_m) const {
     const Eigen::Vector3d q = cam * Eigen::Vector3d(ahead_m, 0.1, 0.0);
-    const auto ix = static_cast<std::size_t>(std::floor((q.x() - all.truth_min_x_m) / all.truth_resolution_m));
-    const auto iy = static_cast<std::size_t>(std::floor((q.y() - all.truth_min_y_m) / all.truth_resolution_m));
-    return iy * static_cast<std::size_t>(a.width()) + ix;
-  };
-  // The road 5-7 m ahead (nearer is below the view), in the cells of one column of the grid.
-  const auto road_seen = [&](const TruthAccumulator& t) {
+    const auto ix = static_cast<std::size_t>(std::floor((q.x() - scene.truth_min_x_m) / scene.truth_resolution_m));
+    const auto iy = static_cast<std::size_t>(std::floor((q.y() - scene.truth_min_y_m) / scene.truth_resolution_m));
+    return iy * static_cast<std::size_t>(width) + ix;
+  }
+  /// How many of the road's cells 5-7 m ahead (nearer is below the view) `t` saw.
+  [[nodiscard]] int road_seen(const TruthAccumulator& t) const {
     int n = 0;
     for (double x = 5.1; x < 7.0; x += 0.2) n += t.seen_frames()[cell(x)] > 0 ? 1 : 0;
     return n;
-  };
-  const std::size_t face = cell(10.05);
-  ASSERT_NE(a.static_ids()[face], 0) << "the wall's face";
-  EXPECT_GT(a.seen_frames()[face], 0);
-  EXPECT_GT(road_seen(a), 0);
-  EXPECT_EQ(b.seen_frames()[face], 0) << "nearer than the depths counted";
+  }
+  [[nodiscard]] std::size_t face() const { return cell(10.05); }
+
+  Scene scene;
+  StereoTruth truth;
+  Pose3 cam = Pose3::Identity();
+  int width = 0;
+};
+
+TEST(SimTruth, CameraPixelsOutsideTheStereoDepthRangeObserveNothing) {
+  // At the default range (0 to 40 m deep) the camera sees the wall's face and the road before it;
+  // with the depths the stereo model counts starting at 12 m, nothing (the matcher gives no
+  // evidence nearer); ending at 8 m, the road up to 8 m but not the wall.
+  const WallFrame w;
+  Scene from_12 = w.scene, to_8 = w.scene;
+  from_12.truth_ranges.stereo_near_m = 12.0;
+  to_8.truth_ranges.stereo_far_m = 8.0;
+  const TruthAccumulator a = w.observed(w.scene), b = w.observed(from_12), c = w.observed(to_8);
+  ASSERT_NE(a.static_ids()[w.face()], 0) << "the wall's face";
+  EXPECT_GT(a.seen_frames()[w.face()], 0);
+  EXPECT_GT(w.road_seen(a), 0);
+  EXPECT_EQ(b.seen_frames()[w.face()], 0) << "nearer than the depths counted";
   EXPECT_EQ(std::count_if(b.seen_frames().begin(), b.seen_frames().end(), [](auto n) { return n > 0; }), 0);
-  EXPECT_EQ(c.seen_frames()[face], 0) << "deeper than the depths counted";
-  EXPECT_EQ(road_seen(c), road_seen(a));
+  EXPECT_EQ(c.seen_frames()[w.face()], 0) << "deeper than the depths counted";
+  EXPECT_EQ(w.road_seen(c), w.road_seen(a));
 }
 
 TEST(SimTruth, CameraRowsOutsideTheStereoRegionObserveNothing) {
-  // The wall 10 m ahead again, with the stereo model's region of interest cut to the upper half
-  // of the image (stereo.model.roi_bottom_frac 0.5): the road in front lies in the rows below it
-  // and is not observed; the wall's face, above the horizon too, is. Cut to the lower half
-  // (roi_top_frac 0.5), the road is observed as with every row.
-  ScenarioParams p;
-  p.distance_m = 10.0;
-  p.duration_s = 0.2;
-  p.image_width = 320;
-  p.image_height = 240;
-  const Scene all = make_scenario("wall", 1, p);
-  Scene upper = all, lower = all;
+  // The stereo model's region of interest cut to the upper half of the image
+  // (stereo.model.roi_bottom_frac 0.5): the road in front lies in the rows below it and is not
+  // observed; the wall's face, above the horizon too, is. Cut to the lower half (roi_top_frac
+  // 0.5), the road is observed as with every row.
+  const WallFrame w;
+  Scene upper = w.scene, lower = w.scene;
   upper.truth_ranges.stereo_roi_bottom_frac = 0.5;
   lower.truth_ranges.stereo_roi_top_frac = 0.5;
-  Rng rng(5);
-  StereoPair pair;
-  StereoTruth st;
-  render_stereo(all, all.start, rng, pair, &st);
-  TruthAccumulator a(all), b(upper), c(lower);
-  for (TruthAccumulator* t : {&a, &b, &c}) t->add_stereo(all.start, st);
-  const Pose3 cam = left_camera_in_scene(all, all.start);
-  const auto cell = [&](double ahead_m) {
-    const Eigen::Vector3d q = cam * Eigen::Vector3d(ahead_m, 0.1, 0.0);
-    const auto ix = static_cast<std::size_t>(std::floor((q.x() - all.truth_min_x_m) / all.truth_resolution_m));
-    const auto iy = static_cast<std::size_t>(std::floor((q.y() - all.truth_min_y_m) / all.truth_resolution_m));
-    return iy * static_cast<std::size_t>(a.width()) + ix;
-  };
-  const auto road_seen = [&](const TruthAccumulator& t) {
-    int n = 0;
-    for (double x = 5.1; x < 7.0; x += 0.2) n += t.seen_frames()[cell(x)] > 0 ? 1 : 0;
-    return n;
-  };
-  const std::size_t face = cell(10.05);
-  ASSERT_GT(road_seen(a), 0);
-  EXPECT_EQ(road_seen(b), 0) << "the road is in the rows below the region";
-  EXPECT_GT(b.seen_frames()[face], 0) << "the wall above the horizon";
-  EXPECT_EQ(road_seen(c), road_seen(a));
+  const TruthAccumulator a = w.observed(w.scene), b = w.observed(upper), c = w.observed(lower);
+  ASSERT_GT(w.road_seen(a), 0);
+  EXPECT_EQ(w.road_seen(b), 0) << "the road is in the rows below the region";
+  EXPECT_GT(b.seen_frames()[w.face()], 0) << "the wall above the horizon";
+  EXPECT_EQ(w.road_seen(c), w.road_seen(a));
 }
 
 TEST(SimTruth, UrbanDoorAndGateArmAreNeverHitBicyclesRarely) {
