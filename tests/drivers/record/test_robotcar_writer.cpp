@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "drivers/record/robotcar_writer.hpp"
+#include "tests/support/file_size_limit.hpp"
 #include "tests/support/files.hpp"
 
 namespace evigrid::drivers::record {
@@ -124,6 +125,44 @@ TEST(RobotcarWriter, RefusesNonIncreasingTimestampsNamingTheFile) {
   } catch (const WriteError& e) {
     EXPECT_NE(std::string(e.what()).find("ldmrs.timestamps"), std::string::npos) << e.what();
   }
+  fs::remove_all(dir);
+}
+
+TEST(RobotcarWriter, ADiskThatFillsUpStopsTheRecordingNamingTheFileAndLeavesAValidLog) {
+  // Scan k holds 20·k points (480·k bytes); with files limited to 4000 bytes scan 9 cannot be
+  // written. The error names its file, and the log is the 8 scans before it: each listed in
+  // ldmrs.timestamps with its whole .bin, no partial or temporary file.
+  const fs::path dir = fresh_dir("full");
+  RobotcarWriter w(dir);
+  std::string error;
+  int written = 0;
+  {
+    const test::FileSizeLimit limit(4000);
+    ASSERT_TRUE(limit.ok());
+    try {
+      for (int k = 1; k <= 20; ++k) {
+        const std::vector<Eigen::Vector3d> pts(static_cast<std::size_t>(20 * k), Eigen::Vector3d(1.0, 2.0, 3.0));
+        w.write_ldmrs(from_micros(1400000000000000 + 80000LL * k), pts);
+        ++written;
+      }
+    } catch (const WriteError& e) {
+      error = e.what();
+    }
+  }
+  w.close();
+  EXPECT_EQ(written, 8);
+  EXPECT_NE(error.find("ldmrs/1400000000720000.bin"), std::string::npos) << error;
+  EXPECT_NE(error.find("File too large"), std::string::npos) << error;
+  std::istringstream lines(file_bytes(dir / "ldmrs.timestamps"));
+  std::string ts, chunk;
+  int listed = 0;
+  while (lines >> ts >> chunk) {
+    ++listed;
+    EXPECT_EQ(fs::file_size(dir / "ldmrs" / (ts + ".bin")), static_cast<std::uintmax_t>(480 * listed)) << ts;
+  }
+  EXPECT_EQ(listed, 8);
+  EXPECT_FALSE(fs::exists(dir / "ldmrs" / "1400000000720000.bin"));
+  EXPECT_FALSE(has_tmp_files(dir));
   fs::remove_all(dir);
 }
 
