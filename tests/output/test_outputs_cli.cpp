@@ -255,6 +255,25 @@ TEST_F(OutputsCli, AFullDiskFailsTheRunNamingEachFileItCouldNotWrite) {
   EXPECT_EQ(file_bytes(dir_ / "full_disk" / "config.yaml"), file_bytes(dir_ / "full" / "config.yaml"));
 }
 
+TEST_F(OutputsCli, DebugStereoImagesThatCannotBeWrittenFailTheRun) {
+  // A file where OUT/debug_stereo/ must go: the first debug image fails, the sink says so once and
+  // stops, the mapping goes on, and the run exits 1 naming the folder.
+  const fs::path out = dir_ / "debug_blocked";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::ofstream(out / "debug_stereo") << "in the way";
+  const fs::path log = dir_ / "debug_blocked.log";
+  const int code = run_cli({"replay", (dir_ / "sim").string(), "--out", out.string(), "--config",
+                            (dir_ / "small.yaml").string(), "--debug-stereo", "10"},
+                           log);
+  const std::string err = file_bytes(log);
+  EXPECT_EQ(code, 1) << err;
+  EXPECT_NE(err.find((out / "debug_stereo").string() + ": the stereo debug images stopped being written"),
+            std::string::npos)
+      << err;
+  EXPECT_TRUE(fs::exists(out / "map.evigmap")) << "the mapping itself went through";
+}
+
 /// Every regular file under `dir` with its bytes, by path relative to `dir`.
 std::map<std::string, std::string> folder_bytes(const fs::path& dir) {
   std::map<std::string, std::string> files;

@@ -117,6 +117,11 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
   }
   session.finish();
   if (signals.signalled()) spdlog::info("stopped by signal after {} of {} log items", driver.processed(), driver.total());
+  // Asked-for debug images that stopped being written (logged when it happened) fail the run too.
+  if (debug_stereo && debug_stereo->frames_written() < 0) {
+    throw std::runtime_error((o.out_dir / "debug_stereo").string() +
+                             ": the stereo debug images stopped being written (the reason above)");
+  }
   return 0;
 }
 
