@@ -131,7 +131,7 @@ void write_map(const std::filesystem::path& map_dir, const GlobalMap& map, const
   write_file_atomic(map_dir / "lifelong.png", {reinterpret_cast<const char*>(png.data()), png.size()});
 }
 
-TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& file) : file_(file) {
+TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& file) : stream_(file.string()) {
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
   f_ = std::fopen(file.c_str(), "w");
   if (f_ == nullptr) throw std::runtime_error(file.string() + ": cannot open for writing: " + std::strerror(errno));
@@ -159,28 +159,14 @@ void TrajectoryWriter::on_frame(const pipeline::FrameUnit& u) {
   const LocalOrigin o = u.origin.value_or(LocalOrigin{});
   // Frames in time order within the unit (both are in the map at the unit's place in the sequence).
   const bool laser_first = u.has_laser && (!u.has_stereo || u.laser_stamp <= u.stereo_stamp);
-  errno = 0;
   if (laser_first) write_row(f_, u.laser_stamp, "laser", u.laser_pose, o);
   if (u.has_stereo) write_row(f_, u.stereo_stamp, "stereo", u.stereo_pose, o);
   if (u.has_laser && !laser_first) write_row(f_, u.laser_stamp, "laser", u.laser_pose, o);
-  check();
-}
-
-void TrajectoryWriter::check() {
   // A sink does not throw (the other sinks, the map save among them, must still finish): a failed
   // write is counted and the run fails at its end (MappingSession::finish).
-  if (failed_ || std::ferror(f_) == 0) return;
-  failed_ = true;
-  failures_.add(WriteFailures::message(file_.string(), errno) + " (trajectory.csv is incomplete)");
+  stream_.check(f_, failures_);
 }
 
-void TrajectoryWriter::on_finish() {
-  errno = 0;
-  if (std::fflush(f_) != 0 && !failed_) {
-    failed_ = true;
-    failures_.add(WriteFailures::message(file_.string(), errno) + " (trajectory.csv is incomplete)");
-  }
-  check();
-}
+void TrajectoryWriter::on_finish() { stream_.check(f_, failures_, /*flush=*/true); }
 
 }  // namespace evigrid::output

@@ -55,10 +55,8 @@ class TrajectoryWriter final : public pipeline::FrameSink {
   [[nodiscard]] const WriteFailures& failures() const { return failures_; }
 
  private:
-  void check();  // the stream's error flag: counted once
   std::FILE* f_ = nullptr;
-  std::filesystem::path file_;
-  bool failed_ = false;
+  StreamWriteCheck stream_;
   WriteFailures failures_;
 };
 

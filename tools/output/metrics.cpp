@@ -2,7 +2,6 @@
 #include "tools/output/metrics.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -41,11 +40,10 @@ GridQuality QualitySums::mean() const {
 }
 
 MetricsSink::MetricsSink(const pipeline::CoreMapStage& map, const std::filesystem::path& out_dir)
-    : map_(map), out_dir_(out_dir) {
+    : map_(map), out_dir_(out_dir), csv_((out_dir / "metrics.csv").string()) {
   std::filesystem::create_directories(out_dir_);
-  file_ = (out_dir_ / "metrics.csv").string();
-  f_ = std::fopen(file_.c_str(), "w");
-  if (f_ == nullptr) throw std::runtime_error("cannot write " + file_);
+  f_ = std::fopen(csv_.file().c_str(), "w");
+  if (f_ == nullptr) throw std::runtime_error("cannot write " + csv_.file());
   std::fputs("frame,seq,t_us", f_);
   for (const char* g : {"laser", "stereo", "fused"}) {
     std::fprintf(f_, ",%s_entropy,%s_specificity,%s_obs_entropy,%s_obs_specificity,%s_observed_cells", g, g, g, g, g);
@@ -138,17 +136,11 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
     std::fprintf(f_, ",%.6f,%.6f,%.6f,%.6f,%zu", q.mean_entropy, q.mean_specificity, q.observed_mean_entropy,
                  q.observed_mean_specificity, q.observed_cells);
   }
-  errno = 0;
-  const int last = std::fprintf(f_, ",%zu,%.6f,%.4f,%.4f,%zu,%llu,%llu,%llu,%llu,%llu\n", sums[2].cells, conflict,
-                                arrived, left, report.changed_cells, static_cast<unsigned long long>(states[0]),
-                                static_cast<unsigned long long>(states[1]), static_cast<unsigned long long>(states[2]),
-                                static_cast<unsigned long long>(states[3]), static_cast<unsigned long long>(states[4]));
-  if (!csv_failed_ && (last < 0 || std::ferror(f_) != 0)) {
-    // The stream's buffer could not be written out: said now (a live run goes on), reported at the end.
-    csv_failed_ = true;
-    failures_.add(WriteFailures::message(file_, errno) + " at frame " + std::to_string(frames_) +
-                  " (metrics.csv is incomplete from there)");
-  }
+  std::fprintf(f_, ",%zu,%.6f,%.4f,%.4f,%zu,%llu,%llu,%llu,%llu,%llu\n", sums[2].cells, conflict, arrived, left,
+               report.changed_cells, static_cast<unsigned long long>(states[0]),
+               static_cast<unsigned long long>(states[1]), static_cast<unsigned long long>(states[2]),
+               static_cast<unsigned long long>(states[3]), static_cast<unsigned long long>(states[4]));
+  csv_.check(f_, failures_);  // said when it happens (a live run goes on), reported at the end
   if (frames_ % rows_step_ == 0) {
     if (rows_.size() == kMaxPlotRows) {
       // Full at frame kMaxPlotRows·step: keep rows 0, 2, 4, … (frames 0, 2·step, …); this frame is
@@ -163,13 +155,7 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
 }
 
 void MetricsSink::on_finish() {
-  if (f_ != nullptr && !csv_failed_) {
-    errno = 0;
-    if (std::fflush(f_) != 0 || std::ferror(f_) != 0) {
-      csv_failed_ = true;
-      failures_.add(WriteFailures::message(file_, errno) + " (metrics.csv is incomplete)");
-    }
-  }
+  csv_.check(f_, failures_, /*flush=*/true);
   try {
     write_metric_plots(out_dir_ / "plots", rows_, rows_step_, &failures_);
   } catch (const std::exception& e) {  // the plots folder cannot be made: said at the run's end

@@ -80,8 +80,7 @@ class MetricsSink final : public pipeline::FrameSink {
   std::vector<Row> rows_;
   std::uint64_t rows_step_ = 1;
   std::uint64_t frames_ = 0;
-  std::string file_;        // OUT/metrics.csv
-  bool csv_failed_ = false; // its stream's error flag seen (counted once)
+  StreamWriteCheck csv_;  // OUT/metrics.csv
   WriteFailures failures_;
 };
 

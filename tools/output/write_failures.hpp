@@ -6,8 +6,10 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <string>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -36,6 +38,30 @@ class WriteFailures {
  private:
   std::uint64_t count_ = 0;
   std::string first_;
+};
+
+/// An output written as lines through one stdio stream (metrics.csv, trajectory.csv): the first
+/// time its stream has failed, one failure naming the file; nothing again after that.
+class StreamWriteCheck {
+ public:
+  explicit StreamWriteCheck(std::string file) : file_(std::move(file)) {}
+  /// After writes (their errno is read as it is), or with `flush` at the end (fflush first).
+  void check(std::FILE* f, WriteFailures& into, bool flush = false) {
+    if (failed_ || f == nullptr) return;
+    int err = errno;
+    if (flush) {
+      errno = 0;
+      if (std::fflush(f) != 0) err = errno;
+    }
+    if (std::ferror(f) == 0) return;
+    failed_ = true;
+    into.add(WriteFailures::message(file_, err) + " (the file is incomplete)");
+  }
+  [[nodiscard]] const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+  bool failed_ = false;
 };
 
 }  // namespace evigrid::output

@@ -171,7 +171,7 @@ struct Scene {
   /// What the ground truth counts as observed: LD-MRS echoes up to truth_ranges.laser_m from the
   /// scanner (the mapping's laser.max_range_m: a farther echo makes no occupied cell and clears
   /// only up to that range) and camera pixels whose depth lies in [stereo_near_m, stereo_far_m]
-  /// (the depths the stereo model's U-disparity counts).
+  /// (the depths the stereo model's U-disparity counts), in the rows the stereo model processes.
   TruthRanges truth_ranges;
   double truth_min_x_m = 0.0, truth_max_x_m = 0.0, truth_min_y_m = 0.0, truth_max_y_m = 0.0;
 };

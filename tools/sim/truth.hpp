@@ -47,7 +47,8 @@ class TruthAccumulator {
   /// A simulated scan at t (points in the scanner frame, truth from simulate_ldmrs).
   void add_scan(Timestamp t, const LaserScan& scan, const LaserTruth& truth);
   /// The left view's truth of a stereo frame at t; every `stride`-th pixel marks what it sees
-  /// as observed when its depth lies within the scene's truth_ranges (stereo_near_m .. stereo_far_m).
+  /// as observed when its depth lies within the scene's truth_ranges (stereo_near_m .. stereo_far_m)
+  /// and its row within the stereo model's region of interest (stereo_roi_top/bottom_frac).
   void add_stereo(Timestamp t, const StereoTruth& truth, int stride = 4);
 
   [[nodiscard]] int width() const { return width_; }    // cells along x (northing)
