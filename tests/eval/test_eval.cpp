@@ -199,7 +199,7 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
   EXPECT_NE(json.find("{\"id\": 2, \"class\": \"gate\", \"surface_cells\": 10, \"laser_recalled\": 0, "
                       "\"stereo_recalled\": 10, \"fused_recalled\": 10, \"closest_m\": -1.00, "
                       "\"seen_surface_cells\": 10, \"laser_recalled_seen\": 0, \"stereo_recalled_seen\": 10, "
-                      "\"fused_recalled_seen\": 10}"),
+                      "\"fused_recalled_seen\": 10, \"near_hit_cells\": 0}"),
             std::string::npos)
       << json;
   EXPECT_NE(to_table(r, EvalParams{}).find("fused"), std::string::npos);
@@ -231,6 +231,44 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
   EXPECT_EQ(too_far.fused.unhit_surface_cells, 10U);
   EXPECT_NE(to_table(too_far, within_8m).find("unhit<=8m"), std::string::npos) << to_table(too_far, within_8m);
   EXPECT_NE(to_table(with_track, EvalParams{}).find("unhit<=20m"), std::string::npos);
+}
+
+TEST_F(EvalFixture, UnhitCellsBesideWhatTheLaserHitAreNotScoredAsUnhit) {
+  // Two more obstacles no laser point hit: id 4 (truth x 32..35, y 5..6) against the wall the laser
+  // hit (x 30..31), id 5 (x 14..15, y 8..9) against the pedestrian's footprint (x 10..13, the laser
+  // hit it). Their cells within 0.5 m (2.5 truth cells) of either, id 4's x 32..33 and all of
+  // id 5, are left out of the unhit recall: a prediction there matches the wall or the pedestrian
+  // as well. Id 4's x 34..35 (0.6 and 0.8 m from the wall) stay scored.
+  const fs::path gt = root_ / "sim" / "ground_truth";
+  cv::Mat labels = cv::imread((gt / "truth_labels.png").string(), cv::IMREAD_UNCHANGED);
+  cv::Mat ids = cv::imread((gt / "truth_obstacle_ids.png").string(), cv::IMREAD_UNCHANGED);
+  labels(cv::Rect(32, 5, 4, 2)) = 2;
+  ids(cv::Rect(32, 5, 4, 2)) = 4;
+  labels(cv::Rect(14, 8, 2, 2)) = 2;
+  ids(cv::Rect(14, 8, 2, 2)) = 5;
+  cv::imwrite((gt / "truth_labels.png").string(), labels);
+  cv::imwrite((gt / "truth_obstacle_ids.png").string(), ids);
+  std::ofstream(gt / "obstacles.csv") << "id,class,dynamic,height_band,laser_hits\n1,wall,0,2,120\n2,gate,0,4,0\n"
+                                         "3,pedestrian,1,2,40\n4,arm,0,4,0\n5,sign,0,4,0\n";
+  for (int iy = 2; iy <= 7; ++iy) occupy(laser_, 15, iy);  // the wall, as the laser saw it
+  write_map();
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(r.unhit_near_hit, 8U);
+  EXPECT_EQ(r.laser.unhit_surface_cells, 14U);  // the gate's 10 and id 4's x 34..35
+  EXPECT_EQ(r.laser.unhit_recalled, 0U);        // x 34 lies 0.6 m from the laser's wall
+  ASSERT_EQ(r.unhit_obstacles.size(), 3U);
+  EXPECT_EQ(r.unhit_obstacles[1].id, 4);
+  EXPECT_EQ(r.unhit_obstacles[1].surface_cells, 4U);
+  EXPECT_EQ(r.unhit_obstacles[1].near_hit_cells, 4U);
+  EXPECT_EQ(r.unhit_obstacles[2].id, 5);
+  EXPECT_EQ(r.unhit_obstacles[2].surface_cells, 0U);
+  EXPECT_EQ(r.unhit_obstacles[2].near_hit_cells, 4U);
+  const std::string json = to_json(r, EvalParams{});
+  EXPECT_NE(json.find("\"region_cells\": 1000, \"unhit_near_hit\": 8,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"fused_recalled_seen\": 0, \"near_hit_cells\": 4}"), std::string::npos) << json;
+  EXPECT_NE(to_table(r, EvalParams{}).find("unhit obstacle 4 (arm): 4 surface cells"), std::string::npos)
+      << to_table(r, EvalParams{});
+  EXPECT_NE(to_table(r, EvalParams{}).find("4 more cells beside what the laser hit, not scored"), std::string::npos);
 }
 
 TEST_F(EvalFixture, ToleranceChangesTheMatch) {

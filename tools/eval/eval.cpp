@@ -180,6 +180,9 @@ cv::Mat distance_to(const cv::Mat& mask) {
 
 double ratio(std::uint64_t a, std::uint64_t b) { return b == 0 ? 0.0 : static_cast<double>(a) / static_cast<double>(b); }
 
+/// An obstacle of the unhit recall: static, and no simulated laser point hit it.
+bool is_unhit(const ObstacleInfo& o) { return !o.dynamic && o.laser_hits == 0; }
+
 struct TruthLayers {
   RasterGeometry geometry;
   cv::Mat labels;   // CV_8U
@@ -225,7 +228,7 @@ TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) 
     for (int c = 0; c < t.labels.cols; ++c) {
       if (!t.surface.at<std::uint8_t>(r, c)) continue;
       const auto it = obstacles.find(t.ids.at<std::uint16_t>(r, c));
-      if (it != obstacles.end() && !it->second.dynamic && it->second.laser_hits == 0) {
+      if (it != obstacles.end() && is_unhit(it->second)) {
         t.unhit_surface.at<std::uint8_t>(r, c) = 1;
       }
     }
@@ -311,7 +314,7 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   const std::filesystem::path truth_dir =
       std::filesystem::exists(truth_arg / "ground_truth" / "truth_geometry.json") ? truth_arg / "ground_truth" : truth_arg;
   const std::filesystem::path map_dir = out / "map";
-  const TruthLayers t = load_truth(truth_dir, p.min_seen_moving_s > 0.0);
+  TruthLayers t = load_truth(truth_dir, p.min_seen_moving_s > 0.0);
   const RasterGeometry mg = output::read_geometry_json(map_dir / "geometry.json");
   const output::NpyArray fused = read_masses(map_dir / "fused.npy", mg);
   const output::NpyArray laser = read_masses(map_dir / "laser.npy", mg);
@@ -332,6 +335,35 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
           fused.data[static_cast<std::size_t>(m) * 4 + 3] < p.observed_threshold) {
         region.at<std::uint8_t>(y, x) = 1;
         ++r.region_cells;
+      }
+    }
+  }
+  // Unhit-obstacle surface cells within tolerance of an obstacle the laser did hit, static or moving,
+  // are not scored as unhit (r.unhit_near_hit): a prediction there matches what the laser hit as
+  // well, so it cannot tell whether a sensor saw the unhit obstacle (the gate arm's cells beside the
+  // post the laser hit, and over the lane where the laser hit the oncoming car passing under it).
+  // As the moving-object cells within tolerance of static structure are left out of DA.
+  std::map<int, std::uint64_t> near_hit_of;
+  {
+    const double tol = p.tolerance_m / t.geometry.resolution_m;  // in truth cells
+    cv::Mat laser_hit = cv::Mat::zeros(rows, cols, CV_8U);  // cells of obstacles the laser hit (or unlisted)
+    for (int y = 0; y < rows; ++y) {
+      for (int x = 0; x < cols; ++x) {
+        const std::uint8_t label = t.labels.at<std::uint8_t>(y, x);
+        if (label != kTruthStatic && label != kTruthDynamic) continue;
+        const auto it = t.obstacles.find(t.ids.at<std::uint16_t>(y, x));
+        if (it == t.obstacles.end() || it->second.laser_hits > 0) laser_hit.at<std::uint8_t>(y, x) = 1;
+      }
+    }
+    const cv::Mat dist_hit = distance_to(laser_hit);
+    for (int y = 0; y < rows; ++y) {
+      for (int x = 0; x < cols; ++x) {
+        if (!t.unhit_surface.at<std::uint8_t>(y, x) || dist_hit.at<float>(y, x) > tol) continue;
+        t.unhit_surface.at<std::uint8_t>(y, x) = 0;
+        if (region.at<std::uint8_t>(y, x)) {
+          ++r.unhit_near_hit;
+          ++near_hit_of[t.ids.at<std::uint16_t>(y, x)];
+        }
       }
     }
   }
@@ -364,6 +396,10 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
           if (o.closest_m < 0.0 || d < o.closest_m) o.closest_m = d;
         }
       }
+    }
+    for (const auto& [id, n] : near_hit_of) {
+      per[id].id = id;
+      per[id].near_hit_cells = n;
     }
     for (auto& [id, o] : per) {
       const auto it = t.obstacles.find(id);
@@ -493,10 +529,10 @@ std::string unhit_json(const std::vector<UnhitObstacleScore>& v) {
     out += fmt::format("{}\n    {{\"id\": {}, \"class\": \"{}\", \"surface_cells\": {}, \"laser_recalled\": {}, "
                        "\"stereo_recalled\": {}, \"fused_recalled\": {}, \"closest_m\": {:.2f}, "
                        "\"seen_surface_cells\": {}, \"laser_recalled_seen\": {}, \"stereo_recalled_seen\": {}, "
-                       "\"fused_recalled_seen\": {}}}",
+                       "\"fused_recalled_seen\": {}, \"near_hit_cells\": {}}}",
                        out.empty() ? "" : ",", o.id, o.cls, o.surface_cells, o.laser_recalled, o.stereo_recalled,
                        o.fused_recalled, o.closest_m, seen(o.seen_surface_cells), seen(o.laser_recalled_seen),
-                       seen(o.stereo_recalled_seen), seen(o.fused_recalled_seen));
+                       seen(o.stereo_recalled_seen), seen(o.fused_recalled_seen), o.near_hit_cells);
   }
   return out.empty() ? out : out + "\n  ";
 }
@@ -507,7 +543,7 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
   return fmt::format(
       "{{\n  \"params\": {{\"occupied_threshold\": {}, \"observed_threshold\": {}, \"tolerance_m\": {}, "
       "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}, \"unhit_near_m\": {}, \"min_seen_vacated_frames\": {}}},\n"
-      "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {},\n"
+      "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {}, \"unhit_near_hit\": {},\n"
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
       "  \"lifelong\": {{\"sa\": {}, \"da\": {}, \"aa\": {}, \"static_cells\": {}, \"static_fo\": {}, "
       "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_fo_unseen\": {}, "
@@ -517,7 +553,7 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       "  \"specificity\": {}\n}}\n",
       p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, p.unhit_near_m,
       p.min_seen_vacated_frames, r.truth_resolution_m,
-      r.map_resolution_m, r.region_cells, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
+      r.map_resolution_m, r.region_cells, r.unhit_near_hit, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
       ratio_json(l.sa, l.static_cells), ratio_json(l.da, l.dynamic_cells),
       ratio_json(l.aa, std::min(l.static_cells, l.dynamic_cells)), l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
       l.vacated_known ? fmt::format("{}", l.dynamic_fo_unseen) : std::string("null"), l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
@@ -555,6 +591,7 @@ std::string to_table(const EvalResult& r, const EvalParams& params) {
       t += fmt::format("; seen while moving {}: laser {} stereo {} fused {}", o.seen_surface_cells, o.laser_recalled_seen,
                        o.stereo_recalled_seen, o.fused_recalled_seen);
     }
+    if (o.near_hit_cells > 0) t += fmt::format("; {} more cells beside what the laser hit, not scored", o.near_hit_cells);
     t += '\n';
   }
   const LifelongScore& l = r.lifelong;

@@ -10,7 +10,10 @@
 // - truth surface: static-occupied cells (label 2) 8-adjacent to a free cell (label 1): what a
 //   sensor can see of an obstacle;
 // - recall: surface cells in the region with a predicted-occupied cell within tolerance_m; the
-//   unhit recall counts the same over the obstacles no laser point hit, and unhit_obstacles lists
+//   unhit recall counts the same over the obstacles no laser point hit (leaving out, as
+//   unhit_near_hit, their cells within tolerance_m of an obstacle the laser hit, static or moving:
+//   a prediction there matches that obstacle as well, as the gate arm's cells beside its post), and
+//   unhit_obstacles lists
 //   them one by one with the closest distance of the vehicle (vehicle.csv) to their cells and
 //   their surface cells a sensor saw while moving (truth_seen_moving_ms > 0), recalled or not; the
 //   near unhit recall counts only the unhit obstacles the vehicle came within unhit_near_m of
@@ -112,6 +115,9 @@ struct UnhitObstacleScore {
   /// has no truth_seen_moving_ms.png (or eval.min_seen_moving_s is 0 and it is not read).
   bool seen_known = false;
   std::uint64_t seen_surface_cells = 0;
+  /// Its surface cells in the region within tolerance_m of an obstacle the laser hit, not scored
+  /// (not in surface_cells): there a prediction matches that obstacle as well.
+  std::uint64_t near_hit_cells = 0;
   std::uint64_t laser_recalled_seen = 0;
   std::uint64_t stereo_recalled_seen = 0;
   std::uint64_t fused_recalled_seen = 0;
@@ -133,6 +139,10 @@ SpecificityScore score_specificity(const std::filesystem::path& file);
 
 struct EvalResult {
   std::uint64_t region_cells = 0;
+  /// Surface cells of unhit obstacles in the region within tolerance_m of an obstacle the laser hit
+  /// (static or moving; or one obstacles.csv does not list): not scored in any unhit recall (a
+  /// prediction there matches that obstacle too).
+  std::uint64_t unhit_near_hit = 0;
   double truth_resolution_m = 0.0;
   double map_resolution_m = 0.0;
   DetectionScore laser;
