@@ -1,12 +1,8 @@
 // Saving and loading the persistent map (format in include/evigrid/map_store.hpp).
 #include "evigrid/map_store.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <bit>
 #include <cerrno>
 #include <charconv>
@@ -17,6 +13,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "evigrid/atomic_file.hpp"
 
 namespace evigrid {
 
@@ -47,7 +45,7 @@ static_assert(std::endian::native == std::endian::little, "map_store reads and w
 /// naming the file.
 class Writer {
  public:
-  Writer(int fd, std::string file) : fd_(fd), file_(std::move(file)) { buffer_.resize(kBufferBytes); }
+  explicit Writer(AtomicFile& file) : file_(file) { buffer_.resize(kBufferBytes); }
   template <class T>
   void put(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
@@ -77,22 +75,13 @@ class Writer {
   }
   [[nodiscard]] std::size_t size() const { return total_; }
   void flush() {
-    std::size_t done = 0;
-    while (done < used_) {
-      const ssize_t n = ::write(fd_, buffer_.data() + done, used_ - done);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        throw MapFileError(file_ + ": write failed: " + std::strerror(errno));
-      }
-      done += static_cast<std::size_t>(n);
-    }
+    file_.write(buffer_.data(), used_);
     used_ = 0;
   }
 
  private:
   static constexpr std::size_t kBufferBytes = 1U << 20;
-  int fd_;
-  std::string file_;
+  AtomicFile& file_;
   std::vector<char> buffer_;
   std::size_t used_ = 0;
   std::size_t total_ = 0;
@@ -275,50 +264,21 @@ void check_lifelong_tile_values(const Reader& r, std::size_t at, const LifelongT
   }
 }
 
-/// Writes the file through `write` into a temporary file in the same folder, fsyncs it and renames
-/// it over `file`: an interrupted save never damages the previous file. The temporary name is new
-/// for every save (pid and a counter: two saves of one process never share it) and is created
-/// exclusively, never through a symlink; it is removed on every failure, and the descriptor closed.
-/// Returns what save_map returns: a warning, or empty.
+/// Writes the file through `write` into an AtomicFile (atomic_file.hpp: a temporary file beside
+/// it, new for every save, created exclusively and never through a symlink, removed on every
+/// failure), fsyncs it and renames it over `file`: an interrupted save never damages the previous
+/// file. Returns what save_map returns: a warning, or empty.
 template <class WriteFn>
 std::string write_atomic(const std::filesystem::path& file, WriteFn&& write) {
-  static std::atomic<std::uint64_t> saves{0};
-  std::filesystem::path tmp;
-  int fd = -1;
-  // A name taken (what a killed process of a reused pid left, or anything planted there) is
-  // skipped, a few times, rather than opened.
-  for (int attempt = 0; attempt < 8 && fd < 0; ++attempt) {
-    tmp = file.string() + ".saving." + std::to_string(::getpid()) + "." + std::to_string(saves.fetch_add(1));
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-    if (fd < 0 && errno != EEXIST) break;
-  }
-  if (fd < 0) throw MapFileError(tmp.string() + ": cannot create: " + std::strerror(errno));
-  const auto fail = [&](const std::string& what, int err) {
-    ::unlink(tmp.c_str());
-    throw MapFileError(what + ": " + std::strerror(err));
-  };
   try {
-    Writer w(fd, tmp.string());
+    AtomicFile f(file);
+    Writer w(f);
     write(w);
     w.flush();
-  } catch (...) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
+    return f.commit(true);
+  } catch (const AtomicFileError& e) {
+    throw MapFileError(e.what());
   }
-  const int synced = ::fsync(fd) == 0 ? 0 : errno;
-  const int closed = ::close(fd) == 0 ? 0 : errno;  // closed whether or not fsync failed
-  if (synced != 0 || closed != 0) fail(tmp.string() + ": cannot flush to disk", synced != 0 ? synced : closed);
-  if (::rename(tmp.c_str(), file.c_str()) != 0) fail(file.string() + ": cannot move the saved map into place", errno);
-  // Make the rename itself durable. The new file is in place either way; a folder that cannot be
-  // synced only means the rename might not survive a power cut, which is worth a line in the log.
-  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  const int dir_err = dfd < 0 ? errno : ::fsync(dfd) == 0 ? 0 : errno;
-  if (dfd >= 0) ::close(dfd);
-  if (dir_err == 0) return {};
-  return dir.string() + ": cannot sync the folder after saving " + file.filename().string() + ": " +
-         std::strerror(dir_err) + " (the map is in place; a power cut might undo the rename)";
 }
 
 }  // namespace

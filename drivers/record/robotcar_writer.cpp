@@ -8,12 +8,13 @@
 #include <cstring>
 #include <vector>
 
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <opencv2/core/mat.hpp>
+#include <spdlog/spdlog.h>
 
 #include "drivers/common/png_encode.hpp"
+#include "evigrid/atomic_file.hpp"
 
 namespace evigrid::drivers::record {
 namespace fs = std::filesystem;
@@ -50,37 +51,11 @@ void write_text_atomic(const fs::path& file, const std::string& text) {
 
 void write_file_atomic(const fs::path& file, std::span<const unsigned char> data, bool fsync) {
   make_parent(file);
-  fs::path tmp = file;
-  tmp += ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw WriteError(tmp.string() + ": cannot create: " + errno_text());
-  std::size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const std::string why = errno_text();
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw WriteError(tmp.string() + ": write failed: " + why);
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (fsync && ::fsync(fd) != 0) {
-    const std::string why = errno_text();
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw WriteError(tmp.string() + ": fsync failed: " + why);
-  }
-  if (::close(fd) != 0) {
-    const std::string why = errno_text();
-    ::unlink(tmp.c_str());
-    throw WriteError(tmp.string() + ": close failed: " + why);
-  }
-  if (::rename(tmp.c_str(), file.c_str()) != 0) {
-    const std::string why = errno_text();
-    ::unlink(tmp.c_str());
-    throw WriteError(file.string() + ": cannot rename from .tmp: " + why);
+  try {
+    const std::string warning = evigrid::write_file_atomic(file, std::as_bytes(data), fsync);
+    if (!warning.empty()) spdlog::warn("{}", warning);
+  } catch (const AtomicFileError& e) {
+    throw WriteError(e.what());
   }
 }
 

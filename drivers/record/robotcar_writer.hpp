@@ -34,7 +34,9 @@ class WriteError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Writes `data` to `file` as "<file>.tmp" then rename (creates parent folders). Throws WriteError.
+/// Writes `data` to `file` through an AtomicFile (evigrid/atomic_file.hpp: a temporary file beside
+/// it, created exclusively, renamed over it; creates parent folders). With fsync, the file and the
+/// rename are made durable (a folder that cannot be synced is logged). Throws WriteError.
 void write_file_atomic(const std::filesystem::path& file, std::span<const unsigned char> data,
                        bool fsync = false);
 

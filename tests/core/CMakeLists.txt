@@ -10,3 +10,4 @@ evigrid_add_test(test_sensor_fusion SOURCES test_sensor_fusion.cpp LIBS evigrid_
 evigrid_add_test(test_lifelong SOURCES test_lifelong.cpp LIBS evigrid_core)
 evigrid_add_test(test_map_store SOURCES test_map_store.cpp LIBS evigrid_core TIMEOUT 300)
 evigrid_add_test(test_parallel_chunks SOURCES test_parallel_chunks.cpp LIBS evigrid_core)
+evigrid_add_test(test_atomic_file SOURCES test_atomic_file.cpp LIBS evigrid_core)

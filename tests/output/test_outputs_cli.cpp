@@ -321,7 +321,7 @@ TEST_F(OutputsCli, AMapThatCannotBeSavedFailsTheRunNamingTheFile) {
             1);
   const std::string err = file_bytes(log);
   const std::string file = (out / "map.evigmap").string();
-  EXPECT_NE(err.find("map save 1 failed: " + file + ": cannot move the saved map into place"), std::string::npos) << err;
+  EXPECT_NE(err.find("map save 1 failed: " + file + ": cannot move the new file into place"), std::string::npos) << err;
   EXPECT_NE(err.find("map save 2 failed"), std::string::npos) << err;
   EXPECT_NE(err.find("evigrid: error: " + file + ": the map was not saved at the end"), std::string::npos) << err;
   EXPECT_TRUE(fs::exists(out / "map" / "fused.npy")) << "the rest of the outputs are written";

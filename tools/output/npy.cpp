@@ -1,14 +1,16 @@
 // .npy reading and writing, and atomic file writes.
 #include "tools/output/npy.hpp"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include <spdlog/spdlog.h>
+
+#include "evigrid/atomic_file.hpp"
 
 namespace evigrid::output {
 
@@ -54,25 +56,8 @@ void write_any(const std::filesystem::path& file, std::span<const T> data, const
 }  // namespace
 
 void write_file_atomic(const std::filesystem::path& file, std::span<const char> bytes) {
-  const std::filesystem::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
-  {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (f == nullptr) throw std::runtime_error(tmp.string() + ": cannot create: " + std::strerror(errno));
-    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 &&
-                    ::fsync(::fileno(f)) == 0;
-    const int err = errno;
-    std::fclose(f);
-    if (!ok) {
-      std::filesystem::remove(tmp);
-      throw std::runtime_error(tmp.string() + ": write failed: " + std::strerror(err));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw std::runtime_error(file.string() + ": cannot rename the temporary file into place: " + ec.message());
-  }
+  const std::string warning = evigrid::write_file_atomic(file, std::as_bytes(bytes), true);
+  if (!warning.empty()) spdlog::warn("{}", warning);
 }
 
 void write_npy(const std::filesystem::path& file, std::span<const float> data, const std::vector<std::size_t>& shape) {

@@ -25,8 +25,9 @@ void write_npy(const std::filesystem::path& file, std::span<const std::uint8_t> 
 /// Reads a '<f4' or '|u1' C-order .npy. Throws std::runtime_error naming the file and what is wrong.
 NpyArray read_npy(const std::filesystem::path& file);
 
-/// Writes `bytes` to `file` through a temporary in the same folder and a rename, so an interrupted
-/// write never leaves a half file under the final name.
+/// Writes `bytes` to `file` through an AtomicFile (evigrid/atomic_file.hpp), fsynced: an
+/// interrupted write never leaves a half file under the final name. Throws AtomicFileError (a
+/// std::runtime_error) naming the file; a folder that cannot be synced is logged.
 void write_file_atomic(const std::filesystem::path& file, std::span<const char> bytes);
 
 }  // namespace evigrid::output

@@ -21,9 +21,10 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
+// An AtomicFile's temporary name: "<file>.saving.<pid>.<n>".
 bool has_tmp_files(const fs::path& dir) {
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.path().extension() == ".tmp") return true;
+    if (e.path().filename().string().find(".saving.") != std::string::npos) return true;
   }
   return false;
 }

@@ -1,0 +1,140 @@
+// AtomicFile: a file is replaced whole or not at all, through a temporary name no one else holds.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "evigrid/atomic_file.hpp"
+#include "tests/support/file_size_limit.hpp"
+#include "tests/support/files.hpp"
+
+namespace evigrid {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+struct TempDir {
+  TempDir()
+      : path(fs::temp_directory_path() / ("evigrid_atomic_file_" + std::to_string(::getpid()) + "_" +
+                                          ::testing::UnitTest::GetInstance()->current_test_info()->name())) {
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  fs::path path;
+};
+
+/// Entries of the folder other than `keep`.
+std::size_t others(const fs::path& dir, const fs::path& keep) {
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += e.path() == keep ? 0U : 1U;
+  return n;
+}
+
+std::string write(const fs::path& file, const std::string& text, bool durable = false) {
+  return write_file_atomic(file, std::as_bytes(std::span(text.data(), text.size())), durable);
+}
+
+TEST(AtomicFile, ReplacesTheFileWholeAndLeavesNoTemporary) {
+  const TempDir dir;
+  const fs::path file = dir.path / "a.txt";
+  std::ofstream(file) << "the previous contents, longer than the new";
+  {
+    AtomicFile f(file);
+    EXPECT_THAT(f.temp_path().string(), StartsWith(file.string() + ".saving." + std::to_string(::getpid()) + "."));
+    f.write("new ", 4);
+    // Until the commit the target keeps its old bytes.
+    EXPECT_EQ(test::file_bytes(file), "the previous contents, longer than the new");
+    f.write("bytes", 5);
+    EXPECT_EQ(f.commit(true), "");
+  }
+  EXPECT_EQ(test::file_bytes(file), "new bytes");
+  EXPECT_EQ(others(dir.path, file), 0U);
+  EXPECT_EQ(write(file, ""), "");  // an empty file is a file too
+  EXPECT_TRUE(fs::exists(file));
+  EXPECT_EQ(fs::file_size(file), 0U);
+}
+
+TEST(AtomicFile, WithoutACommitTheTargetIsUntouchedAndTheTemporaryGone) {
+  const TempDir dir;
+  const fs::path file = dir.path / "a.txt";
+  std::ofstream(file) << "old";
+  {
+    AtomicFile f(file);
+    f.write("half a fi", 9);
+    EXPECT_TRUE(fs::exists(f.temp_path()));
+  }  // e.g. an exception thrown while the bytes were being made
+  EXPECT_EQ(test::file_bytes(file), "old");
+  EXPECT_EQ(others(dir.path, file), 0U);
+}
+
+TEST(AtomicFile, NeverOpensANameSomeoneElseHoldsNorFollowsASymlinkThere) {
+  const TempDir dir;
+  const fs::path file = dir.path / "a.txt";
+  const fs::path victim = dir.path / "victim.txt";
+  std::ofstream(victim) << "not yours";
+  // The name the next write would take (the counter after this one's), planted as a symlink to
+  // the victim: O_TRUNC through it would empty the victim, a rename would put the link in place.
+  std::string next;
+  {
+    AtomicFile probe(file);
+    const std::string t = probe.temp_path().string();
+    const auto dot = t.rfind('.');
+    next = t.substr(0, dot + 1) + std::to_string(std::stoull(t.substr(dot + 1)) + 1);
+  }
+  fs::create_symlink(victim, next);
+  EXPECT_EQ(write(file, "mine"), "");
+  EXPECT_EQ(test::file_bytes(victim), "not yours");
+  EXPECT_EQ(test::file_bytes(file), "mine");
+  EXPECT_FALSE(fs::is_symlink(file));
+  EXPECT_TRUE(fs::is_symlink(next)) << "what was planted is left alone";
+}
+
+TEST(AtomicFile, AWriteTheDiskCannotHoldFailsNamingTheFileAndKeepsThePrevious) {
+  const TempDir dir;
+  const fs::path file = dir.path / "full.bin";
+  ASSERT_EQ(write(file, std::string(100, 'a')), "");
+  std::string error;
+  {
+    const test::FileSizeLimit limit(150);
+    ASSERT_TRUE(limit.ok());
+    try {
+      write(file, std::string(300, 'b'));
+    } catch (const AtomicFileError& e) {
+      error = e.what();
+    }
+  }
+  EXPECT_THAT(error, HasSubstr("full.bin.saving."));
+  EXPECT_THAT(error, HasSubstr("write failed: File too large"));
+  EXPECT_EQ(test::file_bytes(file), std::string(100, 'a'));
+  EXPECT_EQ(others(dir.path, file), 0U);
+}
+
+TEST(AtomicFile, ARenameThatFailsNamesTheFileAndRemovesTheTemporary) {
+  const TempDir dir;
+  const fs::path busy = dir.path / "busy";  // a folder with something in it cannot be replaced by a file
+  fs::create_directories(busy / "x");
+  try {
+    write(busy, "data");
+    FAIL() << "expected AtomicFileError";
+  } catch (const AtomicFileError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(busy.string() + ": cannot move the new file into place: "));
+  }
+  EXPECT_EQ(others(dir.path, busy), 0U);
+  // A folder that does not exist: the temporary cannot be created.
+  try {
+    write(dir.path / "missing" / "a.txt", "data");
+    FAIL() << "expected AtomicFileError";
+  } catch (const AtomicFileError& e) {
+    EXPECT_THAT(e.what(), HasSubstr((dir.path / "missing" / "a.txt").string() + ".saving."));
+    EXPECT_THAT(e.what(), HasSubstr("cannot create: No such file or directory"));
+  }
+}
+
+}  // namespace
+}  // namespace evigrid
