@@ -272,6 +272,27 @@ TEST_F(OutputsCli, DebugStereoImagesThatCannotBeWrittenFailTheRun) {
             std::string::npos)
       << err;
   EXPECT_TRUE(fs::exists(out / "map.evigmap")) << "the mapping itself went through";
+
+  // With another output failing in the same run (a file where the plots folder must go, found at
+  // the end), the one error line names both: the debug images' failure is not left to the log alone.
+  const fs::path both = dir_ / "debug_and_trajectory_blocked";
+  fs::remove_all(both);
+  fs::create_directories(both);
+  std::ofstream(both / "plots") << "in the way";
+  std::ofstream(both / "debug_stereo") << "in the way";
+  const fs::path log2 = dir_ / "debug_and_trajectory_blocked.log";
+  EXPECT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", both.string(), "--config",
+                     (dir_ / "small.yaml").string(), "--debug-stereo", "10"},
+                    log2),
+            1);
+  const std::string err2 = file_bytes(log2);
+  const std::size_t at = err2.find("evigrid: error:");
+  ASSERT_NE(at, std::string::npos) << err2;
+  const std::string line = err2.substr(at, err2.find('\n', at) - at);
+  EXPECT_NE(line.find((both / "plots").string()), std::string::npos) << line;
+  EXPECT_NE(line.find((both / "debug_stereo").string() + ": the stereo debug images stopped being written"),
+            std::string::npos)
+      << line;
 }
 
 /// Every regular file under `dir` with its bytes, by path relative to `dir`.

@@ -115,13 +115,20 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
     }
     throw std::runtime_error(o.log_dir.string() + ": no frame was mapped: " + why);
   }
-  session.finish();
-  if (signals.signalled()) spdlog::info("stopped by signal after {} of {} log items", driver.processed(), driver.total());
-  // Asked-for debug images that stopped being written (logged when it happened) fail the run too.
-  if (debug_stereo && debug_stereo->frames_written() < 0) {
-    throw std::runtime_error((o.out_dir / "debug_stereo").string() +
-                             ": the stereo debug images stopped being written (the reason above)");
+  // The session's failures (outputs it could not write) and asked-for debug images that stopped
+  // being written (logged when it happened) fail the run in one error naming all of them.
+  std::string failed;
+  try {
+    session.finish();
+  } catch (const std::runtime_error& e) {
+    failed = e.what();
   }
+  if (signals.signalled()) spdlog::info("stopped by signal after {} of {} log items", driver.processed(), driver.total());
+  if (debug_stereo && debug_stereo->frames_written() < 0) {
+    failed += (failed.empty() ? "" : "; ") + (o.out_dir / "debug_stereo").string() +
+              ": the stereo debug images stopped being written (the reason above)";
+  }
+  if (!failed.empty()) throw std::runtime_error(failed);
   return 0;
 }
 
