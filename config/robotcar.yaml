@@ -48,7 +48,8 @@ can:
 eval:
   # evigrid eval: a map cell is predicted occupied when m(O) is at least this.
   occupied_threshold: 0.5
-  # A map cell counts as observed when m(Omega) is below this.
+  # A map cell counts as observed when m(Omega) is below this: only for the fused map's coverage
+  # (fused_observed_cells); every cell a simulated sensor observed is scored either way.
   observed_threshold: 0.99
   # A prediction matches the truth within this distance [m].
   tolerance_m: 0.5

@@ -264,7 +264,7 @@ TEST_F(EvalFixture, UnhitCellsBesideWhatTheLaserHitAreNotScoredAsUnhit) {
   EXPECT_EQ(r.unhit_obstacles[2].surface_cells, 0U);
   EXPECT_EQ(r.unhit_obstacles[2].near_hit_cells, 4U);
   const std::string json = to_json(r, EvalParams{});
-  EXPECT_NE(json.find("\"region_cells\": 1000, \"unhit_near_hit\": 8,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"fused_observed_cells\": 1000, \"unhit_near_hit\": 8,"), std::string::npos) << json;
   EXPECT_NE(json.find("\"fused_recalled_seen\": 0, \"near_hit_cells\": 4}"), std::string::npos) << json;
   EXPECT_NE(to_table(r, EvalParams{}).find("unhit obstacle 4 (arm): 4 surface cells"), std::string::npos)
       << to_table(r, EvalParams{});
@@ -387,16 +387,45 @@ TEST_F(EvalFixture, FoMovingObjectCellsNoSensorSawEmptyAreCountedApart) {
   EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", high).lifelong.dynamic_fo_unseen, 8U);
 }
 
-TEST_F(EvalFixture, UnobservedCellsAreNotScored) {
+TEST_F(EvalFixture, CellsTheMapLeftVacuousAreScoredAsMisses) {
+  // A fused map that observed nothing: every cell a simulated sensor observed is still scored, so
+  // the wall's and the raised obstacle's 30 surface cells are all missed (recall 0 %, not "nothing
+  // to score"). Scoring only what the map observed would let a map that observes less score better.
   fused_ = masses(0.0F);
   for (std::size_t i = 0; i < fused_.size() / 4; ++i) {
     fused_[4 * i + 1] = 0.0F;
     fused_[4 * i + 3] = 1.0F;  // vacuous: never observed
   }
+  states_ = cv::Mat(10, 25, CV_8U, cv::Scalar(0));  // U
+  write_map();
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(r.region_cells, 1000U);
+  EXPECT_EQ(r.fused_observed_cells, 0U);
+  EXPECT_EQ(r.fused.surface_cells, 30U);
+  EXPECT_EQ(r.fused.recalled, 0U);
+  EXPECT_DOUBLE_EQ(r.fused.recall, 0.0);
+  EXPECT_EQ(r.fused.unhit_surface_cells, 10U);
+  EXPECT_EQ(r.lifelong.dynamic_cells, 16U);  // the pedestrian's footprint, none of it FO
+  EXPECT_DOUBLE_EQ(r.lifelong.da, 1.0);
+  const std::string json = to_json(r, EvalParams{});
+  EXPECT_NE(json.find("\"region_cells\": 1000, \"fused_observed_cells\": 0,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"fused\": {\"recall\": 0.000000, \"precision\": null, \"unhit_recall\": 0.000000"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(to_table(r, EvalParams{}).find("the fused map observed 0 of them"), std::string::npos)
+      << to_table(r, EvalParams{});
+}
+
+TEST_F(EvalFixture, CellsNoSensorObservedAreNotScored) {
+  // Truth label 0 everywhere (no simulated sensor observed anything): even where the maps predict
+  // occupied, nothing is scored, and nothing to score is not a score of 0 (nor a DA of 100 %):
+  // null in the JSON, "-" in the table.
+  cv::imwrite((root_ / "sim" / "ground_truth" / "truth_labels.png").string(), cv::Mat(20, 50, CV_8U, cv::Scalar(0)));
+  hold_wall(7);
   write_map();
   const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
   EXPECT_EQ(r.region_cells, 0U);
-  // Nothing to score is not a score of 0 (nor a DA of 100 %): null in the JSON, "-" in the table.
+  EXPECT_EQ(r.fused.predicted, 0U);
   const std::string json = to_json(r, EvalParams{});
   EXPECT_NE(json.find("\"fused\": {\"recall\": null, \"precision\": null, \"unhit_recall\": null"), std::string::npos)
       << json;

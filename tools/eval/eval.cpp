@@ -331,11 +331,14 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
       const std::int64_t m = map_of[static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x)];
-      if (m >= 0 && t.labels.at<std::uint8_t>(y, x) != 0 &&
-          fused.data[static_cast<std::size_t>(m) * 4 + 3] < p.observed_threshold) {
-        region.at<std::uint8_t>(y, x) = 1;
-        ++r.region_cells;
-      }
+      // Every cell a simulated sensor observed is scored, whatever the evaluated map made of it: a
+      // map that observes less must not score better (a recall over only what the fused map
+      // observed rose with every change that left far cells vacuous). A cell outside the map's
+      // raster is vacuous there.
+      if (t.labels.at<std::uint8_t>(y, x) == 0) continue;
+      region.at<std::uint8_t>(y, x) = 1;
+      ++r.region_cells;
+      if (m >= 0 && fused.data[static_cast<std::size_t>(m) * 4 + 3] < p.observed_threshold) ++r.fused_observed_cells;
     }
   }
   // Unhit-obstacle surface cells within tolerance of an obstacle the laser did hit, static or moving,
@@ -431,10 +434,11 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
     for (int x = 0; x < cols; ++x) {
       if (!region.at<std::uint8_t>(y, x)) continue;
       const std::int64_t m = map_of[static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x)];
-      const std::uint8_t state = states.data[m];
+      const std::uint8_t state = m >= 0 ? states.data[m] : 0;  // outside the raster: U
       if (state < 5) ++l.state_counts[state];
       const std::uint8_t label = t.labels.at<std::uint8_t>(y, x);
-      if (t.surface.at<std::uint8_t>(y, x) && fused.data[static_cast<std::size_t>(m) * 4 + 2] >= p.occupied_threshold) {
+      if (m >= 0 && t.surface.at<std::uint8_t>(y, x) &&
+          fused.data[static_cast<std::size_t>(m) * 4 + 2] >= p.occupied_threshold) {
         const bool long_enough =
             t.seen.at<std::uint16_t>(y, x) >= p.min_seen_frames &&
             (t.seen_moving_ms.empty() || t.seen_moving_ms.at<std::uint16_t>(y, x) >= 1000.0 * p.min_seen_moving_s);
@@ -543,7 +547,8 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
   return fmt::format(
       "{{\n  \"params\": {{\"occupied_threshold\": {}, \"observed_threshold\": {}, \"tolerance_m\": {}, "
       "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}, \"unhit_near_m\": {}, \"min_seen_vacated_frames\": {}}},\n"
-      "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {}, \"unhit_near_hit\": {},\n"
+      "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {}, \"fused_observed_cells\": {}, "
+      "\"unhit_near_hit\": {},\n"
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
       "  \"lifelong\": {{\"sa\": {}, \"da\": {}, \"aa\": {}, \"static_cells\": {}, \"static_fo\": {}, "
       "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_fo_unseen\": {}, "
@@ -553,7 +558,7 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       "  \"specificity\": {}\n}}\n",
       p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, p.unhit_near_m,
       p.min_seen_vacated_frames, r.truth_resolution_m,
-      r.map_resolution_m, r.region_cells, r.unhit_near_hit, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
+      r.map_resolution_m, r.region_cells, r.fused_observed_cells, r.unhit_near_hit, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
       ratio_json(l.sa, l.static_cells), ratio_json(l.da, l.dynamic_cells),
       ratio_json(l.aa, std::min(l.static_cells, l.dynamic_cells)), l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
       l.vacated_known ? fmt::format("{}", l.dynamic_fo_unseen) : std::string("null"), l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
@@ -566,8 +571,9 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
 }
 
 std::string to_table(const EvalResult& r, const EvalParams& params) {
-  std::string t = fmt::format("evaluated region: {} truth cells ({} m; map {} m)\n", r.region_cells,
-                              r.truth_resolution_m, r.map_resolution_m);
+  std::string t = fmt::format("evaluated region: {} truth cells ({} m; map {} m), every cell a sensor observed; "
+                              "the fused map observed {} of them\n",
+                              r.region_cells, r.truth_resolution_m, r.map_resolution_m, r.fused_observed_cells);
   const std::string near = fmt::format("unhit<={:g}m", params.unhit_near_m);
   t += fmt::format("{:<8} {:>9} {:>10} {:>14} {:>14} {:>10} {:>8}\n", "grid", "recall", "precision", "recall(unhit)",
                    near, "predicted", "trail");

@@ -5,8 +5,12 @@
 // Everything is computed on the truth raster (its finer resolution): each map layer is sampled at
 // the centre of every truth cell. Definitions (also in the README):
 // - predicted occupied: m(O) ≥ occupied_threshold;
-// - evaluated region: truth cells whose fused map cell is observed (m(Ω) < observed_threshold),
-//   the same region for the three grids so that they compare on equal ground;
+// - evaluated region: every truth cell a simulated sensor observed (label ≠ 0), whatever the
+//   evaluated maps made of it, the same region for the three grids: a cell a map left vacuous is
+//   scored (a surface cell there is a miss), so a map that observes less cannot score better (until
+//   session 13 the region was the cells the fused map observed, m(Ω) < observed_threshold, and a
+//   change that left far cells vacuous raised the recalls). fused_observed_cells counts the
+//   region cells the fused map observed (its coverage);
 // - truth surface: static-occupied cells (label 2) 8-adjacent to a free cell (label 1): what a
 //   sensor can see of an obstacle;
 // - recall: surface cells in the region with a predicted-occupied cell within tolerance_m; the
@@ -139,6 +143,8 @@ SpecificityScore score_specificity(const std::filesystem::path& file);
 
 struct EvalResult {
   std::uint64_t region_cells = 0;
+  /// Of those, the cells the fused map observed (m(Ω) < observed_threshold): its coverage.
+  std::uint64_t fused_observed_cells = 0;
   /// Surface cells of unhit obstacles in the region within tolerance_m of an obstacle the laser hit
   /// (static or moving; or one obstacles.csv does not list): not scored in any unhit recall (a
   /// prediction there matches that obstacle too).
