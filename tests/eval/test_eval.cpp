@@ -301,6 +301,30 @@ TEST_F(EvalFixture, SaScoresOnlyStaticCellsSeenLongEnough) {
   expect_sa(evaluate(root_ / "out", root_ / "sim", all), 20, 6, 0);
 }
 
+TEST_F(EvalFixture, SaSeenAlsoScoresStaticCellsTheFusedMapDoesNotHoldOccupied) {
+  // The wall (truth x 30..31, y 5..14), seen long enough throughout: the fused map holds y 5..9
+  // occupied (map rows 2..4, FO); y 10..11 (row 5) are FO though the map ends them free; y 12..14
+  // (rows 6..7) end free and CF. SA scores the held cells only, 10 of 10; sa_seen, issue 7's
+  // wording, all 20, of which 14 FO, and the raised obstacle's 10 surface cells (seen long enough,
+  // never held, CF): 14 of 30.
+  for (int iy = 2; iy <= 4; ++iy) {
+    occupy(fused_, 15, iy);
+    states_.at<std::uint8_t>(iy, 15) = 4;
+  }
+  states_.at<std::uint8_t>(5, 15) = 4;
+  write_map();
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  expect_sa(r, 10, 10, 0);
+  EXPECT_EQ(r.lifelong.static_seen_cells, 30U);
+  EXPECT_EQ(r.lifelong.static_seen_fo, 14U);
+  EXPECT_DOUBLE_EQ(r.lifelong.sa_seen, 14.0 / 30.0);
+  EXPECT_NE(to_json(r, EvalParams{}).find("\"sa_seen\": 0.466667, \"static_seen_cells\": 30, \"static_seen_fo\": 14,"),
+            std::string::npos)
+      << to_json(r, EvalParams{});
+  EXPECT_NE(to_table(r, EvalParams{}).find("held occupied by the fused map or not: 46.7% (14 of 30 FO)"), std::string::npos)
+      << to_table(r, EvalParams{});
+}
+
 TEST_F(EvalFixture, SaDoesNotScoreStaticCellsSeenOnlyFromAStandingCar) {
   // The whole wall (truth x 30..31, y 5..14) held occupied, seen in 100 frames; rows y 5..9 end FO,
   // rows y 10..14 CO. Rows y 10..14 were in view for 4 s but only 1.4 speed-scaled seconds (the car

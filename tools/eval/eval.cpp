@@ -437,11 +437,15 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
       const std::uint8_t state = m >= 0 ? states.data[m] : 0;  // outside the raster: U
       if (state < 5) ++l.state_counts[state];
       const std::uint8_t label = t.labels.at<std::uint8_t>(y, x);
+      const bool long_enough =
+          t.seen.at<std::uint16_t>(y, x) >= p.min_seen_frames &&
+          (t.seen_moving_ms.empty() || t.seen_moving_ms.at<std::uint16_t>(y, x) >= 1000.0 * p.min_seen_moving_s);
+      if (t.surface.at<std::uint8_t>(y, x) && long_enough) {  // held occupied or not
+        ++l.static_seen_cells;
+        l.static_seen_fo += state == kStateFo ? 1 : 0;
+      }
       if (m >= 0 && t.surface.at<std::uint8_t>(y, x) &&
           fused.data[static_cast<std::size_t>(m) * 4 + 2] >= p.occupied_threshold) {
-        const bool long_enough =
-            t.seen.at<std::uint16_t>(y, x) >= p.min_seen_frames &&
-            (t.seen_moving_ms.empty() || t.seen_moving_ms.at<std::uint16_t>(y, x) >= 1000.0 * p.min_seen_moving_s);
         if (long_enough) {
           ++l.static_cells;
           l.static_fo += state == kStateFo ? 1 : 0;
@@ -466,6 +470,7 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   }
   l.vacated_known = !t.seen_vacated.empty();
   l.sa = ratio(l.static_fo, l.static_cells);
+  l.sa_seen = ratio(l.static_seen_fo, l.static_seen_cells);
   l.da = l.dynamic_cells == 0 ? 1.0 : ratio(l.dynamic_cells - l.dynamic_fo, l.dynamic_cells);
   l.aa = std::sqrt(l.sa * l.da);
   r.specificity = score_specificity(out / "metrics.csv");
@@ -551,7 +556,8 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       "\"unhit_near_hit\": {},\n"
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
       "  \"lifelong\": {{\"sa\": {}, \"da\": {}, \"aa\": {}, \"static_cells\": {}, \"static_fo\": {}, "
-      "\"static_cells_short\": {}, \"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_fo_unseen\": {}, "
+      "\"static_cells_short\": {}, \"sa_seen\": {}, \"static_seen_cells\": {}, \"static_seen_fo\": {}, "
+      "\"dynamic_cells\": {}, \"dynamic_fo\": {}, \"dynamic_fo_unseen\": {}, "
       "\"dynamic_near_static\": {}, "
       "\"states\": {{\"U\": {}, \"CF\": {}, \"CU\": {}, \"CO\": {}, \"FO\": {}}}}},\n"
       "  \"unhit_obstacles\": [{}],\n"
@@ -560,7 +566,8 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       p.min_seen_vacated_frames, r.truth_resolution_m,
       r.map_resolution_m, r.region_cells, r.fused_observed_cells, r.unhit_near_hit, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
       ratio_json(l.sa, l.static_cells), ratio_json(l.da, l.dynamic_cells),
-      ratio_json(l.aa, std::min(l.static_cells, l.dynamic_cells)), l.static_cells, l.static_fo, l.static_cells_short, l.dynamic_cells, l.dynamic_fo,
+      ratio_json(l.aa, std::min(l.static_cells, l.dynamic_cells)), l.static_cells, l.static_fo, l.static_cells_short,
+      ratio_json(l.sa_seen, l.static_seen_cells), l.static_seen_cells, l.static_seen_fo, l.dynamic_cells, l.dynamic_fo,
       l.vacated_known ? fmt::format("{}", l.dynamic_fo_unseen) : std::string("null"), l.dynamic_near_static, l.state_counts[0], l.state_counts[1],
       l.state_counts[2], l.state_counts[3], l.state_counts[4], unhit_json(r.unhit_obstacles),
       r.specificity.present
@@ -608,6 +615,8 @@ std::string to_table(const EvalResult& r, const EvalParams& params) {
     t += fmt::format("  of the {} moving-object cells FO, {} were seen in fewer than {} sensor frames after the object left them\n",
                      l.dynamic_fo, l.dynamic_fo_unseen, params.min_seen_vacated_frames);
   }
+  t += fmt::format("  SA over every static cell seen long enough, held occupied by the fused map or not: {} ({} of {} FO)\n",
+                   percent(l.sa_seen, l.static_seen_cells), l.static_seen_fo, l.static_seen_cells);
   t += fmt::format("  not scored: {} static cells seen too briefly, {} moving-object cells within tolerance of static\n",
                    l.static_cells_short, l.dynamic_near_static);
   t += fmt::format("states in region: U {}  CF {}  CU {}  CO {}  FO {}\n", l.state_counts[0], l.state_counts[1],

@@ -38,7 +38,9 @@
 //   while the vehicle does (a waiting pedestrian must not become FO), so a static cell seen only
 //   from a standing car, or glimpsed for a few frames, cannot be expected to be fixed: it is not
 //   scored (it is counted in static_cells_short). min_seen_moving_s 0 drops the speed condition
-//   (and the file is not read);
+//   (and the file is not read). sa_seen: the same over every static surface cell seen long enough,
+//   held occupied by the fused map or not (issue 7's wording: a static cell the map ends free or
+//   vacuous counts against it; SA leaves it to the recall);
 // - DA: moving-object cells (label 3) in the region that do not end FO, over those cells; a
 //   moving-object cell within tolerance_m of static structure is not scored (counted in
 //   dynamic_near_static): at that distance the detection scores above already count an occupied
@@ -91,6 +93,11 @@ struct LifelongScore {
   std::uint64_t static_cells = 0;        // static surface cells held occupied and seen long enough
   std::uint64_t static_fo = 0;
   std::uint64_t static_cells_short = 0;  // held occupied but not seen long enough (min_seen_*)
+  // SA as issue 7 words it: every static surface cell seen long enough, whether or not the fused
+  // map holds it occupied (a cell it ends free or vacuous is a miss here too, not only in recall).
+  std::uint64_t static_seen_cells = 0;
+  std::uint64_t static_seen_fo = 0;
+  double sa_seen = 0.0;
   std::uint64_t dynamic_cells = 0;       // moving-object cells in the region, away from static
   std::uint64_t dynamic_fo = 0;          // must be 0: a moving object never ends FO
   std::uint64_t dynamic_near_static = 0; // moving-object cells within tolerance_m of static, unscored
