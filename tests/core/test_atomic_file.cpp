@@ -11,6 +11,7 @@
 #include "evigrid/atomic_file.hpp"
 #include "tests/support/file_size_limit.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace evigrid {
 namespace {
@@ -19,14 +20,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-struct TempDir {
-  TempDir()
-      : path(fs::temp_directory_path() / ("evigrid_atomic_file_" + std::to_string(::getpid()) + "_" +
-                                          ::testing::UnitTest::GetInstance()->current_test_info()->name())) {
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  fs::path path;
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("evigrid_atomic_file_") {}
 };
 
 /// Entries of the folder other than `keep`.

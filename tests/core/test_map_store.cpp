@@ -20,6 +20,7 @@
 #include "tests/support/file_size_limit.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/map_file_reseal.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace evigrid {
 namespace {
@@ -28,15 +29,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 /// A folder of its own per test, removed at the end.
-struct TempDir {
-  TempDir()
-      : path(fs::temp_directory_path() / ("evigrid_map_store_" + std::to_string(::getpid()) + "_" +
-                                          ::testing::UnitTest::GetInstance()->current_test_info()->name())) {
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  fs::path operator/(const std::string& name) const { return path / name; }
-  fs::path path;
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("evigrid_map_store_") {}
 };
 
 GlobalMapParams tiling() { return GlobalMapParams{0.4, 32}; }
