@@ -440,6 +440,36 @@ TEST_F(EvalFixture, CellsTheMapLeftVacuousAreScoredAsMisses) {
       << to_table(r, EvalParams{});
 }
 
+TEST_F(EvalFixture, CellsBeyondTheMapsRasterAreScoredAsVacuous) {
+  // A map whose raster ends at truth x 39 (20 map columns): the raised obstacle (x 40..41) lies
+  // beyond it. Its 10 surface cells are still scored, missed by every grid, and read as U.
+  const output::RasterGeometry short_map{0.4, 1000.0, 2000.0, 20, 10};
+  const fs::path map = root_ / "out" / "map";
+  output::write_geometry_json(map / "geometry.json", short_map);
+  std::vector<float> m(static_cast<std::size_t>(20 * 10) * 4);
+  for (std::size_t i = 0; i < m.size() / 4; ++i) {
+    m[4 * i + 1] = 0.5F;
+    m[4 * i + 3] = 0.5F;
+  }
+  for (int iy = 2; iy <= 7; ++iy) {  // the wall (map x 15), occupied in every grid
+    const std::size_t i = static_cast<std::size_t>(iy) * 20 + 15;
+    m[4 * i + 1] = 0.0F;
+    m[4 * i + 2] = 0.8F;
+    m[4 * i + 3] = 0.2F;
+  }
+  const std::vector<std::size_t> shape{10, 20, 4};
+  for (const char* f : {"fused.npy", "laser.npy", "stereo.npy"}) output::write_npy(map / f, std::span<const float>(m), shape);
+  cv::imwrite((map / "lifelong.png").string(), cv::Mat(10, 20, CV_8U, cv::Scalar(1)));
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(r.region_cells, 1000U);
+  EXPECT_EQ(r.fused_observed_cells, 800U);  // truth x 0..39
+  EXPECT_EQ(r.fused.surface_cells, 30U);
+  EXPECT_EQ(r.fused.recalled, 20U);  // the wall's
+  EXPECT_EQ(r.fused.unhit_surface_cells, 10U);
+  EXPECT_EQ(r.fused.unhit_recalled, 0U);
+  EXPECT_EQ(r.lifelong.state_counts[0], 200U);  // the 200 cells beyond the raster read U
+}
+
 TEST_F(EvalFixture, CellsNoSensorObservedAreNotScored) {
   // Truth label 0 everywhere (no simulated sensor observed anything): even where the maps predict
   // occupied, nothing is scored, and nothing to score is not a score of 0 (nor a DA of 100 %):
