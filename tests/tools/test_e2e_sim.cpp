@@ -79,8 +79,10 @@ TEST(EndToEnd, ShortUrbanDriveSimReplayEval) {
   const std::string json = evigrid::test::file_bytes(out / "eval.json");
   ASSERT_FALSE(json.empty()) << "no eval.json";
   // Issue 7's figures are for the 35 s drive (README); on this 5 s one (measured 2026-12-18,
-  // session 11) fused unhit recall is 75.9 %, laser-only 9.5 %, fused precision 69.5 %, and SA has
-  // no cell to score (the ego stands still for 3 s). Asserted here are the relations below.
+  // session 11, on the scoring of then: the region was what the fused map observed, and unhit cells
+  // beside what the laser hit counted) fused unhit recall is 75.9 %, laser-only 9.5 %, fused
+  // precision 69.5 %, and SA has no cell to score (the ego stands still for 3 s). Asserted here are
+  // the relations below.
   EXPECT_GT(json_number(json, "fused", "unhit_surface_cells"), 0) << json;
   // Stereo sees the obstacles the laser never hit better than the laser does.
   EXPECT_GT(json_number(json, "stereo", "unhit_recall"), json_number(json, "laser", "unhit_recall") + 0.2) << json;
