@@ -120,7 +120,7 @@ void MappingSession::request_stop() {
   if (pipeline::Pipeline* p = running_.load()) p->stop();
 }
 
-void MappingSession::finish() {
+void MappingSession::finish(std::vector<std::string> more_failures) {
   const pipeline::PipelineCounters c = pipeline_->counters();
   const auto& s = c.streams;
   spdlog::info("mapped {} frame units ({} laser+stereo pairs, {} laser alone, {} stereo alone)", c.units, c.pairs,
@@ -159,6 +159,7 @@ void MappingSession::finish() {
                      std::to_string(saver.failures()) + " of " + std::to_string(saver.failures() + saver.saves()) +
                      " saves failed, the reason above); the mapped state is lost");
   }
+  for (std::string& f : more_failures) failed.push_back(std::move(f));
   if (!failed.empty()) {
     std::string what = failed.front();
     for (std::size_t i = 1; i < failed.size(); ++i) what += "; " + failed[i];

@@ -9,7 +9,9 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "evigrid/map_store.hpp"
 #include "evigrid/pose_track.hpp"
@@ -60,8 +62,10 @@ class MappingSession {
   /// finish. Safe before start() (the pipeline then stops as soon as it starts).
   void request_stop();
   [[nodiscard]] bool stop_requested() const { return stop_requested_.load(); }
-  /// After pipeline().wait(): writes OUT/map/ and logs a summary of the counters.
-  void finish();
+  /// After pipeline().wait(): writes OUT/map/ and logs a summary of the counters. Throws one
+  /// std::runtime_error naming every output that failed: its own, and `more_failures` (outputs the
+  /// caller added, such as the --debug-stereo images).
+  void finish(std::vector<std::string> more_failures = {});
 
   [[nodiscard]] const pipeline::CoreMapStage& map_stage() const { return map_; }
 

@@ -3,7 +3,9 @@
 
 #include <chrono>
 #include <stdexcept>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -115,20 +117,15 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
     }
     throw std::runtime_error(o.log_dir.string() + ": no frame was mapped: " + why);
   }
-  // The session's failures (outputs it could not write) and asked-for debug images that stopped
-  // being written (logged when it happened) fail the run in one error naming all of them.
-  std::string failed;
-  try {
-    session.finish();
-  } catch (const std::runtime_error& e) {
-    failed = e.what();
-  }
   if (signals.signalled()) spdlog::info("stopped by signal after {} of {} log items", driver.processed(), driver.total());
+  // Asked-for debug images that stopped being written (logged when it happened) fail the run in
+  // the same error as the session's own outputs.
+  std::vector<std::string> more_failures;
   if (debug_stereo && debug_stereo->frames_written() < 0) {
-    failed += (failed.empty() ? "" : "; ") + (o.out_dir / "debug_stereo").string() +
-              ": the stereo debug images stopped being written (the reason above)";
+    more_failures.push_back((o.out_dir / "debug_stereo").string() +
+                            ": the stereo debug images stopped being written (the reason above)");
   }
-  if (!failed.empty()) throw std::runtime_error(failed);
+  session.finish(std::move(more_failures));
   return 0;
 }
 
