@@ -44,10 +44,10 @@ StereoProcessor::StereoProcessor(const StereoParams& params, RemapTables maps)
 }
 
 int StereoProcessor::row_begin() const {
-  return static_cast<int>(std::floor(params_.model.roi_top_frac * processing_camera().height));
+  return roi_rows(params_.model.roi_top_frac, params_.model.roi_bottom_frac, processing_camera().height).begin;
 }
 int StereoProcessor::row_end() const {
-  return static_cast<int>(std::ceil(params_.model.roi_bottom_frac * processing_camera().height));
+  return roi_rows(params_.model.roi_top_frac, params_.model.roi_bottom_frac, processing_camera().height).end;
 }
 
 StereoStatus StereoProcessor::prepare(const cv::Mat& left_raw, const cv::Mat& right_raw, PixelFormat format) {

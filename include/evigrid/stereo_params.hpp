@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -201,6 +202,15 @@ struct StereoModelParams {
   /// pixel: its own surface's cell is never seen through, a ghost a cell in front of it is.
   double see_through_margin_px = 0.1;
 };
+
+/// The image rows [begin, end) of an image `height` rows high that the stereo model processes:
+/// roi_top_frac and roi_bottom_frac of its height, the top rounded down, the bottom up.
+struct RoiRows {
+  int begin = 0, end = 0;
+};
+[[nodiscard]] inline RoiRows roi_rows(double top_frac, double bottom_frac, int height) {
+  return {static_cast<int>(std::floor(top_frac * height)), static_cast<int>(std::ceil(bottom_frac * height))};
+}
 
 struct StereoParams {
   StereoCamera camera;

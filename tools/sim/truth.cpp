@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "evigrid/stereo_params.hpp"
 #include "tools/output/npy.hpp"
 #include "tools/output/raster_geometry.hpp"
 
@@ -207,11 +208,10 @@ void TruthAccumulator::add_stereo(Timestamp t, const StereoTruth& truth, int str
   const Pose3 cam = left_camera_in_scene(scene_, t);
   const StereoModel& m = scene_.calib.stereo_model;
   // Rows outside the stereo model's region of interest are never matched: they observe nothing.
-  const double rows = truth.depth_m.rows;
-  const int v_begin = static_cast<int>(std::floor(scene_.truth_ranges.stereo_roi_top_frac * rows));
-  const int v_end = static_cast<int>(std::ceil(scene_.truth_ranges.stereo_roi_bottom_frac * rows));
+  const RoiRows roi = roi_rows(scene_.truth_ranges.stereo_roi_top_frac, scene_.truth_ranges.stereo_roi_bottom_frac,
+                               truth.depth_m.rows);
   for (int v = stride / 2; v < truth.depth_m.rows; v += stride) {
-    if (v < v_begin || v >= v_end) continue;
+    if (v < roi.begin || v >= roi.end) continue;
     for (int u = stride / 2; u < truth.depth_m.cols; u += stride) {
       const float depth = truth.depth_m.at<float>(v, u);
       if (depth <= 0.0F || depth < near_m || depth > far_m) continue;
