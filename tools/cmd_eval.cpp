@@ -2,6 +2,7 @@
 // table and writes JSON (OUT/eval.json unless --json says otherwise).
 #include <filesystem>
 #include <iostream>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -12,6 +13,28 @@
 namespace evigrid::cli {
 
 namespace {
+
+/// OUT/run.yaml's config_set (the --set arguments the run was made with); empty without the file
+/// or the list (a run made before 2026-12-18's --set).
+std::vector<config::Override> run_overrides(const std::filesystem::path& run_yaml) {
+  std::vector<config::Override> out;
+  if (!std::filesystem::exists(run_yaml)) return out;
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(run_yaml.string());
+  } catch (const YAML::Exception& e) {
+    throw config::ConfigError(run_yaml.string() + ": cannot read the run's manifest: " + e.what());
+  }
+  const YAML::Node set = root.IsMap() ? root["config_set"] : YAML::Node();
+  if (!set) return out;
+  if (!set.IsSequence()) throw config::ConfigError(run_yaml.string() + ": config_set is not a list");
+  for (const YAML::Node& arg : set) {
+    if (!arg.IsScalar()) throw config::ConfigError(run_yaml.string() + ": config_set holds something not an argument");
+    out.push_back(config::parse_override(arg.Scalar()));
+  }
+  return out;
+}
+
 struct EvalOptions {
   std::string out;
   std::string truth;
@@ -36,13 +59,21 @@ void register_eval(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(0.0, 1.0));
   sub->callback([&ctx, opts] {
     ctx.run = [opts, &ctx](const config::Config& given) {
-      // Without --config the run's own config (OUT/config.yaml, run_manifest.hpp) decides the
-      // eval section, so that `eval OUT` scores a run as the config it was made with says.
+      // Without --config the run's own config (OUT/config.yaml and the --set arguments of
+      // OUT/run.yaml, run_manifest.hpp) decides the eval section, so that `eval OUT` scores a run
+      // as the config it was made with says; eval's own --set arguments come after the run's.
       config::Config cfg = given;
       const std::filesystem::path run_config = std::filesystem::path(opts->out) / "config.yaml";
-      if (ctx.common.config_path.empty() && std::filesystem::exists(run_config)) {
-        cfg = config::load_config(run_config.string());
-        spdlog::info("eval: parameters from {} (the run's config; --config overrides)", run_config.string());
+      if (ctx.common.config_path.empty()) {
+        std::vector<config::Override> set = run_overrides(std::filesystem::path(opts->out) / "run.yaml");
+        const bool from_run = !set.empty() || std::filesystem::exists(run_config);
+        for (config::Override& o : parsed_overrides(ctx.common)) set.push_back(std::move(o));
+        if (std::filesystem::exists(run_config)) {
+          cfg = config::load_config(run_config.string(), set);
+        } else if (from_run) {
+          cfg = config::defaults_with(set);
+        }
+        if (from_run) spdlog::info("eval: parameters from {} (the run's config; --config overrides)", cfg.source);
       }
       eval::EvalParams p = cfg.eval;
       if (opts->tolerance_m >= 0) p.tolerance_m = opts->tolerance_m;

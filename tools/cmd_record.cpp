@@ -273,7 +273,7 @@ void register_record(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(0.0, 1e7));
   sub->callback([&ctx, args] {
     ctx.run = [args, &ctx](const config::Config& cfg) {
-      args->manifest = output::manifest_of(ctx.argv, ctx.common.config_path);
+      args->manifest = output::manifest_of(ctx.argv, ctx.common.config_path, ctx.common.overrides);
       return run_record(cfg, *args);
     };
   });

@@ -72,7 +72,7 @@ void register_replay(CLI::App& app, Context& ctx) {
       ReplayMapOptions o;
       o.log_dir = args->log;
       o.out_dir = args->out;
-      o.manifest = output::manifest_of(ctx.argv, ctx.common.config_path);  // written once --map is loaded
+      o.manifest = output::manifest_of(ctx.argv, ctx.common.config_path, ctx.common.overrides);  // written once --map is loaded
       if (args->realtime) o.realtime = true;
       if (args->speed > 0.0) o.speed = args->speed;
       if (!args->map.empty()) o.map_file = args->map;

@@ -29,7 +29,7 @@ void register_run(CLI::App& app, Context& ctx) {
     ctx.run = [args, &ctx](const config::Config& cfg) {
       LiveMapOptions o;
       o.out_dir = args->out;
-      o.manifest = output::manifest_of(ctx.argv, ctx.common.config_path);  // written once --map is loaded
+      o.manifest = output::manifest_of(ctx.argv, ctx.common.config_path, ctx.common.overrides);  // written once --map is loaded
       if (!args->ldmrs.empty()) o.ldmrs = args->ldmrs;
       if (!args->camera.empty()) o.camera = args->camera;
       if (!args->can.empty()) o.can = args->can;

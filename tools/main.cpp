@@ -5,6 +5,7 @@
 #include <exception>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -17,9 +18,22 @@ namespace evigrid::cli {
 
 void add_common_options(CLI::App* sub, CommonOptions& opts) {
   sub->add_option("--config", opts.config_path, "YAML config file (see config/)")->check(CLI::ExistingFile);
+  sub->add_option("--set", opts.overrides,
+                  "KEY=VALUE: one config key over the file's (dotted path, YAML value; repeatable), "
+                  "e.g. --set stereo.model.see_through_slices=7")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false)  // one value per --set: `--set K=V LOG` leaves LOG to the positional
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   sub->add_option("--log-level", opts.log_level, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   sub->add_option("--threads", opts.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 256));
+}
+
+std::vector<config::Override> parsed_overrides(const CommonOptions& opts) {
+  std::vector<config::Override> out;
+  out.reserve(opts.overrides.size());
+  for (const std::string& arg : opts.overrides) out.push_back(config::parse_override(arg));
+  return out;
 }
 
 int not_implemented(const std::string& what, int issue) {
@@ -57,8 +71,9 @@ int main(int argc, char** argv) {
   }
 
   try {
-    config::Config cfg = ctx.common.config_path.empty() ? config::default_config()
-                                                         : config::load_config(ctx.common.config_path);
+    const std::vector<config::Override> overrides = cli::parsed_overrides(ctx.common);
+    config::Config cfg = ctx.common.config_path.empty() ? config::defaults_with(overrides)
+                                                         : config::load_config(ctx.common.config_path, overrides);
     if (!ctx.common.log_level.empty()) cfg.general.log_level = ctx.common.log_level;
     if (ctx.common.threads >= 0) cfg.general.threads = ctx.common.threads;
     spdlog::set_level(spdlog::level::from_str(cfg.general.log_level));

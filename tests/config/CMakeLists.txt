@@ -1,3 +1,4 @@
 evigrid_add_test(test_config SOURCES test_config.cpp LIBS evigrid_config)
 evigrid_add_test(test_replay_config SOURCES test_replay_config.cpp LIBS evigrid_config)
 evigrid_add_test(test_mapping_config SOURCES test_mapping_config.cpp LIBS evigrid_config)
+evigrid_add_test(test_config_set SOURCES test_config_set.cpp LIBS evigrid_config)

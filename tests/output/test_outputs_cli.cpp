@@ -222,6 +222,56 @@ TEST_F(OutputsCli, EvalWithoutConfigTakesTheRunsConfig) {
   EXPECT_NE(file_bytes(given).find("\"tolerance_m\": 0.5"), std::string::npos) << file_bytes(given);
 }
 
+TEST_F(OutputsCli, SetArgumentsGoOverTheConfigAndEvalTakesThemFromTheRun) {
+  // small.yaml says frame images every 10th frame and eval.tolerance_m 0.7; the run's --set says 3
+  // and 0.9. The copy of the config stays verbatim, run.yaml lists the arguments, and eval without
+  // --config applies them after the copy, and its own after those.
+  const fs::path out = dir_ / "set_run";
+  ASSERT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", out.string(), "--config", (dir_ / "small.yaml").string(),
+                     "--end", "2", "--set", "output.every_n_frames=3", "--set", "eval.tolerance_m=0.9"},
+                    dir_ / "set_run.log"),
+            0)
+      << file_bytes(dir_ / "set_run.log");
+  std::vector<int> frames;
+  for (const auto& e : fs::directory_iterator(out / "frames")) {
+    frames.push_back(std::stoi(e.path().stem().string().substr(std::string("frame_").size())));
+  }
+  std::sort(frames.begin(), frames.end());
+  ASSERT_GE(frames.size(), 3U);
+  for (const int f : frames) EXPECT_EQ(f % 3, 0) << f;
+  EXPECT_EQ(frames[1], 3) << "every third frame, not every tenth";
+  const std::string manifest = file_bytes(out / "run.yaml");
+  EXPECT_NE(manifest.find("config_set:\n  - 'output.every_n_frames=3'\n  - 'eval.tolerance_m=0.9'\n"), std::string::npos)
+      << manifest;
+  EXPECT_EQ(file_bytes(out / "config.yaml"), file_bytes(dir_ / "small.yaml"));
+  EXPECT_NE(file_bytes(dir_ / "full" / "run.yaml").find("config_set: []\n"), std::string::npos);
+
+  const fs::path own = dir_ / "set_eval_own.json";
+  ASSERT_EQ(run_cli({"eval", out.string(), "--truth", (dir_ / "sim").string(), "--json", own.string()},
+                    dir_ / "set_eval_own.log"),
+            0)
+      << file_bytes(dir_ / "set_eval_own.log");
+  EXPECT_NE(file_bytes(own).find("\"tolerance_m\": 0.9"), std::string::npos) << file_bytes(own);
+  const fs::path later = dir_ / "set_eval_later.json";
+  ASSERT_EQ(run_cli({"eval", "--set", "eval.tolerance_m=0.3", out.string(), "--truth", (dir_ / "sim").string(), "--json",
+                     later.string()},
+                    dir_ / "set_eval_later.log"),
+            0)
+      << file_bytes(dir_ / "set_eval_later.log");
+  EXPECT_NE(file_bytes(later).find("\"tolerance_m\": 0.3"), std::string::npos) << file_bytes(later);
+
+  // A key nobody reads stops the run before it writes anything, naming the argument.
+  const fs::path bad = dir_ / "set_bad";
+  EXPECT_NE(run_cli({"replay", (dir_ / "sim").string(), "--out", bad.string(), "--config", (dir_ / "small.yaml").string(),
+                     "--set", "output.every_n_frame=3"},
+                    dir_ / "set_bad.log"),
+            0);
+  EXPECT_NE(file_bytes(dir_ / "set_bad.log").find("evigrid: error: --set output.every_n_frame=3: unknown key 'output.every_n_frame'"),
+            std::string::npos)
+      << file_bytes(dir_ / "set_bad.log");
+  EXPECT_FALSE(fs::exists(bad));
+}
+
 TEST_F(OutputsCli, TruncatedMapFileIsRefusedNamingTheFile) {
   const fs::path bad = dir_ / "truncated.evigmap";
   const std::string all = file_bytes(dir_ / "full" / "map.evigmap");

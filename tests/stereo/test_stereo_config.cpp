@@ -142,5 +142,38 @@ TEST(StereoConfig, CalibrationFileIsReadAndChecked) {
   }
 }
 
+TEST(StereoConfig, ARelativeCalibrationIsOfTheConfigsFolderAndOneGivenBySetOfTheWorkingFolder) {
+  // The file's value: beside the config file (a calibration kept with it), wherever evigrid runs.
+  const std::filesystem::path good = write_calibration("beside.yaml");
+  const std::string in_folder = (good.parent_path() / "c.yaml").string();
+  ConfigNode root = parse_yaml(calib_yaml("maps", "beside.yaml"), in_folder);
+  Config cfg = default_config();
+  read_config(root, cfg);
+  EXPECT_EQ(cfg.stereo.image.calibration_path, good.string());
+  // A --set value: as any path on the command line, of the working folder.
+  const std::string here = "evigrid_stereo_config_cwd_" + std::to_string(::getpid()) + ".yaml";
+  std::filesystem::copy_file(good, here, std::filesystem::copy_options::overwrite_existing);
+  ConfigNode set = parse_yaml(calib_yaml("maps", "beside.yaml"), in_folder,
+                              {parse_override("stereo.image.calibration=" + here)});
+  Config from_set = default_config();
+  read_config(set, from_set);
+  EXPECT_EQ(from_set.stereo.image.calibration_path, here);
+  std::filesystem::remove(here);
+  // And an error in it names the argument.
+  const std::string e = [&] {
+    try {
+      ConfigNode missing = parse_yaml(calib_yaml("maps", "beside.yaml"), in_folder,
+                                      {parse_override("stereo.image.calibration=" + here)});
+      Config c = default_config();
+      read_config(missing, c);
+    } catch (const ConfigError& err) {
+      return std::string(err.what());
+    }
+    return std::string();
+  }();
+  EXPECT_NE(e.find("--set stereo.image.calibration=" + here + ":"), std::string::npos) << e;
+  EXPECT_NE(e.find(here + ": cannot open"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace evigrid::config

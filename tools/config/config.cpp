@@ -21,10 +21,28 @@ void read_config(ConfigNode& root, Config& cfg) {
 
 Config default_config() { return Config{}; }
 
-Config load_config(const std::filesystem::path& file) {
+namespace {
+std::string with_overrides(std::string source, const std::vector<Override>& overrides) {
+  for (const Override& o : overrides) source += " --set " + o.arg;
+  return source;
+}
+}  // namespace
+
+Config load_config(const std::filesystem::path& file) { return load_config(file, {}); }
+
+Config load_config(const std::filesystem::path& file, const std::vector<Override>& overrides) {
   Config cfg = default_config();
-  cfg.source = file.string();
-  ConfigNode root = load_yaml(file);
+  cfg.source = with_overrides(file.string(), overrides);
+  ConfigNode root = load_yaml(file, overrides);
+  read_config(root, cfg);
+  return cfg;
+}
+
+Config defaults_with(const std::vector<Override>& overrides) {
+  Config cfg = default_config();
+  if (overrides.empty()) return cfg;
+  cfg.source = with_overrides(cfg.source, overrides);
+  ConfigNode root = parse_yaml("", "(built-in defaults)", overrides);
   read_config(root, cfg);
   return cfg;
 }

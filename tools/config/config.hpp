@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "drivers/can/can_config.hpp"
 #include "drivers/ldmrs/ldmrs_config.hpp"
@@ -63,5 +64,10 @@ void read_config(ConfigNode& root, Config& cfg);
 Config default_config();
 /// Loads a config file over the defaults. Throws ConfigError naming file, line and key.
 Config load_config(const std::filesystem::path& file);
+/// As load_config, with the command line's --set overrides over the file's values
+/// (parse_override(); an error in one of their keys names the argument).
+Config load_config(const std::filesystem::path& file, const std::vector<Override>& overrides);
+/// The built-in defaults with the --set overrides over them (default_config() when none).
+Config defaults_with(const std::vector<Override>& overrides);
 
 }  // namespace evigrid::config

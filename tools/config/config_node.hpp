@@ -3,6 +3,8 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -17,11 +19,26 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// One `--set KEY=VALUE` of the command line: a dotted key path (`stereo.model.confidence`) and
+/// the YAML text of its value (`0.5`, `true`, `[0, 1]`).
+struct Override {
+  std::string key;
+  std::string value;
+  std::string arg;  // as given, for messages
+};
+
+/// Splits "KEY=VALUE" (at the first '='). ConfigError naming the argument when there is no '=',
+/// the key is empty, has an empty or non-name part ([A-Za-z0-9_] only), or the value is empty.
+Override parse_override(const std::string& arg);
+
 /// A mapping node of a config file. Read keys with get(); call finish() when done so that an
 /// unknown (misspelt) key is an error rather than a silently ignored setting.
 class ConfigNode {
  public:
-  ConfigNode(YAML::Node node, std::string file, std::string path);
+  /// `overrides`: the command line's --set arguments applied to the tree, by key path, so that an
+  /// error about one of their keys names the argument instead of a line of the file.
+  ConfigNode(YAML::Node node, std::string file, std::string path,
+             std::shared_ptr<const std::map<std::string, std::string>> overrides = nullptr);
 
   [[nodiscard]] bool has(const std::string& key) const;
   /// The sub-mapping `key`; an empty mapping when absent (so that defaults apply).
@@ -47,12 +64,15 @@ class ConfigNode {
   [[nodiscard]] std::string where(const std::string& key) const;
   [[nodiscard]] const std::string& file() const { return file_; }
   [[nodiscard]] std::string key_path(const std::string& key) const;
+  /// The --set argument that gave `key` its value, or empty when the file did.
+  [[nodiscard]] std::string override_of(const std::string& key) const;
 
  private:
   [[nodiscard]] YAML::Node value(const std::string& key) const;
   YAML::Node node_;
   std::string file_;
   std::string path_;
+  std::shared_ptr<const std::map<std::string, std::string>> overrides_;  // key path -> argument
   std::set<std::string> used_;
 };
 
@@ -60,6 +80,13 @@ class ConfigNode {
 ConfigNode load_yaml(const std::filesystem::path& file);
 /// Parses YAML text (tests, built-in defaults); `name` stands for the file in messages.
 ConfigNode parse_yaml(const std::string& text, const std::string& name);
+/// As load_yaml / parse_yaml, with the --set overrides written into the tree, in order (a later
+/// one of the same key wins), creating the sections they name. A key through a value
+/// (`laser.lambda.x` where laser.lambda is a number) or a value that is not YAML is a ConfigError
+/// naming the argument; an unknown key is refused by finish() like one in the file, naming the
+/// argument.
+ConfigNode load_yaml(const std::filesystem::path& file, const std::vector<Override>& overrides);
+ConfigNode parse_yaml(const std::string& text, const std::string& name, const std::vector<Override>& overrides);
 
 // --- template definitions ---------------------------------------------------------------------
 

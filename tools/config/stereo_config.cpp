@@ -54,9 +54,10 @@ void read_stereo_image(ConfigNode node, ImagePrepParams& p, const StereoCamera& 
     if (!p.lut_left_path.empty() || !p.lut_right_path.empty()) {
       node.fail("calibration", "give either calibration or lut_left/lut_right, not both");
     }
-    // A relative path is relative to the config file's folder (a calibration kept beside it).
+    // A relative path is relative to the config file's folder (a calibration kept beside it); one
+    // given by --set, to the working folder, as any path on the command line.
     const std::filesystem::path path(p.calibration_path);
-    if (path.is_relative()) {
+    if (path.is_relative() && node.override_of("calibration").empty()) {
       p.calibration_path = (std::filesystem::path(node.file()).parent_path() / path).lexically_normal().string();
     }
     // Loaded here once so that a bad file stops the run at start-up, naming the config key and

@@ -13,10 +13,11 @@ namespace evigrid::output {
 
 namespace fs = std::filesystem;
 
-RunManifest manifest_of(const std::vector<std::string>& argv, const fs::path& config_file) {
+RunManifest manifest_of(const std::vector<std::string>& argv, const fs::path& config_file,
+                        const std::vector<std::string>& config_set) {
   std::error_code ec;
   fs::path cwd = fs::current_path(ec);
-  return RunManifest{argv, config_file, ec ? fs::path{} : cwd, std::chrono::system_clock::now()};
+  return RunManifest{argv, config_file, config_set, ec ? fs::path{} : cwd, std::chrono::system_clock::now()};
 }
 
 std::string yaml_quoted(const std::string& s) {
@@ -53,7 +54,8 @@ void write_run_manifest(const fs::path& out_dir, const RunManifest& m) {
   std::ostringstream y;
   y << "# What made this folder (evigrid, tools/output/run_manifest.hpp). To repeat the run: the same\n"
        "# command from working_dir, with --config config.yaml when config_file is not empty (a relative\n"
-       "# stereo.image.calibration path in it is relative to config_file's folder).\n";
+       "# stereo.image.calibration path in it is relative to config_file's folder). config_set: the\n"
+       "# command's --set KEY=VALUE arguments, over config_file's keys (evigrid eval applies them too).\n";
   y << "evigrid: " << yaml_quoted(kEvigridVersion) << "\n";
   y << "started_utc: " << yaml_quoted(utc_iso8601(m.started)) << "\n";
   y << "working_dir: " << yaml_quoted(m.working_dir.string()) << "\n";
@@ -61,6 +63,8 @@ void write_run_manifest(const fs::path& out_dir, const RunManifest& m) {
   for (const std::string& a : m.command) y << "  - " << yaml_quoted(a) << "\n";
   y << "config_file: " << yaml_quoted(m.config_file.string()) << "\n";
   y << "config_copy: " << yaml_quoted(m.config_file.empty() ? "" : "config.yaml") << "\n";
+  y << "config_set:" << (m.config_set.empty() ? " []\n" : "\n");
+  for (const std::string& a : m.config_set) y << "  - " << yaml_quoted(a) << "\n";
   if (!m.config_file.empty()) {
     std::ifstream in(m.config_file, std::ios::binary);
     if (!in) throw std::runtime_error(m.config_file.string() + ": cannot read the config file to copy it");
