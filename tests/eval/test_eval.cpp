@@ -1,6 +1,8 @@
 // evigrid eval on a hand-built truth and map whose scores are computed by hand.
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -491,6 +493,19 @@ TEST_F(EvalFixture, CellsNoSensorObservedAreNotScored) {
 
 TEST_F(EvalFixture, MissingOrMismatchedFilesAreNamed) {
   write_map();
+  // The folders swapped: each error names the folder and says what it lacks.
+  for (const auto& [out, truth, words] :
+       {std::tuple{root_ / "out", root_ / "out", std::string(": no ground truth here")},
+        std::tuple{root_ / "sim", root_ / "sim", std::string(": no map here (map/geometry.json)")}}) {
+    try {
+      evaluate(out, truth, EvalParams{});
+      FAIL() << out << " " << truth;
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(words), std::string::npos) << m;
+      EXPECT_EQ(m.rfind(words.find("truth") != std::string::npos ? truth.string() : out.string(), 0), 0U) << m;
+    }
+  }
   fs::remove(root_ / "out" / "map" / "stereo.npy");
   try {
     evaluate(root_ / "out", root_ / "sim", EvalParams{});

@@ -314,6 +314,15 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   const std::filesystem::path truth_dir =
       std::filesystem::exists(truth_arg / "ground_truth" / "truth_geometry.json") ? truth_arg / "ground_truth" : truth_arg;
   const std::filesystem::path map_dir = out / "map";
+  // The two folders the wrong way round, or a folder of something else: say which is which.
+  if (!std::filesystem::exists(truth_dir / "truth_geometry.json")) {
+    throw std::runtime_error(truth_arg.string() + ": no ground truth here (truth_geometry.json in it or in its "
+                             "ground_truth/): --truth takes the folder evigrid sim wrote");
+  }
+  if (!std::filesystem::exists(map_dir / "geometry.json")) {
+    throw std::runtime_error(out.string() + ": no map here (map/geometry.json): evigrid eval scores the --out folder "
+                             "of evigrid replay or run");
+  }
   TruthLayers t = load_truth(truth_dir, p.min_seen_moving_s > 0.0);
   const RasterGeometry mg = output::read_geometry_json(map_dir / "geometry.json");
   const output::NpyArray fused = read_masses(map_dir / "fused.npy", mg);
