@@ -304,9 +304,7 @@ void RobotcarLog::missing_sample(LogStream s, std::uint32_t chunk, const std::st
   note_first(s, kind, why, /*counts_files=*/true, kind + " (first: " + why + ")");
 }
 
-void RobotcarLog::index_timestamps(LogStream stream, const fs::path& file, std::vector<Timestamp>& out,
-                                   std::vector<std::uint8_t>& widths, std::vector<std::uint32_t>& chunks,
-                                   StreamStats& stats) {
+void RobotcarLog::index_timestamps(LogStream stream, const fs::path& file, SampleIndex& out, StreamStats& stats) {
   std::ifstream in(file);
   if (!in) return;  // absent: the stream is empty (open() reports it)
   std::string line;
@@ -365,18 +363,18 @@ void RobotcarLog::index_timestamps(LogStream stream, const fs::path& file, std::
   std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.ts < b.ts; });
   std::size_t kept_line = 0;
   for (const Entry& e : entries) {
-    if (!out.empty() && to_micros(out.back()) == e.ts) {
+    if (!out.stamps.empty() && to_micros(out.stamps.back()) == e.ts) {
       ++stats.skipped_lines;
       note(stream, "repeated stamp", loc(file, e.line) + ": timestamp " + std::to_string(e.ts) + " repeats line " + std::to_string(kept_line) +
            ": line skipped");
       continue;
     }
     kept_line = e.line;
-    out.push_back(from_micros(e.ts));
-    widths.push_back(e.width);
-    chunks.push_back(e.chunk);
+    out.stamps.push_back(from_micros(e.ts));
+    out.widths.push_back(e.width);
+    out.chunks.push_back(e.chunk);
   }
-  stats.listed = out.size();
+  stats.listed = out.stamps.size();
 }
 
 void RobotcarLog::load_ins(const fs::path& file) {
@@ -619,11 +617,9 @@ RobotcarLog RobotcarLog::open(const fs::path& folder, const Options& options) {
   log.options_ = options;
   log.calibration_ = load_calibration(options.calibration_dir.empty() ? folder : options.calibration_dir,
                                      options.image_size);
-  log.index_timestamps(LogStream::kLdmrs, folder / robotcar::kLdmrsTimestamps, log.ldmrs_stamps_, log.ldmrs_widths_,
-                       log.ldmrs_chunks_, log.ldmrs_stats_);
+  log.index_timestamps(LogStream::kLdmrs, folder / robotcar::kLdmrsTimestamps, log.ldmrs_, log.ldmrs_stats_);
   const fs::path stereo_index = stereo_timestamps_file(folder);
-  log.index_timestamps(LogStream::kStereo, stereo_index, log.stereo_stamps_, log.stereo_widths_, log.stereo_chunks_,
-                       log.stereo_stats_);
+  log.index_timestamps(LogStream::kStereo, stereo_index, log.stereo_, log.stereo_stats_);
   log.load_ins(folder / robotcar::kInsCsv);
   log.load_vo(folder / robotcar::kVoCsv);
   log.report_missing_streams(stereo_index);
@@ -636,8 +632,8 @@ std::optional<Timestamp> RobotcarLog::first_stamp() const {
     if (!t || s < *t) t = s;
   };
   if (!ins_.empty()) consider(ins_.front().stamp);
-  if (!ldmrs_stamps_.empty()) consider(ldmrs_stamps_.front());
-  if (!stereo_stamps_.empty()) consider(stereo_stamps_.front());
+  if (!ldmrs_.stamps.empty()) consider(ldmrs_.stamps.front());
+  if (!stereo_.stamps.empty()) consider(stereo_.stamps.front());
   return t;
 }
 
@@ -647,8 +643,8 @@ std::optional<Timestamp> RobotcarLog::last_stamp() const {
     if (!t || s > *t) t = s;
   };
   if (!ins_.empty()) consider(ins_.back().stamp);
-  if (!ldmrs_stamps_.empty()) consider(ldmrs_stamps_.back());
-  if (!stereo_stamps_.empty()) consider(stereo_stamps_.back());
+  if (!ldmrs_.stamps.empty()) consider(ldmrs_.stamps.back());
+  if (!stereo_.stamps.empty()) consider(stereo_.stamps.back());
   return t;
 }
 
@@ -683,7 +679,7 @@ void sample_path(std::string& path, std::string_view dir_prefix, Timestamp t, st
 
 fs::path RobotcarLog::ldmrs_file(std::size_t index) const {
   std::string p;
-  sample_path(p, (folder_ / robotcar::kLdmrsDir).string() + "/", ldmrs_stamps_.at(index), ldmrs_widths_.at(index),
+  sample_path(p, (folder_ / robotcar::kLdmrsDir).string() + "/", ldmrs_.stamps.at(index), ldmrs_.widths.at(index),
               ".bin");
   return p;
 }
@@ -691,7 +687,7 @@ fs::path RobotcarLog::ldmrs_file(std::size_t index) const {
 fs::path RobotcarLog::stereo_file(std::size_t index, bool right) const {
   std::string p;
   sample_path(p, (folder_ / (right ? robotcar::kStereoRightDir : robotcar::kStereoLeftDir)).string() + "/",
-              stereo_stamps_.at(index), stereo_widths_.at(index), ".png");
+              stereo_.stamps.at(index), stereo_.widths.at(index), ".png");
   return p;
 }
 
@@ -745,7 +741,7 @@ bool RobotcarLog::read_file(const std::string& file, std::string& why, bool& mis
 }
 
 ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::string* why_out) {
-  data_path(robotcar::kLdmrsDir, ldmrs_stamps_.at(index), ldmrs_widths_.at(index), ".bin");
+  data_path(robotcar::kLdmrsDir, ldmrs_.stamps.at(index), ldmrs_.widths.at(index), ".bin");
   const std::string& file = path_;
   std::string why;
   bool missing = false;
@@ -761,7 +757,7 @@ ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::strin
   if (status != ReadStatus::kOk) {
     if (status == ReadStatus::kMissing) {
       ++ldmrs_stats_.skipped_missing;
-      missing_sample(LogStream::kLdmrs, ldmrs_chunks_[index], why);
+      missing_sample(LogStream::kLdmrs, ldmrs_.chunks[index], why);
     } else {
       ++ldmrs_stats_.skipped_bad;
       note(LogStream::kLdmrs, "corrupt file", why);
@@ -776,7 +772,7 @@ ReadStatus RobotcarLog::read_ldmrs(std::size_t index, LaserScan& out, std::strin
     note_first(LogStream::kLdmrs, "empty scan (0 bytes, published)", file, /*counts_files=*/true,
                file + ": 0 bytes: published as an empty scan (further ones only counted)");
   }
-  const Timestamp t = ldmrs_stamps_[index];
+  const Timestamp t = ldmrs_.stamps[index];
   out.stamp = out.start = out.end = t;
   out.seq = index;
   out.scan_number = static_cast<std::uint32_t>(index);
@@ -989,9 +985,9 @@ ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::str
   std::string why;
   ReadStatus status = ReadStatus::kOk;
   if (!side_) side_ = std::unique_ptr<SideDecoder, void (*)(SideDecoder*)>(new SideDecoder, &destroy_side);
-  data_path(robotcar::kStereoRightDir, stereo_stamps_.at(index), stereo_widths_.at(index), ".png");
+  data_path(robotcar::kStereoRightDir, stereo_.stamps.at(index), stereo_.widths.at(index), ".png");
   side_->start(path_, out.right);
-  data_path(robotcar::kStereoLeftDir, stereo_stamps_.at(index), stereo_widths_.at(index), ".png");
+  data_path(robotcar::kStereoLeftDir, stereo_.stamps.at(index), stereo_.widths.at(index), ".png");
   bool missing = false;
   if (!read_file(path_, why, missing)) {
     status = missing ? ReadStatus::kMissing : ReadStatus::kBad;
@@ -1029,7 +1025,7 @@ ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::str
   if (status != ReadStatus::kOk) {
     if (status == ReadStatus::kMissing) {
       ++stereo_stats_.skipped_missing;
-      missing_sample(LogStream::kStereo, stereo_chunks_[index], why);
+      missing_sample(LogStream::kStereo, stereo_.chunks[index], why);
     } else {
       ++stereo_stats_.skipped_bad;
       note(LogStream::kStereo, bad_kind, why);
@@ -1037,7 +1033,7 @@ ReadStatus RobotcarLog::read_stereo(std::size_t index, StereoPair& out, std::str
     if (why_out != nullptr) *why_out = why;
     return status;
   }
-  out.stamp = stereo_stamps_[index];
+  out.stamp = stereo_.stamps[index];
   out.seq = index;
   out.format = options_.stereo_format;
   out.exposure_us = 0;

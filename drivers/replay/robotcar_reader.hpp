@@ -144,8 +144,8 @@ class RobotcarLog {
 
   [[nodiscard]] const std::filesystem::path& folder() const { return folder_; }
   [[nodiscard]] const Calibration& calibration() const { return calibration_; }
-  [[nodiscard]] const std::vector<Timestamp>& ldmrs_stamps() const { return ldmrs_stamps_; }
-  [[nodiscard]] const std::vector<Timestamp>& stereo_stamps() const { return stereo_stamps_; }
+  [[nodiscard]] const std::vector<Timestamp>& ldmrs_stamps() const { return ldmrs_.stamps; }
+  [[nodiscard]] const std::vector<Timestamp>& stereo_stamps() const { return stereo_.stamps; }
   [[nodiscard]] const std::vector<InsPose>& ins() const { return ins_; }
   [[nodiscard]] const std::vector<VoRow>& vo() const { return vo_; }
   /// The earliest stamp of any stream (INS, LD-MRS, stereo); none for an empty log.
@@ -196,8 +196,14 @@ class RobotcarLog {
   /// A listed sample without its file: reported once per download chunk.
   void missing_sample(LogStream s, std::uint32_t chunk, const std::string& why);
   void report_missing_streams(const std::filesystem::path& stereo_index);
-  void index_timestamps(LogStream stream, const std::filesystem::path& file, std::vector<Timestamp>& out,
-                        std::vector<std::uint8_t>& widths, std::vector<std::uint32_t>& chunks, StreamStats& stats);
+  /// A data stream's samples as its .timestamps file lists them, in time order, one entry per index.
+  struct SampleIndex {
+    std::vector<Timestamp> stamps;
+    // Digits of each stamp as the index wrote it when zero-padded (one release pads them), else 0.
+    std::vector<std::uint8_t> widths;
+    std::vector<std::uint32_t> chunks;  // download chunk per stamp (0: not given)
+  };
+  void index_timestamps(LogStream stream, const std::filesystem::path& file, SampleIndex& out, StreamStats& stats);
   void load_ins(const std::filesystem::path& file);
   void load_vo(const std::filesystem::path& file);
   /// path_ = <folder>/<dir>/<stamp in µs, zero-padded to `width` as listed><ext>, without allocating;
@@ -210,11 +216,7 @@ class RobotcarLog {
   std::filesystem::path folder_;
   Options options_;
   Calibration calibration_;
-  std::vector<Timestamp> ldmrs_stamps_;
-  std::vector<Timestamp> stereo_stamps_;
-  // Digits of each stamp as the index wrote it when zero-padded (one release pads them), else 0.
-  std::vector<std::uint8_t> ldmrs_widths_, stereo_widths_;
-  std::vector<std::uint32_t> ldmrs_chunks_, stereo_chunks_;  // download chunk per stamp (0: not given)
+  SampleIndex ldmrs_, stereo_;
   std::vector<InsPose> ins_;
   std::vector<VoRow> vo_;
   StreamStats ldmrs_stats_, stereo_stats_, ins_stats_, vo_stats_;
