@@ -1,5 +1,7 @@
 # evigrid configuration: robotcar. Every key is optional; an absent key keeps its default.
 # Unknown keys are errors (a misspelt key never silently keeps a default), and so is a key written twice.
+# On the command line, --set KEY=VALUE gives one key another value for a run (--set laser.lambda=0.8;
+# repeatable; OUT/run.yaml lists them).
 
 general:
   # Log level: trace, debug, info, warn, error or off. --log-level overrides it.
