@@ -39,6 +39,7 @@ struct EvalOptions {
   std::string out;
   std::string truth;
   std::string json;
+  std::string baseline;
   double tolerance_m = -1.0;
   double occupied_threshold = -1.0;
 };
@@ -53,6 +54,10 @@ void register_eval(CLI::App& app, Context& ctx) {
       ->required()
       ->check(CLI::ExistingDirectory);
   sub->add_option("--json", opts->json, "where to write the JSON (default OUT/eval.json)");
+  sub->add_option("--baseline", opts->baseline,
+                  "another run's output folder, scored with the same truth and parameters; its headline figures "
+                  "are printed beside OUT's with the change")
+      ->check(CLI::ExistingDirectory);
   sub->add_option("--tolerance", opts->tolerance_m, "match distance [m] (overrides eval.tolerance_m)")
       ->check(CLI::Range(0.0, 10.0));
   sub->add_option("--occupied-threshold", opts->occupied_threshold, "m(O) threshold (overrides eval.occupied_threshold)")
@@ -82,6 +87,11 @@ void register_eval(CLI::App& app, Context& ctx) {
       const eval::EvalResult r = eval::evaluate(opts->out, opts->truth, p, errors);
       spdlog::info("wrote {}", errors.string());
       std::cout << eval::to_table(r, p);
+      if (!opts->baseline.empty()) {
+        const eval::EvalResult base = eval::evaluate(opts->baseline, opts->truth, p);
+        std::cout << "\nagainst the baseline " << opts->baseline << " (the same truth and eval parameters):\n"
+                  << eval::compare_table(base, r, p);
+      }
       const std::filesystem::path json = opts->json.empty() ? std::filesystem::path(opts->out) / "eval.json"
                                                             : std::filesystem::path(opts->json);
       const std::string text = eval::to_json(r, p);

@@ -4,6 +4,7 @@
 #include <string>
 #include <tuple>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <unistd.h>
@@ -16,6 +17,8 @@ namespace evigrid::eval {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::MatchesRegex;
 
 class EvalFixture : public ::testing::Test {
  protected:
@@ -552,6 +555,49 @@ TEST_F(EvalFixture, SpecificityComparesTheFusedGridWithBothSingleSensorGridsInEv
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("metrics.csv:5"), std::string::npos) << e.what();
   }
+}
+
+TEST(EvalCompare, EachHeadlineFigureBesideTheBaselinesWithItsChange) {
+  EvalResult base;
+  base.fused.true_positive = 3;
+  base.fused.false_positive = 1;
+  base.fused.precision = 0.75;
+  base.fused.surface_cells = 10;
+  base.fused.recall = 0.5;
+  base.lifelong.dynamic_cells = 100;
+  base.lifelong.dynamic_fo = 13;
+  base.lifelong.da = 0.87;
+  EvalResult run = base;
+  run.fused.true_positive = 9;
+  run.fused.false_positive = 1;
+  run.fused.precision = 0.9;
+  run.fused.recall = 0.4;
+  run.lifelong.dynamic_fo = 5;
+  run.lifelong.da = 0.95;
+  run.lifelong.static_cells = 20;  // the baseline scored no SA cell
+  run.lifelong.sa = 0.5;
+  EvalParams p;
+  p.unhit_near_m = 15.0;
+  const std::string t = compare_table(base, run, p);
+  const auto line = [&t](const std::string& start) {
+    const std::size_t at = t.find("\n" + start);
+    return at == std::string::npos ? std::string("(no line '" + start + "')") : t.substr(at + 1, t.find('\n', at + 1) - at - 1);
+  };
+  EXPECT_THAT(line("fused precision"), MatchesRegex("fused precision +75\\.0% +90\\.0% +\\+15\\.0")) << t;
+  EXPECT_THAT(line("fused false positives"), MatchesRegex("fused false positives +1 +1 +\\+0")) << t;
+  EXPECT_THAT(line("fused recall "), MatchesRegex("fused recall +50\\.0% +40\\.0% +-10\\.0")) << t;
+  EXPECT_THAT(line("moving-object cells FO"), MatchesRegex("moving-object cells FO +13 +5 +-8")) << t;
+  EXPECT_THAT(line("DA"), MatchesRegex("DA +87\\.0% +95\\.0% +\\+8\\.0")) << t;
+  // Nothing to score on one side: no change to give.
+  EXPECT_THAT(line("SA (static"), MatchesRegex("SA \\(static cells held occupied, seen long enough\\) +- +50\\.0% +-")) << t;
+  EXPECT_THAT(line("fused recall, unhit obstacles within 15 m"), MatchesRegex(".* +- +- +-")) << t;
+  EXPECT_EQ(t.find("specificity"), std::string::npos) << "no metrics.csv on either side: no specificity line\n" << t;
+  base.specificity = {true, 10, 10, 0.1, 3};
+  run.specificity = {true, 10, 7, -0.1, 4};
+  const std::string with = compare_table(base, run, p);
+  EXPECT_THAT(with, HasSubstr("\nframes with fused specificity above both ")) << with;
+  EXPECT_THAT(with.substr(with.find("\nframes with fused")), MatchesRegex("\nframes with fused specificity above both +10/10 +7/10 *\n(.|\n)*"))
+      << with;
 }
 
 }  // namespace

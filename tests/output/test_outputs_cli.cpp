@@ -222,7 +222,7 @@ TEST_F(OutputsCli, EvalWithoutConfigTakesTheRunsConfig) {
   EXPECT_NE(file_bytes(given).find("\"tolerance_m\": 0.5"), std::string::npos) << file_bytes(given);
 }
 
-TEST_F(OutputsCli, SetArgumentsGoOverTheConfigAndEvalTakesThemFromTheRun) {
+TEST_F(OutputsCli, SetArgumentsGoOverTheConfigAndEvalTakesThemFromTheRunAndComparesWithABaseline) {
   // small.yaml says frame images every 10th frame and eval.tolerance_m 0.7; the run's --set says 3
   // and 0.9. The copy of the config stays verbatim, run.yaml lists the arguments, and eval without
   // --config applies them after the copy, and its own after those.
@@ -259,6 +259,26 @@ TEST_F(OutputsCli, SetArgumentsGoOverTheConfigAndEvalTakesThemFromTheRun) {
             0)
       << file_bytes(dir_ / "set_eval_later.log");
   EXPECT_NE(file_bytes(later).find("\"tolerance_m\": 0.3"), std::string::npos) << file_bytes(later);
+
+  // The 2 s run against the whole drive as its baseline: both scored with this run's parameters.
+  const fs::path compared = dir_ / "set_eval_baseline.log";
+  ASSERT_EQ(test::run_cli_all_output({"eval", out.string(), "--truth", (dir_ / "sim").string(), "--json",
+                                      (dir_ / "set_cmp.json").string(), "--baseline", (dir_ / "full").string()},
+                                     compared),
+            0)
+      << file_bytes(compared);
+  const std::string table = file_bytes(compared);
+  EXPECT_NE(table.find("against the baseline " + (dir_ / "full").string() + " (the same truth and eval parameters):"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("\nfused precision "), std::string::npos) << table;
+  EXPECT_NE(table.find("\nregion cells the fused map observed "), std::string::npos) << table;
+  EXPECT_NE(run_cli({"eval", out.string(), "--truth", (dir_ / "sim").string(), "--json", (dir_ / "set_cmp.json").string(),
+                     "--baseline", (dir_ / "sim").string()},
+                    dir_ / "set_eval_bad_baseline.log"),
+            0);
+  EXPECT_NE(file_bytes(dir_ / "set_eval_bad_baseline.log").find((dir_ / "sim").string() + ": no map here"), std::string::npos)
+      << file_bytes(dir_ / "set_eval_bad_baseline.log");
 
   // A key nobody reads stops the run before it writes anything, naming the argument.
   const fs::path bad = dir_ / "set_bad";

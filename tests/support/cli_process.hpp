@@ -27,7 +27,9 @@ inline pid_t spawn_cli(const std::vector<std::string>& args, const std::filesyst
       if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) _exit(125);
     }
     if (std::freopen(log.c_str(), "w", stderr) == nullptr) _exit(126);
-    if (quiet_stdout && std::freopen("/dev/null", "w", stdout) == nullptr) _exit(126);
+    if (quiet_stdout ? std::freopen("/dev/null", "w", stdout) == nullptr : ::dup2(STDERR_FILENO, STDOUT_FILENO) < 0) {
+      _exit(126);
+    }
     std::vector<char*> argv;
     argv.push_back(const_cast<char*>(EVIGRID_CLI));
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -48,6 +50,11 @@ inline int wait_exit(pid_t pid) {
 /// Runs `evigrid args...` to its end (stderr in `log`, stdout discarded); its exit code.
 inline int run_cli(const std::vector<std::string>& args, const std::filesystem::path& log) {
   return wait_exit(spawn_cli(args, log, true));
+}
+
+/// As run_cli, with stdout in `log` too (after stderr's lines as they come).
+inline int run_cli_all_output(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  return wait_exit(spawn_cli(args, log, false));
 }
 
 }  // namespace evigrid::test

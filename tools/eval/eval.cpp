@@ -7,6 +7,8 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include <fmt/format.h>
@@ -484,6 +486,46 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   l.aa = std::sqrt(l.sa * l.da);
   r.specificity = score_specificity(out / "metrics.csv");
   return r;
+}
+
+std::string compare_table(const EvalResult& baseline, const EvalResult& run, const EvalParams& params) {
+  std::string t = fmt::format("{:<50} {:>10} {:>10} {:>9}\n", "figure", "baseline", "this run", "change");
+  // A ratio in percent with its change in points; "-" where there was nothing to score.
+  const auto ratio_row = [&t](const std::string& name, double a, std::uint64_t a_den, double b, std::uint64_t b_den) {
+    const auto cell = [](double v, std::uint64_t den) { return den == 0 ? std::string("-") : fmt::format("{:.1f}%", 100 * v); };
+    const std::string change = a_den == 0 || b_den == 0 ? std::string("-") : fmt::format("{:+.1f}", 100 * (b - a));
+    t += fmt::format("{:<50} {:>10} {:>10} {:>9}\n", name, cell(a, a_den), cell(b, b_den), change);
+  };
+  const auto count_row = [&t](const std::string& name, std::uint64_t a, std::uint64_t b) {
+    t += fmt::format("{:<50} {:>10} {:>10} {:>+9}\n", name, a, b, static_cast<std::int64_t>(b) - static_cast<std::int64_t>(a));
+  };
+  for (const auto& [grid, a, b] : {std::tuple{"fused", &baseline.fused, &run.fused},
+                                   std::tuple{"laser", &baseline.laser, &run.laser},
+                                   std::tuple{"stereo", &baseline.stereo, &run.stereo}}) {
+    const std::string g = grid;
+    ratio_row(g + " precision", a->precision, a->true_positive + a->false_positive, b->precision,
+              b->true_positive + b->false_positive);
+    count_row(g + " false positives", a->false_positive, b->false_positive);
+    ratio_row(g + " recall", a->recall, a->surface_cells, b->recall, b->surface_cells);
+    ratio_row(g + " recall, obstacles no laser hit", a->unhit_recall, a->unhit_surface_cells, b->unhit_recall,
+              b->unhit_surface_cells);
+    ratio_row(fmt::format("{} recall, unhit obstacles within {:g} m", g, params.unhit_near_m), a->unhit_near_recall,
+              a->unhit_near_surface_cells, b->unhit_near_recall, b->unhit_near_surface_cells);
+  }
+  const LifelongScore& la = baseline.lifelong;
+  const LifelongScore& lb = run.lifelong;
+  ratio_row("SA (static cells held occupied, seen long enough)", la.sa, la.static_cells, lb.sa, lb.static_cells);
+  ratio_row("SA over every static cell seen long enough", la.sa_seen, la.static_seen_cells, lb.sa_seen,
+            lb.static_seen_cells);
+  count_row("moving-object cells FO", la.dynamic_fo, lb.dynamic_fo);
+  ratio_row("DA", la.da, la.dynamic_cells, lb.da, lb.dynamic_cells);
+  if (baseline.specificity.present && run.specificity.present) {
+    t += fmt::format("{:<50} {:>10} {:>10} {:>9}\n", "frames with fused specificity above both",
+                     fmt::format("{}/{}", baseline.specificity.fused_above_both, baseline.specificity.frames),
+                     fmt::format("{}/{}", run.specificity.fused_above_both, run.specificity.frames), "");
+  }
+  count_row("region cells the fused map observed", baseline.fused_observed_cells, run.fused_observed_cells);
+  return t;
 }
 
 SpecificityScore score_specificity(const std::filesystem::path& file) {

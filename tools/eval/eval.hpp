@@ -192,5 +192,9 @@ inline constexpr ErrorColour kErrorMissed{255, 0, 255};
 std::string to_json(const EvalResult& r, const EvalParams& params);
 /// A human-readable table (`params` for the near radius in its heading).
 std::string to_table(const EvalResult& r, const EvalParams& params);
+/// The headline figures of `run` beside those of `baseline` (scored with the same truth and
+/// parameters: evigrid eval --baseline), one line each with the change: percentages in points,
+/// counts in cells; "-" where a run had nothing to score.
+std::string compare_table(const EvalResult& baseline, const EvalResult& run, const EvalParams& params);
 
 }  // namespace evigrid::eval
