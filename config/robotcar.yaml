@@ -70,6 +70,10 @@ eval:
   # the object left (truth_seen_vacated_frames.png) are counted apart (dynamic_fo_unseen): no
   # sensor saw them empty long enough to release them (lifelong.release_s 0.3 s at 28.5 frames/s).
   min_seen_vacated_frames: 9
+  # The detection scores again by distance of a cell from the vehicle's path (ground_truth/
+  # vehicle.csv): distance_bands bands distance_band_m wide, the last open [m].
+  distance_band_m: 2.0
+  distance_bands: 10
 
 replay:
   # Folder holding extrinsics/*.txt and models/*.txt (+ *_distortion_lut.bin). Empty: the log folder

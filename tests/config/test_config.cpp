@@ -67,6 +67,24 @@ TEST(Config, AKeyThatIsNotANameIsAnErrorNamingTheLine) {
   EXPECT_NE(empty.find("test.yaml:1: a key under '(top level)' is not a name"), std::string::npos) << empty;
 }
 
+TEST(Config, EvalKeysAreRead) {
+  const Config c = test::read_yaml(
+      "eval: {occupied_threshold: 0.6, observed_threshold: 0.9, tolerance_m: 0.3, min_seen_frames: 10,\n"
+      "       min_seen_moving_s: 1.0, unhit_near_m: 15, min_seen_vacated_frames: 4, distance_band_m: 1.5,\n"
+      "       distance_bands: 6}\n");
+  EXPECT_DOUBLE_EQ(c.eval.occupied_threshold, 0.6);
+  EXPECT_DOUBLE_EQ(c.eval.observed_threshold, 0.9);
+  EXPECT_DOUBLE_EQ(c.eval.tolerance_m, 0.3);
+  EXPECT_EQ(c.eval.min_seen_frames, 10);
+  EXPECT_DOUBLE_EQ(c.eval.min_seen_moving_s, 1.0);
+  EXPECT_DOUBLE_EQ(c.eval.unhit_near_m, 15.0);
+  EXPECT_EQ(c.eval.min_seen_vacated_frames, 4);
+  EXPECT_DOUBLE_EQ(c.eval.distance_band_m, 1.5);
+  EXPECT_EQ(c.eval.distance_bands, 6);
+  EXPECT_NE(error_of("eval:\n  distance_bands: 0\n").find("eval.distance_bands"), std::string::npos);
+  EXPECT_NE(error_of("eval:\n  distance_band_m: 0\n").find("eval.distance_band_m"), std::string::npos);
+}
+
 TEST(Config, CameraFreeSpaceKeysAreRead) {
   ConfigNode ok = parse_yaml("stereo:\n  model:\n    free_space: true\n    free_margin_px: 0.3\n", "t.yaml");
   Config cfg = default_config();

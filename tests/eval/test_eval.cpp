@@ -238,6 +238,71 @@ TEST_F(EvalFixture, ScoresMatchHandCount) {
   EXPECT_NE(to_table(with_track, EvalParams{}).find("unhit<=20m"), std::string::npos);
 }
 
+TEST_F(EvalFixture, ScoresByDistanceFromTheVehiclesPathPutEachCellInItsBand) {
+  // ScoresMatchHandCount's map; the vehicle drives along truth row y 0 (easting 2000.1), so a
+  // cell's distance is 0.2 m × y. Bands 0.75 m wide, 4 of them: y 0..3, 4..7, 8..11, 12+ (no cell
+  // centre on a boundary).
+  for (int iy = 2; iy <= 7; ++iy) occupy(fused_, 15, iy);  // the wall: truth x 30..31, y 4..15
+  for (int iy = 2; iy <= 4; ++iy) occupy(fused_, 20, iy);  // the raised obstacle: y 4..9
+  occupy(fused_, 5, 8);  // a false positive: truth x 10..11, y 16..17
+  occupy(fused_, 6, 5);  // the moving object's trail: y 10..11
+  write_map();
+  EvalParams p;
+  p.distance_band_m = 0.75;
+  p.distance_bands = 4;
+  EXPECT_TRUE(evaluate(root_ / "out", root_ / "sim", p).fused.by_distance.empty()) << "no vehicle.csv, no bands";
+  EXPECT_NE(to_json(evaluate(root_ / "out", root_ / "sim", p), p).find("\"by_distance\": null"), std::string::npos);
+  std::ofstream(root_ / "sim" / "ground_truth" / "vehicle.csv")
+      << "t_us,northing_m,easting_m,down_m,roll_rad,pitch_rad,yaw_rad,speed_mps\n0,1000.1,2000.1,0,0,0,0,0\n"
+         "1000000,1005.0,2000.1,0,0,0,0,5\n2000000,1009.9,2000.1,0,0,0,0,5\n";
+  const EvalResult r = evaluate(root_ / "out", root_ / "sim", p);
+  ASSERT_EQ(r.fused.by_distance.size(), 4U);
+  struct Want {
+    double from, to;
+    std::uint64_t surface, recalled, tp, fp, trail;
+  };
+  const Want want[] = {{0.0, 0.75, 0, 0, 0, 0, 0},
+                       {0.75, 1.5, 12, 12, 16, 0, 0},  // wall y 4..7 (surface 5..7), obstacle y 4..7
+                       {1.5, 2.25, 12, 12, 12, 0, 4},  // wall and obstacle y 8..11 (obstacle to 9), the trail
+                       {2.25, -1.0, 6, 6, 8, 4, 0}};   // wall y 12..15 (surface to 14), the false positive
+  for (std::size_t b = 0; b < 4; ++b) {
+    const DistanceBand& got = r.fused.by_distance[b];
+    EXPECT_DOUBLE_EQ(got.from_m, want[b].from) << b;
+    EXPECT_DOUBLE_EQ(got.to_m, want[b].to) << b;
+    EXPECT_EQ(got.surface_cells, want[b].surface) << b;
+    EXPECT_EQ(got.recalled, want[b].recalled) << b;
+    EXPECT_EQ(got.true_positive, want[b].tp) << b;
+    EXPECT_EQ(got.false_positive, want[b].fp) << b;
+    EXPECT_EQ(got.trail, want[b].trail) << b;
+  }
+  // The bands add up to the whole.
+  std::uint64_t tp = 0, fp = 0, surface = 0;
+  for (const DistanceBand& b : r.fused.by_distance) {
+    tp += b.true_positive;
+    fp += b.false_positive;
+    surface += b.surface_cells;
+  }
+  EXPECT_EQ(tp, r.fused.true_positive);
+  EXPECT_EQ(fp, r.fused.false_positive);
+  EXPECT_EQ(surface, r.fused.surface_cells);
+  EXPECT_EQ(r.laser.by_distance.size(), 4U);
+  const std::string json = to_json(r, p);
+  EXPECT_NE(json.find("\"by_distance\": [{\"from_m\": 0, \"to_m\": 0.75, \"surface_cells\": 0, "), std::string::npos) << json;
+  EXPECT_NE(json.find("{\"from_m\": 2.25, \"to_m\": null, \"surface_cells\": 6, \"recalled\": 6, \"true_positive\": 8, "
+                      "\"false_positive\": 4, \"trail\": 0}]"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"distance_band_m\": 0.75, \"distance_bands\": 4"), std::string::npos) << json;
+  const std::string table = to_table(r, p);
+  EXPECT_THAT(table, HasSubstr("fused grid by distance from the vehicle's path [m]:\n"
+                               "  band               0-0.75 0.75-1.5 1.5-2.25    2.25+\n"
+                               "  precision               -   100.0%   100.0%    66.7%\n"
+                               "  false positives         0        0        0        4\n"
+                               "  recall                  -   100.0%   100.0%   100.0%\n"
+                               "  surface cells           0       12       12        6\n"))
+      << table;
+}
+
 TEST_F(EvalFixture, UnhitCellsBesideWhatTheLaserHitAreNotScoredAsUnhit) {
   // Two more obstacles no laser point hit: id 4 (truth x 32..35, y 5..6) against the wall the laser
   // hit (x 30..31), id 5 (x 14..15, y 8..9) against the pedestrian's footprint (x 10..13, the laser

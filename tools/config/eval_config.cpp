@@ -11,6 +11,8 @@ void read_eval(ConfigNode node, eval::EvalParams& p) {
   node.get("min_seen_moving_s", p.min_seen_moving_s, 0.0, 65.0);
   node.get("unhit_near_m", p.unhit_near_m, 0.0, 1000.0);
   node.get("min_seen_vacated_frames", p.min_seen_vacated_frames, 0, 65535);
+  node.get("distance_band_m", p.distance_band_m, 0.1, 1000.0);
+  node.get("distance_bands", p.distance_bands, 1, 100);
   node.finish();
 }
 

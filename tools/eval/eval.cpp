@@ -196,9 +196,29 @@ struct TruthLayers {
   cv::Mat unhit_surface;
   cv::Mat dist_static;   // to label 2
   cv::Mat dist_dynamic;  // to label 3
+  cv::Mat dist_path_m;   // CV_32F, metres from the vehicle's path (empty without vehicle.csv)
   std::map<int, ObstacleInfo> obstacles;
   std::vector<std::pair<double, double>> vehicle;  // northing, easting
 };
+
+/// Metres from each truth cell's centre to the polyline through the vehicle's positions (to the
+/// nearest cell it crosses); empty for an empty track.
+cv::Mat distance_to_path(const RasterGeometry& g, const std::vector<std::pair<double, double>>& track, cv::Size size) {
+  if (track.empty()) return {};
+  cv::Mat path = cv::Mat::zeros(size, CV_8U);
+  const auto pixel = [&g](const std::pair<double, double>& p) {  // column ix along northing, row iy along easting
+    return cv::Point(static_cast<int>(std::floor((p.first - g.origin_northing_m) / g.resolution_m)),
+                     static_cast<int>(std::floor((p.second - g.origin_easting_m) / g.resolution_m)));
+  };
+  cv::Point previous = pixel(track.front());
+  for (const auto& p : track) {
+    const cv::Point here = pixel(p);
+    cv::line(path, previous, here, cv::Scalar(1), 1, cv::LINE_8);  // clipped to the raster
+    previous = here;
+  }
+  if (cv::countNonZero(path) == 0) return {};  // the whole track outside the raster
+  return distance_to(path) * g.resolution_m;
+}
 
 TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) {
   TruthLayers t;
@@ -237,6 +257,7 @@ TruthLayers load_truth(const std::filesystem::path& dir, bool read_seen_moving) 
   }
   t.dist_static = distance_to(t.labels == kTruthStatic);
   t.dist_dynamic = distance_to(t.labels == kTruthDynamic);
+  t.dist_path_m = distance_to_path(t.geometry, t.vehicle, t.labels.size());
   return t;
 }
 
@@ -266,6 +287,20 @@ DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses,
   const cv::Mat dist_pred = distance_to(predicted);
   const double tol = p.tolerance_m / t.geometry.resolution_m;  // in truth cells
   DetectionScore s;
+  if (!t.dist_path_m.empty()) {
+    for (int b = 0; b < p.distance_bands; ++b) {
+      DistanceBand band;
+      band.from_m = b * p.distance_band_m;
+      band.to_m = b + 1 < p.distance_bands ? (b + 1) * p.distance_band_m : -1.0;
+      s.by_distance.push_back(band);
+    }
+  }
+  // The band of a cell (by_distance non-empty).
+  const auto band_of = [&](int r, int c) -> DistanceBand& {
+    const double d = t.dist_path_m.at<float>(r, c);
+    const auto b = static_cast<std::size_t>(std::min<double>(std::floor(d / p.distance_band_m), p.distance_bands - 1));
+    return s.by_distance[b];
+  };
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       if (!region.at<std::uint8_t>(r, c)) continue;
@@ -277,6 +312,11 @@ DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses,
         if (picture != nullptr && !hit) paint(*picture, r, c, kErrorMissed);
         ++s.surface_cells;
         s.recalled += hit ? 1 : 0;
+        if (!s.by_distance.empty()) {
+          DistanceBand& band = band_of(r, c);
+          ++band.surface_cells;
+          band.recalled += hit ? 1 : 0;
+        }
         if (t.unhit_surface.at<std::uint8_t>(r, c)) {
           ++s.unhit_surface_cells;
           s.unhit_recalled += hit ? 1 : 0;
@@ -290,13 +330,17 @@ DetectionScore score_layer(const TruthLayers& t, const output::NpyArray& masses,
       if (predicted.at<std::uint8_t>(r, c)) {
         ++s.predicted;
         ErrorColour k = kErrorTruePositive;
+        DistanceBand* band = s.by_distance.empty() ? nullptr : &band_of(r, c);
         if (t.dist_static.at<float>(r, c) <= tol) {
           ++s.true_positive;
+          if (band != nullptr) ++band->true_positive;
         } else if (t.dist_dynamic.at<float>(r, c) <= tol) {
           ++s.trail;
+          if (band != nullptr) ++band->trail;
           k = kErrorTrail;
         } else {
           ++s.false_positive;
+          if (band != nullptr) ++band->false_positive;
           k = kErrorFalsePositive;
         }
         if (picture != nullptr) paint(*picture, r, c, k);
@@ -568,16 +612,29 @@ std::string ratio_json(double value, std::uint64_t denominator) {
   return denominator == 0 ? std::string("null") : fmt::format("{:.6f}", value);
 }
 
+std::string bands_json(const std::vector<DistanceBand>& bands) {
+  if (bands.empty()) return "null";
+  std::string out = "[";
+  for (const DistanceBand& b : bands) {
+    out += fmt::format("{}{{\"from_m\": {}, \"to_m\": {}, \"surface_cells\": {}, \"recalled\": {}, \"true_positive\": {}, "
+                       "\"false_positive\": {}, \"trail\": {}}}",
+                       out.size() > 1 ? ", " : "", b.from_m, b.to_m < 0.0 ? std::string("null") : fmt::format("{}", b.to_m),
+                       b.surface_cells, b.recalled, b.true_positive, b.false_positive, b.trail);
+  }
+  return out + "]";
+}
+
 std::string detection_json(const DetectionScore& s) {
   return fmt::format(
       "{{\"recall\": {}, \"precision\": {}, \"unhit_recall\": {}, \"surface_cells\": {}, \"recalled\": {}, "
       "\"predicted\": {}, \"true_positive\": {}, \"false_positive\": {}, \"trail\": {}, \"unhit_surface_cells\": {}, "
       "\"unhit_recalled\": {}, \"unhit_near_recall\": {}, \"unhit_near_surface_cells\": {}, "
-      "\"unhit_near_recalled\": {}}}",
+      "\"unhit_near_recalled\": {}, \"by_distance\": {}}}",
       ratio_json(s.recall, s.surface_cells), ratio_json(s.precision, s.true_positive + s.false_positive),
       ratio_json(s.unhit_recall, s.unhit_surface_cells), s.surface_cells, s.recalled, s.predicted, s.true_positive,
       s.false_positive, s.trail, s.unhit_surface_cells, s.unhit_recalled,
-      ratio_json(s.unhit_near_recall, s.unhit_near_surface_cells), s.unhit_near_surface_cells, s.unhit_near_recalled);
+      ratio_json(s.unhit_near_recall, s.unhit_near_surface_cells), s.unhit_near_surface_cells, s.unhit_near_recalled,
+      bands_json(s.by_distance));
 }
 }  // namespace
 
@@ -602,7 +659,8 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
   const LifelongScore& l = r.lifelong;
   return fmt::format(
       "{{\n  \"params\": {{\"occupied_threshold\": {}, \"observed_threshold\": {}, \"tolerance_m\": {}, "
-      "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}, \"unhit_near_m\": {}, \"min_seen_vacated_frames\": {}}},\n"
+      "\"min_seen_frames\": {}, \"min_seen_moving_s\": {}, \"unhit_near_m\": {}, \"min_seen_vacated_frames\": {}, "
+      "\"distance_band_m\": {}, \"distance_bands\": {}}},\n"
       "  \"truth_resolution_m\": {}, \"map_resolution_m\": {}, \"region_cells\": {}, \"fused_observed_cells\": {}, "
       "\"unhit_near_hit\": {},\n"
       "  \"laser\": {},\n  \"stereo\": {},\n  \"fused\": {},\n"
@@ -614,7 +672,7 @@ std::string to_json(const EvalResult& r, const EvalParams& p) {
       "  \"unhit_obstacles\": [{}],\n"
       "  \"specificity\": {}\n}}\n",
       p.occupied_threshold, p.observed_threshold, p.tolerance_m, p.min_seen_frames, p.min_seen_moving_s, p.unhit_near_m,
-      p.min_seen_vacated_frames, r.truth_resolution_m,
+      p.min_seen_vacated_frames, p.distance_band_m, p.distance_bands, r.truth_resolution_m,
       r.map_resolution_m, r.region_cells, r.fused_observed_cells, r.unhit_near_hit, detection_json(r.laser), detection_json(r.stereo), detection_json(r.fused),
       ratio_json(l.sa, l.static_cells), ratio_json(l.da, l.dynamic_cells),
       ratio_json(l.aa, std::min(l.static_cells, l.dynamic_cells)), l.static_cells, l.static_fo, l.static_cells_short,
@@ -657,6 +715,23 @@ std::string to_table(const EvalResult& r, const EvalParams& params) {
     }
     if (o.near_hit_cells > 0) t += fmt::format("; {} more cells beside what the laser hit, not scored", o.near_hit_cells);
     t += '\n';
+  }
+  if (!r.fused.by_distance.empty()) {
+    t += "fused grid by distance from the vehicle's path [m]:\n";
+    std::string head = fmt::format("  {:<16}", "band");
+    std::string prec = fmt::format("  {:<16}", "precision");
+    std::string fp = fmt::format("  {:<16}", "false positives");
+    std::string rec = fmt::format("  {:<16}", "recall");
+    std::string surf = fmt::format("  {:<16}", "surface cells");
+    for (const DistanceBand& b : r.fused.by_distance) {
+      head += fmt::format(" {:>8}", b.to_m < 0.0 ? fmt::format("{:g}+", b.from_m) : fmt::format("{:g}-{:g}", b.from_m, b.to_m));
+      prec += fmt::format(" {:>8}", percent(ratio(b.true_positive, b.true_positive + b.false_positive),
+                                            b.true_positive + b.false_positive));
+      fp += fmt::format(" {:>8}", b.false_positive);
+      rec += fmt::format(" {:>8}", percent(ratio(b.recalled, b.surface_cells), b.surface_cells));
+      surf += fmt::format(" {:>8}", b.surface_cells);
+    }
+    t += head + "\n" + prec + "\n" + fp + "\n" + rec + "\n" + surf + "\n";
   }
   const LifelongScore& l = r.lifelong;
   t += fmt::format("life-long: SA {} ({} of {} static cells seen long enough FO)  DA {} ({} of {} moving-object cells FO)  AA {}\n",

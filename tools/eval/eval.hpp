@@ -68,6 +68,21 @@ struct EvalParams {
   double min_seen_moving_s = 1.5;    // ... and in view at least this many speed-scaled seconds
   double unhit_near_m = 20.0;        // the near unhit recall: obstacles the vehicle came within this of
   int min_seen_vacated_frames = 9;   // a moving-object cell seen empty in fewer frames: dynamic_fo_unseen
+  double distance_band_m = 2.0;      // by_distance: bands this wide of distance from the vehicle's path
+  int distance_bands = 10;           // ... this many, the last open (at least distance_band_m × (N − 1))
+};
+
+/// The detection scores of the cells whose centre lies in [from_m, to_m) of the vehicle's path
+/// (vehicle.csv, the polyline through its rows): where a grid is right and wrong, near the path
+/// or far to the side. to_m < 0: the last band, open.
+struct DistanceBand {
+  double from_m = 0.0;
+  double to_m = 0.0;
+  std::uint64_t surface_cells = 0;
+  std::uint64_t recalled = 0;
+  std::uint64_t true_positive = 0;
+  std::uint64_t false_positive = 0;
+  std::uint64_t trail = 0;
 };
 
 struct DetectionScore {
@@ -87,6 +102,9 @@ struct DetectionScore {
   std::uint64_t unhit_near_surface_cells = 0;
   std::uint64_t unhit_near_recalled = 0;
   double unhit_near_recall = 0.0;
+  /// The counts above (surface, recalled, true and false positives, trail) by distance from the
+  /// vehicle's path, EvalParams::distance_bands bands; empty without vehicle.csv.
+  std::vector<DistanceBand> by_distance;
 };
 
 struct LifelongScore {
