@@ -280,6 +280,20 @@ TEST_F(OutputsCli, SetArgumentsGoOverTheConfigAndEvalTakesThemFromTheRunAndCompa
   EXPECT_NE(file_bytes(dir_ / "set_eval_bad_baseline.log").find((dir_ / "sim").string() + ": no map here"), std::string::npos)
       << file_bytes(dir_ / "set_eval_bad_baseline.log");
 
+  // A run.yaml whose config_set is not a list of arguments is refused naming the file.
+  {
+    std::string manifest_text = file_bytes(out / "run.yaml");
+    const std::size_t at = manifest_text.find("config_set:");
+    ASSERT_NE(at, std::string::npos);
+    std::ofstream(out / "run.yaml") << manifest_text.substr(0, at) << "config_set: {a: 1}\n";
+    EXPECT_NE(run_cli({"eval", out.string(), "--truth", (dir_ / "sim").string(), "--json", (dir_ / "set_cmp.json").string()},
+                      dir_ / "set_eval_bad_manifest.log"),
+              0);
+    EXPECT_NE(file_bytes(dir_ / "set_eval_bad_manifest.log").find((out / "run.yaml").string() + ": config_set is not a list"),
+              std::string::npos)
+        << file_bytes(dir_ / "set_eval_bad_manifest.log");
+  }
+
   // A key nobody reads stops the run before it writes anything, naming the argument.
   const fs::path bad = dir_ / "set_bad";
   EXPECT_NE(run_cli({"replay", (dir_ / "sim").string(), "--out", bad.string(), "--config", (dir_ / "small.yaml").string(),
