@@ -150,20 +150,21 @@ TEST(StereoConfig, ARelativeCalibrationIsOfTheConfigsFolderAndOneGivenBySetOfThe
   Config cfg = default_config();
   read_config(root, cfg);
   EXPECT_EQ(cfg.stereo.image.calibration_path, good.string());
-  // A --set value: as any path on the command line, of the working folder.
-  const std::string here = "evigrid_stereo_config_cwd_" + std::to_string(::getpid()) + ".yaml";
-  std::filesystem::copy_file(good, here, std::filesystem::copy_options::overwrite_existing);
+  // A --set value: as any path on the command line, of the working folder (the same file, named
+  // relative to it: nothing is written there).
+  const std::string here = std::filesystem::relative(good, std::filesystem::current_path()).string();
+  ASSERT_TRUE(std::filesystem::path(here).is_relative()) << here;
   ConfigNode set = parse_yaml(calib_yaml("maps", "beside.yaml"), in_folder,
                               {parse_override("stereo.image.calibration=" + here)});
   Config from_set = default_config();
   read_config(set, from_set);
   EXPECT_EQ(from_set.stereo.image.calibration_path, here);
-  std::filesystem::remove(here);
-  // And an error in it names the argument.
+  // And an error in it (a file that is not there) names the argument.
+  const std::string absent = here + ".absent";
   const std::string e = [&] {
     try {
       ConfigNode missing = parse_yaml(calib_yaml("maps", "beside.yaml"), in_folder,
-                                      {parse_override("stereo.image.calibration=" + here)});
+                                      {parse_override("stereo.image.calibration=" + absent)});
       Config c = default_config();
       read_config(missing, c);
     } catch (const ConfigError& err) {
@@ -171,8 +172,8 @@ TEST(StereoConfig, ARelativeCalibrationIsOfTheConfigsFolderAndOneGivenBySetOfThe
     }
     return std::string();
   }();
-  EXPECT_NE(e.find("--set stereo.image.calibration=" + here + ":"), std::string::npos) << e;
-  EXPECT_NE(e.find(here + ": cannot open"), std::string::npos) << e;
+  EXPECT_NE(e.find("--set stereo.image.calibration=" + absent + ":"), std::string::npos) << e;
+  EXPECT_NE(e.find(absent + ": cannot open"), std::string::npos) << e;
 }
 
 }  // namespace
