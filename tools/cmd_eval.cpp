@@ -69,16 +69,13 @@ void register_eval(CLI::App& app, Context& ctx) {
       // as the config it was made with says; eval's own --set arguments come after the run's.
       config::Config cfg = given;
       const std::filesystem::path run_config = std::filesystem::path(opts->out) / "config.yaml";
-      if (ctx.common.config_path.empty()) {
-        std::vector<config::Override> set = run_overrides(std::filesystem::path(opts->out) / "run.yaml");
-        const bool from_run = !set.empty() || std::filesystem::exists(run_config);
+      std::vector<config::Override> set;
+      if (ctx.common.config_path.empty()) set = run_overrides(std::filesystem::path(opts->out) / "run.yaml");
+      const bool has_copy = ctx.common.config_path.empty() && std::filesystem::exists(run_config);
+      if (has_copy || !set.empty()) {
         for (config::Override& o : parsed_overrides(ctx.common)) set.push_back(std::move(o));
-        if (std::filesystem::exists(run_config)) {
-          cfg = config::load_config(run_config.string(), set);
-        } else if (from_run) {
-          cfg = config::defaults_with(set);
-        }
-        if (from_run) spdlog::info("eval: parameters from {} (the run's config; --config overrides)", cfg.source);
+        cfg = has_copy ? config::load_config(run_config, set) : config::defaults_with(set);
+        spdlog::info("eval: parameters from {} (the run's config; --config overrides)", cfg.source);
       }
       eval::EvalParams p = cfg.eval;
       if (opts->tolerance_m >= 0) p.tolerance_m = opts->tolerance_m;

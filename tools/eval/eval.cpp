@@ -401,9 +401,9 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   // well, so it cannot tell whether a sensor saw the unhit obstacle (the gate arm's cells beside the
   // post the laser hit, and over the lane where the laser hit the oncoming car passing under it).
   // As the moving-object cells within tolerance of static structure are left out of DA.
+  const double tol = p.tolerance_m / t.geometry.resolution_m;  // in truth cells, for the blocks below
   std::map<int, std::uint64_t> near_hit_of;
   {
-    const double tol = p.tolerance_m / t.geometry.resolution_m;  // in truth cells
     cv::Mat laser_hit = cv::Mat::zeros(rows, cols, CV_8U);  // cells of obstacles the laser hit (or unlisted)
     for (int y = 0; y < rows; ++y) {
       for (int x = 0; x < cols; ++x) {
@@ -484,7 +484,6 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   }
 
   LifelongScore& l = r.lifelong;
-  const double tol = p.tolerance_m / t.geometry.resolution_m;  // in truth cells
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
       if (!region.at<std::uint8_t>(y, x)) continue;
