@@ -348,27 +348,55 @@ TEST(OutputFailures, ADiskThatFillsUpIsCountedAndSaidNamingTheFilesAndLeavesNoBr
   EXPECT_FALSE(cv::imread((d->out / "map_lifelong.png").string(), cv::IMREAD_COLOR).empty());
 }
 
-TEST(OutputFailures, ATrajectoryTheDiskCannotHoldIsCountedNotThrown) {
+TEST(OutputFailures, ATrajectoryTheDiskCannotHoldIsCountedNotThrownAndStopsWhereItFailed) {
   // The trajectory writer is the first sink: a throw from it kept the later ones (the map save)
-  // from finishing cleanly. Now a failed row is counted, named, and said at the run's end.
+  // from finishing cleanly. Now a failed row is counted, named with its line, and said at the run's
+  // end; and nothing is written after it, even when there is room again (a file with rows missing
+  // in its middle would pass for whole).
   const fs::path dir = fresh_dir("trajectory_full");
   pipeline::FrameUnit unit(local_grid_geometry(LocalGridParams{}));
   unit.origin = LocalOrigin{5'735'000.0, 620'000.0};
   unit.has_laser = true;
+  auto stamp = [&](int k) { unit.laser_stamp = Timestamp{Micros{1'600'000'000'000'000LL + 80'000LL * k}}; };
   std::unique_ptr<TrajectoryWriter> w;
   {
     const test::FileSizeLimit limit(4096);  // about 60 rows
     ASSERT_TRUE(limit.ok());
     w = std::make_unique<TrajectoryWriter>(dir / "trajectory.csv");
     for (int k = 0; k < 400; ++k) {
-      unit.laser_stamp = Timestamp{Micros{1'600'000'000'000'000LL + 80'000LL * k}};
+      stamp(k);
       w->on_frame(unit);
     }
-    EXPECT_NO_THROW(w->on_finish());
   }
+  for (int k = 400; k < 500; ++k) {  // room again
+    stamp(k);
+    w->on_frame(unit);
+  }
+  EXPECT_NO_THROW(w->on_finish());
   EXPECT_EQ(w->failures().count(), 1U);
-  EXPECT_NE(w->failures().first().find("trajectory.csv: write failed: File too large"), std::string::npos)
-      << w->failures().first();
+  const std::string& said = w->failures().first();
+  EXPECT_NE(said.find("trajectory.csv: write failed: File too large"), std::string::npos) << said;
+  // What is there: the limit's bytes, every row whole but perhaps the last, in time order from the
+  // first; the failure names the line after the last whole one.
+  EXPECT_EQ(fs::file_size(dir / "trajectory.csv"), 4096U);
+  std::ifstream in(dir / "trajectory.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("t_us,", 0), 0U);
+  std::size_t whole = 1;
+  long long last_us = 0;
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) lines.push_back(line);
+  ASSERT_GT(lines.size(), 10U);
+  for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
+    const long long us = std::stoll(lines[i].substr(0, lines[i].find(',')));
+    EXPECT_EQ(us, 1'600'000'000'000'000LL + 80'000LL * static_cast<long long>(i)) << "row " << i;
+    last_us = us;
+    ++whole;
+  }
+  EXPECT_GT(last_us, 0);
+  EXPECT_NE(said.find("incomplete from line " + std::to_string(whole + 1) + ";"), std::string::npos)
+      << said << " (" << whole << " whole lines)";
   // With room, the same rows go through.
   TrajectoryWriter ok(dir / "trajectory_ok.csv");
   for (int k = 0; k < 400; ++k) ok.on_frame(unit);

@@ -131,25 +131,28 @@ void write_map(const std::filesystem::path& map_dir, const GlobalMap& map, const
   write_file_atomic(map_dir / "lifelong.png", {reinterpret_cast<const char*>(png.data()), png.size()});
 }
 
-TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& file) : stream_(file.string()) {
+namespace {
+/// The file, its folder made.
+std::string trajectory_file(const std::filesystem::path& file) {
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
-  f_ = std::fopen(file.c_str(), "w");
-  if (f_ == nullptr) throw std::runtime_error(file.string() + ": cannot open for writing: " + std::strerror(errno));
-  std::fputs("t_us,stream,northing,easting,down,roll,pitch,yaw\n", f_);
+  return file.string();
+}
+}  // namespace
+
+TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& file) : stream_(trajectory_file(file)) {
+  stream_.write("t_us,stream,northing,easting,down,roll,pitch,yaw\n", failures_);
 }
 
-TrajectoryWriter::~TrajectoryWriter() {
-  if (f_ != nullptr) std::fclose(f_);
-}
+TrajectoryWriter::~TrajectoryWriter() = default;
 
 namespace {
-void write_row(std::FILE* f, Timestamp t, const char* stream, const Pose3& p, const LocalOrigin& o) {
+void write_row(std::string& line, Timestamp t, const char* stream, const Pose3& p, const LocalOrigin& o) {
   const Eigen::Matrix3d R = p.linear();
   // R = Rz(yaw)·Ry(pitch)·Rx(roll)
   const double yaw = std::atan2(R(1, 0), R(0, 0));
   const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
   const double roll = std::atan2(R(2, 1), R(2, 2));
-  std::fprintf(f, "%lld,%s,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f\n", static_cast<long long>(to_micros(t)), stream,
+  append_printf(line, "%lld,%s,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f\n", static_cast<long long>(to_micros(t)), stream,
                o.northing_m + p.translation().x(), o.easting_m + p.translation().y(), p.translation().z(), roll, pitch,
                yaw);
 }
@@ -159,14 +162,15 @@ void TrajectoryWriter::on_frame(const pipeline::FrameUnit& u) {
   const LocalOrigin o = u.origin.value_or(LocalOrigin{});
   // Frames in time order within the unit (both are in the map at the unit's place in the sequence).
   const bool laser_first = u.has_laser && (!u.has_stereo || u.laser_stamp <= u.stereo_stamp);
-  if (laser_first) write_row(f_, u.laser_stamp, "laser", u.laser_pose, o);
-  if (u.has_stereo) write_row(f_, u.stereo_stamp, "stereo", u.stereo_pose, o);
-  if (u.has_laser && !laser_first) write_row(f_, u.laser_stamp, "laser", u.laser_pose, o);
+  line_.clear();
+  if (laser_first) write_row(line_, u.laser_stamp, "laser", u.laser_pose, o);
+  if (u.has_stereo) write_row(line_, u.stereo_stamp, "stereo", u.stereo_pose, o);
+  if (u.has_laser && !laser_first) write_row(line_, u.laser_stamp, "laser", u.laser_pose, o);
   // A sink does not throw (the other sinks, the map save among them, must still finish): a failed
   // write is counted and the run fails at its end (MappingSession::finish).
-  stream_.check(f_, failures_);
+  stream_.write(line_, failures_);
 }
 
-void TrajectoryWriter::on_finish() { stream_.check(f_, failures_, /*flush=*/true); }
+void TrajectoryWriter::on_finish() { stream_.close(failures_); }
 
 }  // namespace evigrid::output

@@ -55,9 +55,9 @@ class TrajectoryWriter final : public pipeline::FrameSink {
   [[nodiscard]] const WriteFailures& failures() const { return failures_; }
 
  private:
-  std::FILE* f_ = nullptr;
-  StreamWriteCheck stream_;
   WriteFailures failures_;
+  LineFile stream_;   // its rows
+  std::string line_;  // the unit's rows being written (capacity kept: no allocation per frame)
 };
 
 }  // namespace evigrid::output

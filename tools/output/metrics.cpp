@@ -39,22 +39,26 @@ GridQuality QualitySums::mean() const {
   return q;
 }
 
+namespace {
+/// OUT/metrics.csv, its folder made.
+std::string metrics_file(const std::filesystem::path& out_dir) {
+  std::filesystem::create_directories(out_dir);
+  return (out_dir / "metrics.csv").string();
+}
+}  // namespace
+
 MetricsSink::MetricsSink(const pipeline::CoreMapStage& map, const std::filesystem::path& out_dir)
-    : map_(map), out_dir_(out_dir), csv_((out_dir / "metrics.csv").string()) {
-  std::filesystem::create_directories(out_dir_);
-  f_ = std::fopen(csv_.file().c_str(), "w");
-  if (f_ == nullptr) throw std::runtime_error("cannot write " + csv_.file());
-  std::fputs("frame,seq,t_us", f_);
+    : map_(map), out_dir_(out_dir), csv_(metrics_file(out_dir)) {
+  line_ = "frame,seq,t_us";
   for (const char* g : {"laser", "stereo", "fused"}) {
-    std::fprintf(f_, ",%s_entropy,%s_specificity,%s_obs_entropy,%s_obs_specificity,%s_observed_cells", g, g, g, g, g);
+    append_printf(line_, ",%s_entropy,%s_specificity,%s_obs_entropy,%s_obs_specificity,%s_observed_cells", g, g, g, g, g);
   }
-  std::fputs(",cells,fusion_conflict_mean,arrived_sum,left_sum,changed_cells,U,CF,CU,CO,FO\n", f_);
+  line_ += ",cells,fusion_conflict_mean,arrived_sum,left_sum,changed_cells,U,CF,CU,CO,FO\n";
+  csv_.write(line_, failures_);
   rows_.reserve(kMaxPlotRows);
 }
 
-MetricsSink::~MetricsSink() {
-  if (f_ != nullptr) std::fclose(f_);
-}
+MetricsSink::~MetricsSink() = default;
 
 void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
   const GlobalMap& map = map_.map();
@@ -125,7 +129,8 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
   });
 
   Row row;
-  std::fprintf(f_, "%llu,%llu,%lld", static_cast<unsigned long long>(frames_), static_cast<unsigned long long>(unit.seq),
+  line_.clear();
+  append_printf(line_, "%llu,%llu,%lld", static_cast<unsigned long long>(frames_), static_cast<unsigned long long>(unit.seq),
                static_cast<long long>(unit.reference_stamp.time_since_epoch().count()));
   for (std::size_t l = 0; l < 3; ++l) {
     const GridQuality q = sums[l].mean();
@@ -133,14 +138,14 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     row.q[l] = {q.mean_entropy, q.mean_specificity, q.observed_cells > 0 ? q.observed_mean_entropy : nan,
                 q.observed_cells > 0 ? q.observed_mean_specificity : nan};
-    std::fprintf(f_, ",%.6f,%.6f,%.6f,%.6f,%zu", q.mean_entropy, q.mean_specificity, q.observed_mean_entropy,
+    append_printf(line_, ",%.6f,%.6f,%.6f,%.6f,%zu", q.mean_entropy, q.mean_specificity, q.observed_mean_entropy,
                  q.observed_mean_specificity, q.observed_cells);
   }
-  std::fprintf(f_, ",%zu,%.6f,%.4f,%.4f,%zu,%llu,%llu,%llu,%llu,%llu\n", sums[2].cells, conflict, arrived, left,
+  append_printf(line_, ",%zu,%.6f,%.4f,%.4f,%zu,%llu,%llu,%llu,%llu,%llu\n", sums[2].cells, conflict, arrived, left,
                report.changed_cells, static_cast<unsigned long long>(states[0]),
                static_cast<unsigned long long>(states[1]), static_cast<unsigned long long>(states[2]),
                static_cast<unsigned long long>(states[3]), static_cast<unsigned long long>(states[4]));
-  csv_.check(f_, failures_);  // said when it happens (a live run goes on), reported at the end
+  csv_.write(line_, failures_);  // said when it happens (a live run goes on), reported at the end
   if (frames_ % rows_step_ == 0) {
     if (rows_.size() == kMaxPlotRows) {
       // Full at frame kMaxPlotRows·step: keep rows 0, 2, 4, … (frames 0, 2·step, …); this frame is
@@ -155,7 +160,7 @@ void MetricsSink::on_frame(const pipeline::FrameUnit& unit) {
 }
 
 void MetricsSink::on_finish() {
-  csv_.check(f_, failures_, /*flush=*/true);
+  csv_.close(failures_);
   try {
     write_metric_plots(out_dir_ / "plots", rows_, rows_step_, &failures_);
   } catch (const std::exception& e) {  // the plots folder cannot be made: said at the run's end

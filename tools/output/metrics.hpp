@@ -75,13 +75,13 @@ class MetricsSink final : public pipeline::FrameSink {
  private:
   const pipeline::CoreMapStage& map_;
   std::filesystem::path out_dir_;
-  std::FILE* f_ = nullptr;
   std::map<TileCoord, std::array<GridQuality, 3>> cache_;
   std::vector<Row> rows_;
   std::uint64_t rows_step_ = 1;
   std::uint64_t frames_ = 0;
-  StreamWriteCheck csv_;  // OUT/metrics.csv
   WriteFailures failures_;
+  LineFile csv_;      // OUT/metrics.csv
+  std::string line_;  // the row being written (its capacity kept: no allocation per frame)
 };
 
 /// Writes the two plot images of `rows` (entropy.png, specificity.png) into `dir`.
