@@ -1,5 +1,9 @@
 // AtomicFile: a file is replaced whole or not at all, through a temporary name no one else holds.
+#include <sys/syscall.h>
 #include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
 
 #include <filesystem>
 #include <fstream>
@@ -12,6 +16,22 @@
 #include "tests/support/file_size_limit.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/temp_dir.hpp"
+
+// A disk whose flush fails (EIO from fsync: a failing device, a lost NFS server, a full thin
+// volume) cannot be made here, so this executable's own fsync stands in for libc's (the core is a
+// static library linked into it, so its calls come here): while `g_fsync_fail_in` is n > 0, the n-th
+// call from now fails with EIO; every other call is the real system call.
+namespace {
+std::atomic<int> g_fsync_fail_in{0};
+}  // namespace
+
+extern "C" int fsync(int fd) {
+  if (g_fsync_fail_in.load() > 0 && g_fsync_fail_in.fetch_sub(1) == 1) {
+    errno = EIO;
+    return -1;
+  }
+  return static_cast<int>(::syscall(SYS_fsync, fd));
+}
 
 namespace evigrid {
 namespace {
@@ -129,6 +149,42 @@ TEST(AtomicFile, ARenameThatFailsNamesTheFileAndRemovesTheTemporary) {
     EXPECT_THAT(e.what(), HasSubstr((dir.path / "missing" / "a.txt").string() + ".saving."));
     EXPECT_THAT(e.what(), HasSubstr("cannot create: No such file or directory"));
   }
+}
+
+TEST(AtomicFile, AFlushToDiskThatFailsKeepsThePreviousFileAndSaysSoNamingTheFile) {
+  const TempDir dir;
+  const fs::path file = dir.path / "map.bin";
+  ASSERT_EQ(write(file, "the previous map", /*durable=*/true), "");
+  g_fsync_fail_in = 1;  // the new file's fsync
+  std::string error;
+  try {
+    write(file, "the new map", /*durable=*/true);
+  } catch (const AtomicFileError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(g_fsync_fail_in.load(), 0);  // it was asked
+  EXPECT_THAT(error, HasSubstr((dir.path / "map.bin.saving.").string()));
+  EXPECT_THAT(error, HasSubstr("cannot flush to disk: Input/output error"));
+  EXPECT_EQ(test::file_bytes(file), "the previous map");
+  EXPECT_EQ(others(dir.path, file), 0U);  // the temporary is gone
+  // Not durable: no fsync asked, nothing to fail.
+  g_fsync_fail_in = 1;
+  EXPECT_EQ(write(file, "the new map"), "");
+  EXPECT_EQ(test::file_bytes(file), "the new map");
+  g_fsync_fail_in = 0;
+}
+
+TEST(AtomicFile, AFolderThatCannotBeSyncedLeavesTheNewFileInPlaceAndSaysWhy) {
+  const TempDir dir;
+  const fs::path file = dir.path / "map.bin";
+  ASSERT_EQ(write(file, "the previous map", /*durable=*/true), "");
+  g_fsync_fail_in = 2;  // the file's fsync passes, the folder's fails
+  const std::string said = write(file, "the new map", /*durable=*/true);
+  EXPECT_EQ(g_fsync_fail_in.load(), 0);
+  EXPECT_THAT(said, HasSubstr(dir.path.string() + ": cannot sync the folder after writing map.bin: Input/output error"));
+  EXPECT_THAT(said, HasSubstr("the file is in place"));
+  EXPECT_EQ(test::file_bytes(file), "the new map");
+  EXPECT_EQ(others(dir.path, file), 0U);
 }
 
 }  // namespace
