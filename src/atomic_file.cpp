@@ -2,12 +2,17 @@
 #include "evigrid/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstdint>
+#include <charconv>
 #include <cstring>
+#include <string_view>
+#include <system_error>
 #include <utility>
 
 namespace evigrid {
@@ -72,6 +77,34 @@ std::string write_file_atomic(const std::filesystem::path& file, std::span<const
   AtomicFile f(file);
   f.write(bytes.data(), bytes.size());
   return f.commit(durable);
+}
+
+std::vector<std::filesystem::path> remove_abandoned_temporaries(const std::filesystem::path& file) {
+  std::vector<std::filesystem::path> removed;
+  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+  const std::string prefix = file.filename().string() + ".saving.";
+  std::error_code ec;
+  std::filesystem::directory_iterator it(dir, ec);
+  if (ec) return removed;
+  for (const std::filesystem::directory_entry& e : it) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    // "<pid>.<n>", both decimal, nothing else.
+    const std::string_view rest = std::string_view(name).substr(prefix.size());
+    long long pid = 0;
+    const auto [pid_end, pid_err] = std::from_chars(rest.data(), rest.data() + rest.size(), pid);
+    if (pid_err != std::errc{} || pid <= 0 || pid_end == rest.data() + rest.size() || *pid_end != '.') continue;
+    unsigned long long n = 0;
+    const char* n_begin = pid_end + 1;
+    const auto [n_end, n_err] = std::from_chars(n_begin, rest.data() + rest.size(), n);
+    if (n_err != std::errc{} || n_begin == n_end || n_end != rest.data() + rest.size()) continue;
+    if (pid == static_cast<long long>(::getpid())) continue;
+    struct stat st {};
+    if (::lstat(e.path().c_str(), &st) != 0 || !S_ISREG(st.st_mode)) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // running, or not ours to ask
+    if (::unlink(e.path().c_str()) == 0) removed.push_back(e.path());
+  }
+  return removed;
 }
 
 }  // namespace evigrid

@@ -11,6 +11,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace evigrid {
 
@@ -48,5 +49,12 @@ class AtomicFile {
 
 /// The whole of `bytes` written to `file` through an AtomicFile; returns commit()'s warning.
 std::string write_file_atomic(const std::filesystem::path& file, std::span<const std::byte> bytes, bool durable);
+
+/// Removes the temporary files of `file` that writes of processes no longer running left behind
+/// (a save killed before its rename: "<file>.saving.<pid>.<n>", a regular file, `pid` not this
+/// process and no process at all now). A name of a running process (another writer, or a reused
+/// pid) and anything else in the folder are left alone, symlinks too. Returns what it removed;
+/// one it cannot remove is skipped (nothing is thrown: this is tidying, not saving).
+std::vector<std::filesystem::path> remove_abandoned_temporaries(const std::filesystem::path& file);
 
 }  // namespace evigrid

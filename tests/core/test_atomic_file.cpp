@@ -1,6 +1,10 @@
 // AtomicFile: a file is replaced whole or not at all, through a temporary name no one else holds.
 #include <sys/syscall.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <vector>
 
 #include <atomic>
 #include <cerrno>
@@ -185,6 +189,44 @@ TEST(AtomicFile, AFolderThatCannotBeSyncedLeavesTheNewFileInPlaceAndSaysWhy) {
   EXPECT_THAT(said, HasSubstr("the file is in place"));
   EXPECT_EQ(test::file_bytes(file), "the new map");
   EXPECT_EQ(others(dir.path, file), 0U);
+}
+
+/// A pid no process has now: a child that has exited and been reaped (until the kernel reuses it,
+/// which takes a wrap of the pid space).
+pid_t dead_pid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return child;
+}
+
+TEST(AtomicFile, TemporariesOfProcessesNoLongerRunningAreRemovedAndNothingElse) {
+  const TempDir dir;
+  const fs::path file = dir.path / "map.evigmap";
+  ASSERT_EQ(write(file, "the map"), "");
+  const pid_t dead = dead_pid();
+  const std::string stem = file.string() + ".saving.";
+  const fs::path abandoned = stem + std::to_string(dead) + ".0";
+  const fs::path abandoned2 = stem + std::to_string(dead) + ".17";
+  const fs::path own = stem + std::to_string(::getpid()) + ".3";  // a write of this process
+  const fs::path running = stem + std::to_string(::getppid()) + ".0";  // of a running process
+  const fs::path other_file = dir.path / ("other.evigmap.saving." + std::to_string(dead) + ".0");
+  const fs::path odd = stem + std::to_string(dead) + ".0.bak";
+  const fs::path no_count = stem + std::to_string(dead);
+  const fs::path link = stem + std::to_string(dead) + ".1";
+  for (const fs::path& p : {abandoned, abandoned2, own, running, other_file, odd, no_count}) std::ofstream(p) << "x";
+  fs::create_symlink(file, link);
+  std::vector<fs::path> removed = remove_abandoned_temporaries(file);
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<fs::path>{abandoned, abandoned2}));
+  EXPECT_FALSE(fs::exists(abandoned));
+  EXPECT_FALSE(fs::exists(abandoned2));
+  for (const fs::path& p : {own, running, other_file, odd, no_count, file}) EXPECT_TRUE(fs::exists(p)) << p;
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_EQ(test::file_bytes(file), "the map");
+  EXPECT_TRUE(remove_abandoned_temporaries(file).empty());  // nothing more
+  EXPECT_TRUE(remove_abandoned_temporaries(dir.path / "missing" / "m.evigmap").empty());  // no folder: nothing
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "evigrid/atomic_file.hpp"
 #include "evigrid/map_store.hpp"
 #include "tests/support/file_size_limit.hpp"
 #include "tests/support/files.hpp"
@@ -451,6 +452,16 @@ TEST(MapStore, KillDuringSaveLeavesThePreviousMapLoadable) {
     ::waitpid(child, &status, 0);
     EXPECT_NO_THROW(load_map(file, tiling())) << "attempt " << attempt;
   }
+  // What the killed saves left beside the map goes at the next run's first save (MapSaveSink).
+  const auto temporaries = [&] {
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(dir.path)) n += e.path().filename().string().find(".saving.") != std::string::npos;
+    return n;
+  };
+  const std::size_t left = temporaries();
+  EXPECT_EQ(remove_abandoned_temporaries(file).size(), left);
+  EXPECT_EQ(temporaries(), 0U);
+  EXPECT_NO_THROW(load_map(file, tiling()));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // trajectory (yellow) where ground_truth/vehicle.csv drove; frame images and plots decode with the
 // configured sizes; metrics.csv has one row per frame with sane values. Map persistence through the
 // command line: --map continues a saved map, a truncated map file is refused naming the file.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -459,6 +460,14 @@ TEST_F(OutputsCli, ALogWithoutPosesMapsNothingAndFailsSayingWhy) {
 TEST_F(OutputsCli, ContinuingTheSavedMapOnTheSameDriveKeepsItsOriginAndGrowsNoNewTiles) {
   // A second drive over the same area on top of the first one's map.
   const fs::path log = dir_ / "again.log";
+  // Into a folder where a killed run's save left its temporary file: removed at the first save.
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(dead, &status, 0);
+  const fs::path abandoned = dir_ / "again" / ("map.evigmap.saving." + std::to_string(dead) + ".0");
+  fs::create_directories(dir_ / "again");
+  std::ofstream(abandoned) << "half a map";
   ASSERT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", (dir_ / "again").string(), "--config",
                      (dir_ / "small.yaml").string(), "--map", (dir_ / "full" / "map.evigmap").string()},
                     log),
@@ -472,6 +481,10 @@ TEST_F(OutputsCli, ContinuingTheSavedMapOnTheSameDriveKeepsItsOriginAndGrowsNoNe
   EXPECT_EQ(a.height, b.height);
   EXPECT_NE(file_bytes(dir_ / "full" / "map" / "fused.npy"), file_bytes(dir_ / "again" / "map" / "fused.npy"))
       << "the second drive adds evidence";
+  EXPECT_FALSE(fs::exists(abandoned));
+  EXPECT_NE(file_bytes(log).find("removed " + abandoned.string() + ", left by a save that was interrupted"),
+            std::string::npos)
+      << file_bytes(log);
 }
 
 }  // namespace

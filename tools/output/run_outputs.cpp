@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "evigrid/atomic_file.hpp"
 #include "evigrid/map_store.hpp"
 
 namespace evigrid::output {
@@ -27,6 +28,13 @@ void MapSaveSink::on_finish() { save(); }
 
 void MapSaveSink::save() {
   if (!origin_) return;  // no frame reached the map: nothing to keep
+  if (saves_ + failures_ == 0) {
+    // A run killed during a save left its temporary file beside the map (the map itself intact):
+    // removed before the first save of this one, so a vehicle's crashes do not fill its disk.
+    for (const std::filesystem::path& p : remove_abandoned_temporaries(file_)) {
+      spdlog::info("removed {}, left by a save that was interrupted", p.string());
+    }
+  }
   try {
     const std::string warning =
         save_map(file_, map_.map(), map_.lifelong_layer(), MapOrigin{origin_->northing_m, origin_->easting_m});
