@@ -140,6 +140,7 @@ std::string trajectory_file(const std::filesystem::path& file) {
 }  // namespace
 
 TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& file) : stream_(trajectory_file(file)) {
+  line_.reserve(256);  // two rows of about 90 bytes: no allocation per frame
   stream_.write("t_us,stream,northing,easting,down,roll,pitch,yaw\n", failures_);
 }
 

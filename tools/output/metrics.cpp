@@ -49,6 +49,7 @@ std::string metrics_file(const std::filesystem::path& out_dir) {
 
 MetricsSink::MetricsSink(const pipeline::CoreMapStage& map, const std::filesystem::path& out_dir)
     : map_(map), out_dir_(out_dir), csv_(metrics_file(out_dir)) {
+  line_.reserve(1024);  // a row is about 400 bytes: no allocation per frame
   line_ = "frame,seq,t_us";
   for (const char* g : {"laser", "stereo", "fused"}) {
     append_printf(line_, ",%s_entropy,%s_specificity,%s_obs_entropy,%s_obs_specificity,%s_observed_cells", g, g, g, g, g);
