@@ -160,7 +160,9 @@ stereo:
     # none: images already rectified (the simulator's); maps: remap with the maps of
     # `calibration` (live cameras) or of lut_left/lut_right (or, in replay, the log's own LUTs).
     rectification: none
-    # RobotCar distortion LUTs (models/<name>_distortion_lut.bin) used when rectification: maps.
+    # RobotCar distortion LUTs (models/<name>_distortion_lut.bin) used when rectification: maps:
+    # both or neither, each of 2 x width x height float64 (checked at start-up); a relative path
+    # is relative to this file's folder.
     lut_left: ""
     lut_right: ""
     # Live cameras: an OpenCV FileStorage stereo calibration (.yaml/.yml, .xml or .json; a

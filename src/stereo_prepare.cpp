@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,43 +23,6 @@ ScaledCamera scale_camera(const StereoCamera& cam, double scale) {
   s.cy_px = (cam.cy_px + 0.5) * scale - 0.5;
   s.baseline_m = cam.baseline_m;
   return s;
-}
-
-void lut_to_maps(std::span<const double> values, int width, int height, cv::Mat& map_x, cv::Mat& map_y) {
-  const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-  if (width <= 0 || height <= 0 || values.size() != 2 * n) {
-    map_x.release();
-    map_y.release();
-    return;
-  }
-  map_x.create(height, width, CV_32FC1);
-  map_y.create(height, width, CV_32FC1);
-  for (int r = 0; r < height; ++r) {
-    auto* px = map_x.ptr<float>(r);
-    auto* py = map_y.ptr<float>(r);
-    const std::size_t row = static_cast<std::size_t>(r) * static_cast<std::size_t>(width);
-    for (int c = 0; c < width; ++c) {
-      px[c] = static_cast<float>(values[row + static_cast<std::size_t>(c)]);
-      py[c] = static_cast<float>(values[n + row + static_cast<std::size_t>(c)]);
-    }
-  }
-}
-
-void load_robotcar_lut(const std::filesystem::path& file, int width, int height, cv::Mat& map_x,
-                       cv::Mat& map_y) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::runtime_error(file.string() + ": cannot open the distortion LUT");
-  const std::size_t n = 2 * static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-  std::vector<double> values(n);
-  in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(n * sizeof(double)));
-  const bool short_read = static_cast<std::size_t>(in.gcount()) != n * sizeof(double);
-  const bool extra = in.peek() != std::ifstream::traits_type::eof();
-  if (short_read || extra) {
-    throw std::runtime_error(file.string() + ": distortion LUT size is not 2*" + std::to_string(width) +
-                             "*" + std::to_string(height) + " float64 values");
-  }
-  // The file is little-endian; this code targets little-endian hosts (x86-64, aarch64).
-  lut_to_maps(values, width, height, map_x, map_y);
 }
 
 RemapTables maps_from_calibration(const StereoCalibration& calib, StereoCamera& rectified) {

@@ -22,6 +22,7 @@
 #include <png.h>
 #include <spdlog/spdlog.h>
 
+#include "drivers/common/distortion_lut.hpp"
 #include "drivers/common/text_fields.hpp"
 #include "evigrid/ldmrs_geometry.hpp"
 
@@ -141,28 +142,14 @@ std::vector<std::string> non_empty_lines(const fs::path& file, const char* what)
   return lines;
 }
 
+/// A camera's distortion LUT when the log has one (none: the maps stay empty).
 void load_lut(const fs::path& file, cv::Size size, cv::Mat& map_x, cv::Mat& map_y) {
   std::error_code ec;
   if (!fs::exists(file, ec)) return;
-  const auto bytes = fs::file_size(file, ec);
-  const auto n = static_cast<std::uintmax_t>(size.area());
-  if (ec || bytes != 16 * n) {
-    throw LogError(file.string() + ": size " + std::to_string(ec ? 0 : bytes) + " bytes, expected 2*" +
-                   std::to_string(size.width) + "*" + std::to_string(size.height) + " float64 = " +
-                   std::to_string(16 * n));
-  }
-  std::ifstream in(file, std::ios::binary);
-  std::vector<unsigned char> raw(static_cast<std::size_t>(bytes));
-  if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size()))) {
-    throw LogError(file.string() + ": read failed");
-  }
-  map_x.create(size, CV_32FC1);
-  map_y.create(size, CV_32FC1);
-  auto* px = map_x.ptr<float>();
-  auto* py = map_y.ptr<float>();
-  for (std::size_t i = 0; i < n; ++i) {
-    px[i] = static_cast<float>(f64_le(raw.data() + 8 * i));
-    py[i] = static_cast<float>(f64_le(raw.data() + 8 * (n + i)));
+  try {
+    read_distortion_lut(file, size, map_x, map_y);
+  } catch (const std::runtime_error& e) {
+    throw LogError(e.what());
   }
 }
 

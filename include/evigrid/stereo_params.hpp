@@ -69,7 +69,7 @@ struct ImagePrepParams {
   /// Processing scale: 0.5 turns 1280×960 into 640×480 (the seed's half resolution).
   double scale = 0.5;
   /// kMaps from RobotCar distortion LUTs: the files (models/<name>_distortion_lut.bin). The core
-  /// never opens them; the composition root loads them with load_robotcar_lut(). Live cameras
+  /// never opens them; the composition root loads them (drivers/common/distortion_lut.hpp). Live cameras
   /// get their maps from maps_from_calibration() instead.
   std::string lut_left_path;
   std::string lut_right_path;

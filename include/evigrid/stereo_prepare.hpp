@@ -4,7 +4,6 @@
 #pragma once
 
 #include <filesystem>
-#include <span>
 
 #include <opencv2/core/mat.hpp>
 
@@ -19,15 +18,6 @@ struct RemapTables {
   cv::Mat left_x, left_y, right_x, right_y;
   [[nodiscard]] bool empty() const { return left_x.empty(); }
 };
-
-/// A RobotCar `models/<name>_distortion_lut.bin` as two remap planes: 2·W·H float64, first the
-/// source columns, then the source rows, row-major over the output image (robotcar-format.md).
-/// Empty planes when the value count is not 2·W·H.
-void lut_to_maps(std::span<const double> values, int width, int height, cv::Mat& map_x, cv::Mat& map_y);
-/// Explicit load function (the only file access of this part). Throws std::runtime_error naming
-/// the file when it is missing or its size is not 2·W·H·8 bytes.
-void load_robotcar_lut(const std::filesystem::path& file, int width, int height, cv::Mat& map_x,
-                       cv::Mat& map_y);
 
 /// Live cameras: OpenCV calibration (per-camera intrinsics and distortion, right-from-left R, T)
 /// → rectification maps and the rectified camera (shared f, principal point, baseline = |T|).

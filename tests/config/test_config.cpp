@@ -164,6 +164,20 @@ TEST(CanSection, ReadsSignalsWithHexIdsAndByteOrder) {
   EXPECT_EQ(cfg.can.odometry.yaw_rate.id, 0x306U);
 }
 
+TEST(CanSection, ReadsTheScannersBaseIdAndTheEgoMotionInterval) {
+  EXPECT_EQ(default_config().can.ldmrs_base_id, 0x500U);
+  EXPECT_DOUBLE_EQ(default_config().can.ego_motion_min_interval_s, 0.02);
+  ConfigNode root = parse_yaml("can:\n  ldmrs_base_id: 0x600\n  ego_motion_min_interval_s: 0.1\n", "t.yaml");
+  Config cfg = default_config();
+  read_config(root, cfg);
+  EXPECT_EQ(cfg.can.ldmrs_base_id, 0x600U);
+  EXPECT_DOUBLE_EQ(cfg.can.ego_motion_min_interval_s, 0.1);
+  // The status frame sits at base + 0xF, which must stay an 11-bit id.
+  EXPECT_NE(error_of("can:\n  ldmrs_base_id: 0x7F1\n").find("can.ldmrs_base_id"), std::string::npos);
+  EXPECT_NE(error_of("can:\n  ego_motion_min_interval_s: -1\n").find("can.ego_motion_min_interval_s"),
+            std::string::npos);
+}
+
 TEST(CanSection, RefusesBadSignals) {
   EXPECT_NE(error_of("can:\n  odometry:\n    speed:\n      id: 0x900\n").find("can.odometry.speed.id"),
             std::string::npos);

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -140,6 +141,63 @@ TEST(StereoConfig, CalibrationFileIsReadAndChecked) {
     EXPECT_NE(e.find("stereo.image.calibration"), std::string::npos) << c.yaml << " -> " << e;
     EXPECT_NE(e.find(c.words), std::string::npos) << c.yaml << " -> " << e;
   }
+}
+
+TEST(StereoConfig, DistortionLutsAreCheckedAtLoadNamingTheKeyAndAreOfTheConfigsFolder) {
+  // Two RobotCar LUTs for a 64 x 32 pair (2·64·32 float64 each), written beside the config file.
+  const auto dir = std::filesystem::temp_directory_path() / ("evigrid_stereo_lut_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto lut = [&](const std::string& name, std::size_t values) {
+    std::ofstream(dir / name, std::ios::binary) << std::string(values * sizeof(double), '\0');
+    return (dir / name).string();
+  };
+  const std::string left = lut("left.bin", 2 * 64 * 32);
+  const std::string right = lut("right.bin", 2 * 64 * 32);
+  const std::string short_one = lut("short.bin", 2 * 64 * 32 - 1);
+  const auto yaml = [](const std::string& rect, const std::string& l, const std::string& r) {
+    std::string y = "stereo:\n  camera:\n    width: 64\n    height: 32\n  image:\n    rectification: " + rect + "\n";
+    if (!l.empty()) y += "    lut_left: " + l + "\n";
+    if (!r.empty()) y += "    lut_right: " + r + "\n";
+    return y;
+  };
+  const std::string in_folder = (dir / "c.yaml").string();
+  const auto read_in_folder = [&](const std::string& text) {
+    ConfigNode root = parse_yaml(text, in_folder);
+    Config cfg = default_config();
+    read_config(root, cfg);
+    return cfg;
+  };
+  const Config ok = read_in_folder(yaml("maps", "left.bin", "right.bin"));  // relative: beside c.yaml
+  EXPECT_EQ(ok.stereo.image.lut_left_path, left);
+  EXPECT_EQ(ok.stereo.image.lut_right_path, right);
+  EXPECT_EQ(read_in_folder(yaml("maps", left, right)).stereo.image.lut_left_path, left);  // absolute as it is
+  struct Case {
+    std::string yaml;
+    std::string key;
+    std::string words;
+  };
+  const Case cases[] = {
+      {yaml("none", left, right), "stereo.image.lut_left", "needs rectification: maps"},
+      {yaml("maps", left, ""), "stereo.image.lut_right", "missing: lut_left is set"},
+      {yaml("maps", "", right), "stereo.image.lut_left", "missing: lut_right is set"},
+      {yaml("maps", left, (dir / "absent.bin").string()), "stereo.image.lut_right",
+       (dir / "absent.bin").string() + ": cannot read the distortion LUT"},
+      {yaml("maps", short_one, right), "stereo.image.lut_left",
+       short_one + ": 32760 bytes; a distortion LUT of stereo.camera width x height = 64 x 32 holds 2 x 64 x 32 "
+                   "float64 values, 32768 bytes"},
+  };
+  for (const Case& c : cases) {
+    std::string e;
+    try {
+      (void)read_in_folder(c.yaml);
+    } catch (const ConfigError& err) {
+      e = err.what();
+    }
+    EXPECT_NE(e.find("c.yaml:"), std::string::npos) << c.yaml << " -> " << e;
+    EXPECT_NE(e.find(c.key), std::string::npos) << c.yaml << " -> " << e;
+    EXPECT_NE(e.find(c.words), std::string::npos) << c.yaml << " -> " << e;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(StereoConfig, ARelativeCalibrationIsOfTheConfigsFolderAndOneGivenBySetOfTheWorkingFolder) {

@@ -217,19 +217,6 @@ TEST(StereoKnobs, RectificationMapsAreApplied) {
   EXPECT_LT(cv::mean(diff)[0], 3.0);
 }
 
-TEST(StereoKnobs, LutValuesBecomeRemapPlanes) {
-  // RobotCar LUT layout: W·H source columns then W·H source rows.
-  const double values[] = {0.5, 1.5, 2.5, 3.5, 4.5, 5.5, 10, 10, 10, 11, 11, 11};
-  cv::Mat mx, my;
-  lut_to_maps(values, 3, 2, mx, my);
-  ASSERT_EQ(mx.size(), cv::Size(3, 2));
-  EXPECT_FLOAT_EQ(mx.at<float>(1, 0), 3.5F);
-  EXPECT_FLOAT_EQ(my.at<float>(1, 2), 11.0F);
-  lut_to_maps(std::span<const double>(values, 11), 3, 2, mx, my);  // wrong count: refused
-  EXPECT_TRUE(mx.empty());
-  EXPECT_THROW(load_robotcar_lut("/nonexistent/lut.bin", 3, 2, mx, my), std::runtime_error);
-}
-
 TEST(StereoKnobs, FrameCheckThresholdsSkipFrames) {
   EXPECT_EQ(run_with([](StereoParams& p) { p.model.min_texture_stddev = 120.0; }).stats.status, StereoStatus::kNoTexture);
   EXPECT_EQ(run_with([](StereoParams& p) { p.model.min_valid_fraction = 0.99; }).stats.status,

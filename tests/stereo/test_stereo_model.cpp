@@ -594,6 +594,32 @@ TEST(StereoFreeSpace, OccupiedAndFreeEvidenceCombineByDempsterAndTheHiddenPlaneH
   EXPECT_FLOAT_EQ(hidden[2], sg.at(std::size_t{2}).occ);
 }
 
+TEST(StereoHidden, TheShareOfEvidenceInTheBandAHiddenCellMayHoldIsTheConfiguredOne) {
+  // Four cells of 10 pixels, 0, 1, 3 and 6 of them in the laser band. A cell is hidden (the laser
+  // cannot see what the camera saw there) when at most hidden_max_in_band_frac of its evidence
+  // is in the band.
+  StereoModelParams p;
+  p.laser_band.enabled = true;
+  const std::vector<float> c_total(4, 10.0F);
+  const std::vector<float> c_band{0.0F, 1.0F, 3.0F, 6.0F};
+  const auto hidden_cells = [&](double frac) {
+    p.hidden_max_in_band_frac = frac;
+    EvidenceGrid sg(GridGeometry{1.0, 0.0, 0.0, 4, 1, Frame::kVehicle});
+    std::vector<float> hidden(4, -1.0F);
+    fill_stereo_grid(c_total, p, sg, c_band, hidden);
+    std::vector<bool> out;
+    for (std::size_t i = 0; i < 4; ++i) {
+      EXPECT_TRUE(hidden[i] == 0.0F || hidden[i] == sg.at(i).occ) << i;
+      out.push_back(hidden[i] > 0.0F);
+    }
+    return out;
+  };
+  EXPECT_EQ(hidden_cells(0.0), (std::vector<bool>{true, false, false, false}));
+  EXPECT_EQ(hidden_cells(0.2), (std::vector<bool>{true, true, false, false}));  // the default
+  EXPECT_EQ(hidden_cells(0.5), (std::vector<bool>{true, true, true, false}));
+  EXPECT_EQ(hidden_cells(1.0), (std::vector<bool>{true, true, true, true}));
+}
+
 TEST(StereoFreeSpace, TheFastCountEqualsTheDefinition) {
   // The difference-array count (O(pixels + samples) per frame) against the direct count.
   TestScene sc;

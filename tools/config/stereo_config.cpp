@@ -3,11 +3,15 @@
 // so that a bad one names file, line and key.
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <system_error>
+#include <utility>
 #include <vector>
 
+#include "drivers/common/distortion_lut.hpp"
 #include "evigrid/stereo_prepare.hpp"
 #include "tools/config/sections.hpp"
 
@@ -35,6 +39,44 @@ void read_stereo_camera(ConfigNode node, StereoCamera& c) {
   node.finish();
 }
 
+/// A path of the config file relative to its folder; one given by --set, as any path on the
+/// command line, relative to the working folder (left as it is).
+std::string config_relative(const ConfigNode& node, const std::string& key, const std::string& value) {
+  const std::filesystem::path path(value);
+  if (value.empty() || !path.is_relative() || !node.override_of(key).empty()) return value;
+  return (std::filesystem::path(node.file()).parent_path() / path).lexically_normal().string();
+}
+
+/// stereo.image.lut_left / lut_right: both or neither, only with rectification: maps, and each a
+/// file of 2·width·height float64 values (the RobotCar layout), checked here so that a wrong or
+/// missing file stops the run at start-up naming the key; the composition root loads them.
+void read_lut_paths(ConfigNode& node, ImagePrepParams& p, const StereoCamera& camera) {
+  const bool left = !p.lut_left_path.empty();
+  const bool right = !p.lut_right_path.empty();
+  if (!left && !right) return;
+  const char* given = left ? "lut_left" : "lut_right";
+  if (p.rectification != Rectification::kMaps) node.fail(given, "needs rectification: maps (else the LUT is not used)");
+  if (left != right) {
+    node.fail(left ? "lut_right" : "lut_left",
+              std::string("missing: ") + given + " is set, and the two cameras need a distortion LUT each");
+  }
+  p.lut_left_path = config_relative(node, "lut_left", p.lut_left_path);
+  p.lut_right_path = config_relative(node, "lut_right", p.lut_right_path);
+  const std::uintmax_t expected = drivers::distortion_lut_bytes(cv::Size(camera.width, camera.height));
+  for (const auto& [key, file] : {std::pair<const char*, const std::string*>{"lut_left", &p.lut_left_path},
+                                  std::pair<const char*, const std::string*>{"lut_right", &p.lut_right_path}}) {
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(*file, ec);
+    if (ec) node.fail(key, *file + ": cannot read the distortion LUT: " + ec.message());
+    if (size != expected) {
+      node.fail(key, *file + ": " + std::to_string(size) + " bytes; a distortion LUT of stereo.camera width x height = " +
+                         std::to_string(camera.width) + " x " + std::to_string(camera.height) + " holds 2 x " +
+                         std::to_string(camera.width) + " x " + std::to_string(camera.height) + " float64 values, " +
+                         std::to_string(expected) + " bytes");
+    }
+  }
+}
+
 void read_stereo_image(ConfigNode node, ImagePrepParams& p, const StereoCamera& camera) {
   static const std::vector<std::string> patterns = {"auto", "mono", "gbrg", "grbg", "rggb", "bggr"};
   std::string pattern = patterns[static_cast<std::size_t>(p.pattern)];
@@ -56,10 +98,7 @@ void read_stereo_image(ConfigNode node, ImagePrepParams& p, const StereoCamera& 
     }
     // A relative path is relative to the config file's folder (a calibration kept beside it); one
     // given by --set, to the working folder, as any path on the command line.
-    const std::filesystem::path path(p.calibration_path);
-    if (path.is_relative() && node.override_of("calibration").empty()) {
-      p.calibration_path = (std::filesystem::path(node.file()).parent_path() / path).lexically_normal().string();
-    }
+    p.calibration_path = config_relative(node, "calibration", p.calibration_path);
     // Loaded here once so that a bad file stops the run at start-up, naming the config key and
     // the calibration file's own key; the composition root builds the maps from it.
     StereoCalibration calib;
@@ -73,6 +112,8 @@ void read_stereo_image(ConfigNode node, ImagePrepParams& p, const StereoCamera& 
                                    " x " + std::to_string(calib.height) + " differs from stereo.camera width x height = " +
                                    std::to_string(camera.width) + " x " + std::to_string(camera.height));
     }
+  } else {
+    read_lut_paths(node, p, camera);
   }
   node.finish();
 }

@@ -6,6 +6,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "drivers/common/distortion_lut.hpp"
 #include "evigrid/stereo_prepare.hpp"
 
 namespace evigrid::cli {
@@ -33,8 +34,9 @@ bool apply_configured_rectification(SensorSetup& sensors) {
       throw std::runtime_error("stereo.image: lut_left and lut_right must both name a distortion LUT");
     }
     RemapTables maps;
-    load_robotcar_lut(img.lut_left_path, st.camera.width, st.camera.height, maps.left_x, maps.left_y);
-    load_robotcar_lut(img.lut_right_path, st.camera.width, st.camera.height, maps.right_x, maps.right_y);
+    const cv::Size size(st.camera.width, st.camera.height);
+    drivers::read_distortion_lut(img.lut_left_path, size, maps.left_x, maps.left_y);
+    drivers::read_distortion_lut(img.lut_right_path, size, maps.right_x, maps.right_y);
     sensors.maps = std::move(maps);
     spdlog::info("stereo: rectification maps from the LUTs {} and {}", img.lut_left_path, img.lut_right_path);
     return true;

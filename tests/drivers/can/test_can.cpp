@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -294,6 +295,57 @@ TEST_F(CandumpLog, EgoMotionIsSentWhenConfiguredAndRateLimited) {
   ASSERT_TRUE(decode_ego_motion(sent[1], in));
   EXPECT_NEAR(*in.velocity_mps, 20.0, 1e-9);
   EXPECT_EQ(handler.counters().ego_motion_sent, 2U);
+}
+
+TEST_F(CandumpLog, TheEgoMotionIntervalIsTheConfiguredOne) {
+  // Speed frames every 10 ms for 100 ms: at most one ego-motion frame per interval is sent.
+  std::string text;
+  for (int k = 0; k <= 10; ++k) {
+    char line[64];
+    std::snprintf(line, sizeof line, "(%.6f) can0 0B4#03E8\n", 1.0 + 0.01 * k);
+    text += line;
+  }
+  const auto file = write(text);
+  const auto sent_with = [&](double interval_s) {
+    CanConfig cfg;
+    cfg.odometry.speed = SignalSpec{0x0B4, false, 0, 2, ByteOrder::kBigEndian, false, 0.01, 0.0};
+    cfg.odometry.use_yaw_rate = false;
+    cfg.send_ego_motion = true;
+    cfg.ego_motion_min_interval_s = interval_s;
+    CanFrameHandler handler(cfg, nullptr, "test");
+    std::size_t sent = 0;
+    handler.set_sender([&](const CanFrame&) {
+      ++sent;
+      return true;
+    });
+    read_candump_log(file, "", [&](const CanFrame& f) { handler.handle(f); });
+    EXPECT_EQ(handler.counters().ego_motion_sent, sent);
+    return sent;
+  };
+  EXPECT_EQ(sent_with(0.0), 11U);    // every frame
+  EXPECT_EQ(sent_with(0.02), 6U);    // the default: 0, 20, …, 100 ms
+  EXPECT_EQ(sent_with(0.045), 3U);   // 0, 50, 100 ms
+  EXPECT_EQ(sent_with(1.0), 1U);
+}
+
+TEST_F(CandumpLog, TheLdmrsStatusFramesAreReadAtTheConfiguredBaseId) {
+  // A scanner whose CAN base id (its parameter 0x1010) is 0x600 sends its error/warning frame at
+  // 0x60F; the default base 0x500 reads it at 0x50F, which is then some other node's frame.
+  const auto file = write(
+      "(5.000000) can0 60F#0002000000000000\n"    // error1 bit 9
+      "(5.010000) can0 50F#0000000000000000\n");  // all clear
+  CanFrameHandler by_default(CanConfig{}, nullptr, "test");
+  read_candump_log(file, "", [&](const CanFrame& f) { by_default.handle(f); });
+  EXPECT_EQ(by_default.counters().ldmrs_status_frames, 0U);
+  ASSERT_TRUE(by_default.last_ldmrs_status());
+  EXPECT_FALSE(any_bit(*by_default.last_ldmrs_status()));
+  CanConfig moved;
+  moved.ldmrs_base_id = 0x600;
+  CanFrameHandler at_600(moved, nullptr, "test");
+  read_candump_log(file, "", [&](const CanFrame& f) { at_600.handle(f); });
+  EXPECT_EQ(at_600.counters().ldmrs_status_frames, 1U);
+  ASSERT_TRUE(at_600.last_ldmrs_status());
+  EXPECT_TRUE(any_bit(*at_600.last_ldmrs_status()));
 }
 
 TEST_F(CandumpLog, MissingFileIsAnErrorNamingIt) {

@@ -1,1 +1,2 @@
 evigrid_add_test(test_text_fields SOURCES test_text_fields.cpp LIBS evigrid_drivers)
+evigrid_add_test(test_distortion_lut SOURCES test_distortion_lut.cpp LIBS evigrid_drivers)
