@@ -1,6 +1,8 @@
 // POSIX TCP helpers for the LD-MRS driver and emulator (see tcp.hpp).
 #include "drivers/ldmrs/tcp.hpp"
 
+#include <fmt/format.h>
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
@@ -78,7 +80,7 @@ Socket connect_tcp(const std::string& host, std::uint16_t port, std::chrono::mil
       return {};
     }
     if (poll_one(s.fd(), POLLOUT, timeout) <= 0) {
-      error = "connect: timed out";
+      error = fmt::format("connect: no answer within {:g} s", static_cast<double>(timeout.count()) / 1000.0);
       return {};
     }
     int err = 0;

@@ -2,18 +2,28 @@
 // fault is survived and counted (exact counts where the plan makes them deterministic); a restarted
 // emulator is reconnected to; the start-up sequence and shutdown behave as the reference says.
 // No wall-clock assertions: every wait is a bounded poll with a generous limit.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <numbers>
+#include <memory>
 #include <optional>
+#include <sstream>
 #include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include "drivers/ldmrs/client.hpp"
+#include "drivers/ldmrs/tcp.hpp"
 #include "evigrid/publisher.hpp"
 #include "tools/emulator/ldmrs_emulator.hpp"
 
@@ -461,6 +471,47 @@ TEST(LdmrsClientEmulator, SensorClockIsMappedToHostTime) {
   client2.stop();
   EXPECT_LT(std::abs(emu2.sensor_clock_offset_us()), 30'000'000);
   EXPECT_LT(std::abs(client2.clock_offset().count()), 30'000'000);
+}
+
+TEST(LdmrsClientEmulator, ASensorThatDoesNotAnswerIsGivenUpAfterTheConnectTimeout) {
+  // A listener whose accept queue is full (backlog 0, one connection waiting) drops further SYNs:
+  // to a connecting client it is a sensor that does not answer, as a powered-down one on the LAN.
+  const int listener = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(listener, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(listener, 0), 0);
+  socklen_t len = sizeof addr;
+  ASSERT_EQ(::getsockname(listener, reinterpret_cast<sockaddr*>(&addr), &len), 0);
+  const std::uint16_t port = ntohs(addr.sin_port);
+  using std::chrono::milliseconds;
+  std::string error;
+  const Socket waiting = connect_tcp("127.0.0.1", port, milliseconds(2000), error);  // fills the queue
+  ASSERT_TRUE(waiting.valid()) << error;
+  for (const int ms : {150, 400}) {
+    error.clear();
+    const Socket s = connect_tcp("127.0.0.1", port, milliseconds(ms), error);
+    EXPECT_FALSE(s.valid());
+    EXPECT_EQ(error, "connect: no answer within " + std::string(ms == 150 ? "0.15" : "0.4") + " s");
+  }
+  // The client takes ldmrs.connect_timeout_s for it, says so, counts the failures and keeps trying.
+  std::ostringstream said;
+  const std::shared_ptr<spdlog::logger> previous = spdlog::default_logger();
+  spdlog::set_default_logger(
+      std::make_shared<spdlog::logger>("captured", std::make_shared<spdlog::sinks::ostream_sink_mt>(said)));
+  RecordingPublisher<LaserScan> rec;
+  LdmrsConfig cfg = client_config(port);
+  cfg.connect_timeout_s = 0.1;
+  LdmrsClient client(cfg, rec);
+  client.start();
+  EXPECT_TRUE(wait_until([&] { return client.counters().connect_failures >= 2; }));
+  client.stop();
+  spdlog::set_default_logger(previous);
+  EXPECT_EQ(client.counters().connects, 0U);
+  EXPECT_NE(said.str().find("cannot connect: connect: no answer within 0.1 s"), std::string::npos) << said.str();
+  ::close(listener);
 }
 
 TEST(LdmrsClientEmulator, UnreachableSensorIsRetriedWithBackoffAndStopsCleanly) {

@@ -36,6 +36,16 @@ TEST(LdmrsConfig, ValuesAreRead) {
   EXPECT_FALSE(default_config().record.can);
 }
 
+TEST(LdmrsConfig, ConnectTimeoutAndClockJumpAreRead) {
+  EXPECT_DOUBLE_EQ(default_config().ldmrs.connect_timeout_s, 2.0);
+  EXPECT_DOUBLE_EQ(default_config().ldmrs.clock_jump_s, 0.5);
+  const Config c = parse("ldmrs:\n  connect_timeout_s: 0.3\n  clock_jump_s: 2\n");
+  EXPECT_DOUBLE_EQ(c.ldmrs.connect_timeout_s, 0.3);
+  EXPECT_DOUBLE_EQ(c.ldmrs.clock_jump_s, 2.0);
+  EXPECT_NE(error_of("ldmrs:\n  connect_timeout_s: 0\n").find("ldmrs.connect_timeout_s"), std::string::npos);
+  EXPECT_NE(error_of("ldmrs:\n  clock_jump_s: 0\n").find("ldmrs.clock_jump_s"), std::string::npos);
+}
+
 TEST(LdmrsConfig, BadValuesNameFileLineAndKey) {
   std::string e = error_of("ldmrs:\n  scan_frequency_hz: 30\n");
   EXPECT_NE(e.find("test.yaml:2"), std::string::npos) << e;

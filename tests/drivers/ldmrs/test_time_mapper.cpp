@@ -2,6 +2,7 @@
 // scan does not; helpers for angle ticks and frequency parameters.
 #include <cstdint>
 #include <random>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -50,6 +51,22 @@ TEST(LdmrsTimeMapper, ClockJumpResetsOneLateScanDoesNot) {
   EXPECT_EQ(m.jumps(), 2U);
   EXPECT_EQ(m.offset().count(), kOffsetUs + kMinDelayUs);
   EXPECT_EQ(m.to_host(from_micros(0)), from_micros(kOffsetUs + kMinDelayUs));
+}
+
+TEST(LdmrsTimeMapper, WhatCountsAsAJumpIsTheConfiguredThreshold) {
+  // ldmrs.clock_jump_s: the sensor clock set 1 s back is a jump for a 0.5 s threshold (the
+  // estimate moves at once), not for 2 s (taken as late scans: the estimate keeps the old offset).
+  for (const auto& [threshold_us, jumps] : {std::pair<std::int64_t, std::uint64_t>{500'000, 1},
+                                            std::pair<std::int64_t, std::uint64_t>{2'000'000, 0}}) {
+    TimeMapper m(20, Micros{threshold_us}, 3);
+    Timestamp sensor = from_micros(1'000'000'000);
+    for (int k = 0; k < 30; ++k, sensor += Micros{80'000}) m.update(sensor, sensor + Micros{kOffsetUs + kMinDelayUs});
+    for (int k = 0; k < 3; ++k, sensor += Micros{80'000}) {
+      m.update(sensor - Micros{1'000'000}, sensor + Micros{kOffsetUs + kMinDelayUs});
+    }
+    EXPECT_EQ(m.jumps(), jumps) << threshold_us;
+    EXPECT_EQ(m.offset().count(), kOffsetUs + kMinDelayUs + (jumps > 0 ? 1'000'000 : 0)) << threshold_us;
+  }
 }
 
 TEST(LdmrsTimeMapper, WindowFollowsDrift) {
