@@ -64,8 +64,13 @@ class LineFile {
     if (fd_ < 0) throw std::runtime_error(file_ + ": cannot open for writing: " + std::strerror(errno));
     buffer_.reserve(2 * kBuffer);
   }
+  /// Without close() (a run ended by an exception): what is buffered is still written out, as
+  /// stdio's fclose would; a failure then is only logged.
   ~LineFile() {
-    if (fd_ >= 0) ::close(fd_);
+    if (fd_ < 0) return;
+    WriteFailures unsaid;
+    flush(unsaid);
+    ::close(fd_);
   }
   LineFile(const LineFile&) = delete;
   LineFile& operator=(const LineFile&) = delete;
@@ -86,8 +91,6 @@ class LineFile {
     if (::close(fd) != 0 && !failed_) fail(errno, into);
   }
   [[nodiscard]] const std::string& file() const { return file_; }
-  /// Lines given to write() so far.
-  [[nodiscard]] std::uint64_t lines() const { return lines_; }
 
  private:
   void flush(WriteFailures& into) {
