@@ -402,6 +402,15 @@ TEST(OutputFailures, ATrajectoryTheDiskCannotHoldIsCountedNotThrownAndStopsWhere
   for (int k = 0; k < 400; ++k) ok.on_frame(unit);
   ok.on_finish();
   EXPECT_EQ(ok.failures().count(), 0U);
+  // A writer the run never finished (an exception ended it) still leaves every row it was given.
+  {
+    TrajectoryWriter unfinished(dir / "trajectory_unfinished.csv");
+    for (int k = 0; k < 7; ++k) unfinished.on_frame(unit);
+  }
+  std::ifstream rows(dir / "trajectory_unfinished.csv");
+  std::size_t n = 0;
+  for (std::string row; std::getline(rows, row);) ++n;
+  EXPECT_EQ(n, 8U);  // the header and 7 rows
 }
 
 TEST(Metrics, OneRowPerFrameWithValuesOfTheWholeGlobalGrids) {
