@@ -357,6 +357,22 @@ TEST_F(EvalFixture, ToleranceChangesTheMatch) {
   EXPECT_GT(evaluate(root_ / "out", root_ / "sim", loose).fused.true_positive, 0U);
 }
 
+TEST_F(EvalFixture, TheOccupiedAndObservedThresholdsDecideWhatCountsAsPredictedAndObserved) {
+  // One wall cell at m(O) 0.8 (m(Ω) 0.2), everything else m(O) 0 with m(Ω) 0.5.
+  occupy(fused_, 15, 4);
+  write_map();
+  const EvalResult base = evaluate(root_ / "out", root_ / "sim", EvalParams{});
+  EXPECT_EQ(base.fused.predicted, 4U);  // the map cell's 2 x 2 truth cells
+  EvalParams strict;
+  strict.occupied_threshold = 0.85;  // 0.8 is no longer occupied
+  EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", strict).fused.predicted, 0U);
+  // Observed: m(Ω) below eval.observed_threshold. At 0.4 only the wall cell (m(Ω) 0.2) is.
+  EXPECT_EQ(base.fused_observed_cells, base.region_cells);  // default 0.99: all of them
+  EvalParams sure;
+  sure.observed_threshold = 0.4;
+  EXPECT_EQ(evaluate(root_ / "out", root_ / "sim", sure).fused_observed_cells, 4U);
+}
+
 TEST_F(EvalFixture, SaScoresOnlyStaticCellsSeenLongEnough) {
   // The wall (truth x 30..31, y 5..14) held occupied in the fused map; its rows y 5..7 end FO,
   // rows y 8..14 end CO. The truth saw rows y 8..14 in only 10 frames: with min_seen_frames 43
