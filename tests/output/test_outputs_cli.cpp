@@ -221,6 +221,16 @@ TEST_F(OutputsCli, EvalWithoutConfigTakesTheRunsConfig) {
             0)
       << file_bytes(dir_ / "eval_given.log");
   EXPECT_NE(file_bytes(given).find("\"tolerance_m\": 0.5"), std::string::npos) << file_bytes(given);
+  // --tolerance and --occupied-threshold go over both.
+  const fs::path flags = dir_ / "eval_flags.json";
+  ASSERT_EQ(run_cli({"eval", (dir_ / "full").string(), "--truth", (dir_ / "sim").string(), "--json", flags.string(),
+                     "--tolerance", "0.3", "--occupied-threshold", "0.8"},
+                    dir_ / "eval_flags.log"),
+            0)
+      << file_bytes(dir_ / "eval_flags.log");
+  EXPECT_NE(file_bytes(flags).find("\"occupied_threshold\": 0.8, \"observed_threshold\": 0.99, \"tolerance_m\": 0.3,"),
+            std::string::npos)
+      << file_bytes(flags);
 }
 
 TEST_F(OutputsCli, SetArgumentsGoOverTheConfigAndEvalTakesThemFromTheRunAndComparesWithABaseline) {
