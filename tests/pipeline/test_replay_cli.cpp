@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -20,6 +22,7 @@ namespace {
 
 using namespace test;
 using ::evigrid::test::file_bytes;
+using ::evigrid::test::run_cli_all_output;
 using ::evigrid::test::spawn_cli;
 using ::evigrid::test::wait_exit;
 
@@ -62,6 +65,35 @@ TEST_F(ReplayCli, ThreadCountDoesNotChangeAByteOfTheOutput) {
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == b) << f << " differs between --threads 1 and --threads 2";
   }
+}
+
+TEST_F(ReplayCli, ReadOnlyCountsEveryMessageAndWritesNothing) {
+  // Every stream of the log read and counted, nothing mapped: no --out needed, and none made.
+  const fs::path log = dir_ / "read_only.log";
+  const auto before = std::distance(fs::directory_iterator(dir_), fs::directory_iterator{});
+  ASSERT_EQ(run_cli_all_output({"replay", (dir_ / "log").string(), "--read-only", "--config", (dir_ / "small.yaml").string()},
+                               log),
+            0)
+      << file_bytes(log);
+  const std::string said = file_bytes(log);
+  EXPECT_NE(said.find("stream    scheduled  published"), std::string::npos) << said;
+  for (const char* stream : {"ins", "ldmrs", "stereo"}) {
+    const std::size_t at = said.find(std::string("\n") + stream + " ");
+    ASSERT_NE(at, std::string::npos) << stream << "\n" << said;
+    // scheduled = published, nothing missing or corrupt.
+    std::istringstream row(said.substr(at + 1, said.find('\n', at + 1) - at - 1));
+    std::string name;
+    long scheduled = -1, published = -2, missing = -1, corrupt = -1;
+    row >> name >> scheduled >> published >> missing >> corrupt;
+    EXPECT_GT(scheduled, 0) << stream;
+    EXPECT_EQ(published, scheduled) << stream;
+    EXPECT_EQ(missing, 0) << stream;
+    EXPECT_EQ(corrupt, 0) << stream;
+  }
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator{}), before + 1);  // the log file only
+  // Without --read-only, --out is required.
+  EXPECT_NE(run_cli_all_output({"replay", (dir_ / "log").string()}, log), 0);
+  EXPECT_NE(file_bytes(log).find("--out"), std::string::npos) << file_bytes(log);
 }
 
 TEST_F(ReplayCli, SigintFinishesFramesInFlightWritesOutputsAndExitsZero) {
