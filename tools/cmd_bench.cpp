@@ -131,6 +131,9 @@ void register_bench(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(0, 256));
   sub->callback([&ctx, opts] {
     if (opts->compare.empty() && opts->json.empty()) throw CLI::RequiredError("--json (or --compare A B)");
+    if (opts->compare.empty() && opts->skip_paced && opts->skip_unpaced) {
+      throw CLI::ValidationError("--no-paced --no-unpaced", "leave nothing to measure: give at most one of them");
+    }
     ctx.run = [opts](const config::Config& cfg) {
       if (!opts->compare.empty()) {
         std::cout << bench::compare_reports(opts->compare[0], opts->compare[1]);

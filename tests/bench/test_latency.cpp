@@ -124,10 +124,14 @@ TEST(EvigridBench, ShortSimulatedDriveReportsEveryField) {
   const fs::path json = dir / "bench.json";
   const fs::path log = dir / "bench.log";
   ASSERT_EQ(evigrid::test::run_cli({"bench", "--duration", "3", "--no-paced", "--log-level", "warn", "--work",
-                                    (dir / "work").string(), "--json", json.string()},
+                                    (dir / "work").string(), "--json", json.string(), "--trace-allocations", "2"},
                                    log),
             0)
       << evigrid::test::file_bytes(log);
+  // --trace-allocations: what was counted after the warm-up, of the mapping path and the sinks apart.
+  for (const char* part : {"allocation trace, mapping path: ", "allocation trace, output sinks: "}) {
+    EXPECT_NE(evigrid::test::file_bytes(log).find(part), std::string::npos) << part << "\n" << evigrid::test::file_bytes(log);
+  }
   std::ifstream in(json);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -139,6 +143,17 @@ TEST(EvigridBench, ShortSimulatedDriveReportsEveryField) {
     EXPECT_NE(text.find(field), std::string::npos) << field << "\n" << text;
   }
   EXPECT_EQ(text.find("\"count\": 0,"), std::string::npos) << "a stage measured nothing:\n" << text;
+  // --compare on the command line: a report against itself changes by nothing.
+  const fs::path cmp = dir / "compare.txt";
+  ASSERT_EQ(evigrid::test::run_cli_all_output({"bench", "--compare", json.string(), json.string()}, cmp), 0)
+      << evigrid::test::file_bytes(cmp);
+  EXPECT_NE(evigrid::test::file_bytes(cmp).find("end_to_end"), std::string::npos) << evigrid::test::file_bytes(cmp);
+  EXPECT_NE(evigrid::test::file_bytes(cmp).find("+0.0%"), std::string::npos) << evigrid::test::file_bytes(cmp);
+  // Both runs skipped: nothing to measure, said before anything is simulated.
+  EXPECT_NE(evigrid::test::run_cli({"bench", "--no-paced", "--no-unpaced", "--json", (dir / "none.json").string()}, log), 0);
+  EXPECT_NE(evigrid::test::file_bytes(log).find("leave nothing to measure"), std::string::npos)
+      << evigrid::test::file_bytes(log);
+  EXPECT_FALSE(fs::exists(dir / "none.json"));
   fs::remove_all(dir);
 }
 
