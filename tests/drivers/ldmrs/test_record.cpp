@@ -1,15 +1,21 @@
 // `evigrid record --ldmrs 127.0.0.1:PORT` against the emulator writes a RobotCar-format log that the
 // replay reader reads back with the points the emulator sent, within the 1 cm wire resolution.
+#include <signal.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "drivers/ldmrs/client.hpp"
 #include "drivers/ldmrs/protocol.hpp"
 #include "drivers/replay/robotcar_reader.hpp"
+#include "evigrid/publisher.hpp"
 #include "tools/emulator/ldmrs_emulator.hpp"
 #include "tests/support/cli_process.hpp"
 #include "tests/support/files.hpp"
@@ -113,6 +119,45 @@ TEST(LdmrsEmulatorCli, ServesForTheGivenDurationAndExitsZero) {
       << evigrid::test::file_bytes(log);
   EXPECT_NE(run_cli({"ldmrs-emulator", "--port", "0", "--duration", "0.3", "--fault", "bogus:3"}, log), 0);
   EXPECT_NE(evigrid::test::file_bytes(log).find("bogus"), std::string::npos) << "the bad fault is named";
+  fs::remove(log);
+}
+
+TEST(LdmrsEmulatorCli, ADriverGetsTheScansTheCommandLineAsksFor) {
+  // --bind, --port 0 (the port printed), --scene, --rate, --scans and --clock-offset, seen by a
+  // driver that connects: exactly 6 scans, stamped by a sensor clock 100 s ahead of the host's.
+  const fs::path log = fresh_dir("emulator_cli_serve_log");
+  const pid_t pid = evigrid::test::spawn_cli({"ldmrs-emulator", "--bind", "127.0.0.1", "--port", "0", "--scene", "room",
+                                              "--rate", "40", "--scans", "6", "--clock-offset", "100", "--duration", "20"},
+                                             log);
+  // The address line, printed once it listens.
+  std::uint16_t port = 0;
+  for (int i = 0; i < 500 && port == 0; ++i) {
+    const std::string text = evigrid::test::file_bytes(log);
+    const std::string head = "ldmrs-emulator listening on 127.0.0.1:";
+    const std::size_t at = text.find(head);
+    if (at != std::string::npos && text.find('\n', at) != std::string::npos) {
+      port = static_cast<std::uint16_t>(std::stoi(text.substr(at + head.size())));
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  ASSERT_NE(port, 0) << evigrid::test::file_bytes(log);
+  RecordingPublisher<LaserScan> rec;
+  LdmrsConfig cfg;
+  cfg.host = "127.0.0.1";
+  cfg.port = port;
+  cfg.sync_clock = false;  // keep the sensor's own clock, to see the offset
+  cfg.data_timeout_s = 60.0;
+  LdmrsClient client(cfg, rec);
+  client.start();
+  for (int i = 0; i < 1000 && rec.size() < 6; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // a 7th scan would have come by now at 40 Hz
+  client.stop();
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(evigrid::test::wait_exit(pid), 0) << evigrid::test::file_bytes(log);
+  ASSERT_EQ(rec.size(), 6U) << evigrid::test::file_bytes(log);
+  EXPECT_GT(rec.messages().front()->points.size(), 100U);  // the room's walls
+  EXPECT_NEAR(static_cast<double>(client.clock_offset().count()), -100e6, 30e6);
   fs::remove(log);
 }
 
