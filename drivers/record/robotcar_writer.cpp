@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <system_error>
 #include <vector>
 
 #include <unistd.h>
@@ -135,8 +137,25 @@ LatLon utm_to_latlon(double northing_m, double easting_m, int zone) {
 
 RobotcarWriter::RobotcarWriter(fs::path root) : RobotcarWriter(std::move(root), Options{}) {}
 
+const std::vector<std::string>& RobotcarWriter::log_entries() {
+  static const std::vector<std::string> entries = {
+      std::string(robotcar::kLdmrsTimestamps), std::string(robotcar::kStereoTimestamps), std::string(robotcar::kLdmrsDir),
+      "stereo", "gps", "vo", "can", std::string(robotcar::kExtrinsicsDir), std::string(robotcar::kModelsDir)};
+  return entries;
+}
+
 RobotcarWriter::RobotcarWriter(fs::path root, Options options) : root_(std::move(root)), options_(options) {
   std::error_code ec;
+  for (const std::string& entry : log_entries()) {
+    const fs::path p = root_ / entry;
+    if (!fs::exists(fs::symlink_status(p, ec))) continue;
+    if (!options_.replace_existing) {
+      throw WriteError(root_.string() + ": already holds a log (" + entry +
+                       "); write into a new folder, or remove that log first");
+    }
+    fs::remove_all(p, ec);
+    if (ec) throw WriteError(p.string() + ": cannot remove the earlier log's entry: " + ec.message());
+  }
   fs::create_directories(root_, ec);
   if (ec) throw WriteError(root_.string() + ": cannot create log folder: " + ec.message());
   ldmrs_.path = root_ / robotcar::kLdmrsTimestamps;

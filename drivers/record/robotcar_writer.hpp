@@ -72,9 +72,19 @@ class RobotcarWriter {
     char utm_band = 'U';        // … and latitude band (Oxford: 30U)
     int png_compression = 1;    // 0 (none, fastest) … 9 (smallest); 1 codes Huffman-only (fast)
     bool fsync = false;         // fsync every file (power-loss safety)
+    /// A folder already holding a log: false refuses it (a second recording would overwrite the
+    /// first's indexes and leave its data unlisted); true removes that log's entries first (the
+    /// simulator rewriting its drive). Only the log's own names go (log_entries()), nothing else.
+    bool replace_existing = false;
   };
 
-  /// Creates `root` (and parents) if needed. Stream files are created on their first write.
+  /// The entries of a RobotCar log folder this writer makes: ldmrs.timestamps, stereo.timestamps,
+  /// ldmrs/, stereo/, gps/, vo/, can/, extrinsics/, models/.
+  static const std::vector<std::string>& log_entries();
+
+  /// Creates `root` (and parents) if needed. Throws WriteError when it already holds a log and
+  /// Options::replace_existing is false, naming the entry found. Stream files are created on their
+  /// first write.
   explicit RobotcarWriter(std::filesystem::path root);
   RobotcarWriter(std::filesystem::path root, Options options);
   ~RobotcarWriter();  // closes; errors on close are swallowed (call close() to see them)

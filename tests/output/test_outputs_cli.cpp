@@ -204,6 +204,34 @@ TEST_F(OutputsCli, RunManifestSaysWhatMadeTheFolderAndKeepsTheConfig) {
   EXPECT_EQ(file_bytes(dir_ / "full" / "config.yaml"), file_bytes(dir_ / "small.yaml"));
 }
 
+TEST_F(OutputsCli, ARunIntoAnEarlierRunsFolderLeavesNothingOfItThatItDoesNotWriteItself) {
+  // An earlier run's frames (more of them), video, debug images and eval of its map, and files of
+  // the user's; this run writes no video and no debug images.
+  const fs::path out = dir_ / "rerun";
+  fs::create_directories(out / "frames");
+  fs::create_directories(out / "debug_stereo");
+  for (const fs::path& p : {out / "frames" / "frame_999999.png", out / "debug_stereo" / "000004_left.png",
+                            out / "drive.avi", out / "eval.json", out / "eval_fused_errors.png",
+                            out / "frames" / "notes.txt", out / "my_notes.txt"}) {
+    std::ofstream(p) << "earlier";
+  }
+  ASSERT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", out.string(), "--config", (dir_ / "small.yaml").string(),
+                     "--end", "1", "--set", "output.video=false"},
+                    dir_ / "rerun.log"),
+            0)
+      << file_bytes(dir_ / "rerun.log");
+  for (const char* gone : {"frames/frame_999999.png", "debug_stereo/000004_left.png", "drive.avi", "eval.json",
+                           "eval_fused_errors.png"}) {
+    EXPECT_FALSE(fs::exists(out / gone)) << gone;
+  }
+  for (const char* kept : {"frames/notes.txt", "my_notes.txt"}) EXPECT_EQ(file_bytes(out / kept), "earlier") << kept;
+  EXPECT_TRUE(fs::exists(out / "frames" / "frame_000000.png"));  // this run's
+  EXPECT_TRUE(fs::exists(out / "map" / "fused.npy"));
+  EXPECT_NE(file_bytes(dir_ / "rerun.log").find("removed 5 files an earlier run left in " + out.string()),
+            std::string::npos)
+      << file_bytes(dir_ / "rerun.log");
+}
+
 TEST_F(OutputsCli, EvalWithoutConfigTakesTheRunsConfig) {
   // small.yaml sets eval.tolerance_m 0.7; the run kept it as OUT/config.yaml. An explicit --config
   // (here an empty one: the defaults, 0.5) overrides.

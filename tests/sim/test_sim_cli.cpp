@@ -1,7 +1,9 @@
 // `evigrid sim` as a user runs it: --seed gives the same files for the same seed and other noise for
-// another, --scenario another scene, and a scene that does not exist is refused naming the choices.
+// another, --scenario another scene, a drive written again into a folder replaces the earlier one
+// whole, and a scene that does not exist is refused naming the choices.
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -58,6 +60,20 @@ TEST(SimCli, TheSeedAndTheScenarioChooseTheDrive) {
   EXPECT_NE(test::file_bytes(dir / "a" / "ground_truth" / "obstacles.csv").find(",wall,"), std::string::npos);
   EXPECT_EQ(test::file_bytes(dir / "d" / "ground_truth" / "obstacles.csv").find(",wall,"), std::string::npos)
       << test::file_bytes(dir / "d" / "ground_truth" / "obstacles.csv");
+  // Written again into the folder of a longer drive: nothing of that drive is left (its images,
+  // scans and truth), the user's own files are.
+  ASSERT_EQ(test::run_cli({"sim", "--out", (dir / "f").string(), "--duration", "2", "--scenario", "wall", "--set",
+                           "sim.image_width=320", "--set", "sim.image_height=240", "--log-level", "warn"},
+                          log),
+            0)
+      << test::file_bytes(log);
+  std::ofstream(dir / "f" / "notes.txt") << "mine";
+  ASSERT_EQ(sim(dir / "f", "wall", "7", log), 0) << test::file_bytes(log);
+  auto rewritten = files_of(dir / "f");
+  rewritten.erase(std::remove_if(rewritten.begin(), rewritten.end(), [](const auto& f) { return f.first == "notes.txt"; }),
+                  rewritten.end());
+  EXPECT_TRUE(rewritten == a) << "the folder must hold exactly the 1 s drive";
+  EXPECT_EQ(test::file_bytes(dir / "f" / "notes.txt"), "mine");
   EXPECT_NE(test::run_cli({"sim", "--out", (dir / "e").string(), "--scenario", "moon"}, log), 0);
   EXPECT_NE(test::file_bytes(log).find("moon"), std::string::npos) << test::file_bytes(log);
 }

@@ -1,6 +1,10 @@
 // The run's output sinks (see run_outputs.hpp).
 #include "tools/output/run_outputs.hpp"
 
+#include <algorithm>
+#include <system_error>
+#include <utility>
+
 #include <spdlog/spdlog.h>
 
 #include "evigrid/atomic_file.hpp"
@@ -48,6 +52,38 @@ void MapSaveSink::save() {
     last_failed_ = true;
     spdlog::error("map save {} failed: {}", saves_ + failures_, e.what());
   }
+}
+
+std::vector<std::filesystem::path> remove_previous_run_outputs(const std::filesystem::path& out_dir) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> removed;
+  const auto remove_file = [&removed](const fs::path& p) {
+    std::error_code ec;
+    if (fs::is_regular_file(fs::symlink_status(p, ec)) && fs::remove(p, ec)) removed.push_back(p);
+  };
+  for (const char* name : {"drive.avi", "metrics.csv", "trajectory.csv", "map_fused.png", "map_lifelong.png",
+                           "eval.json", "eval_fused_errors.png", "plots/entropy.png", "plots/specificity.png",
+                           "map/geometry.json", "map/fused.npy", "map/laser.npy", "map/stereo.npy",
+                           "map/lifelong.png"}) {
+    remove_file(out_dir / name);
+  }
+  // The numbered images: only names a run writes (frame_NNNNNN.png; STEM_PART.png in debug_stereo).
+  for (const auto& [folder, prefix] : {std::pair<const char*, const char*>{"frames", "frame_"},
+                                       std::pair<const char*, const char*>{"debug_stereo", ""}}) {
+    std::error_code ec;
+    fs::directory_iterator it(out_dir / folder, ec);
+    if (ec) continue;
+    std::vector<fs::path> images;
+    for (const fs::directory_entry& e : it) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 4 && name.compare(name.size() - 4, 4, ".png") == 0 && name.rfind(prefix, 0) == 0) {
+        images.push_back(e.path());
+      }
+    }
+    std::sort(images.begin(), images.end());
+    for (const fs::path& p : images) remove_file(p);
+  }
+  return removed;
 }
 
 RunOutputs::RunOutputs(const pipeline::CoreMapStage& map, const OutputConfig& config,

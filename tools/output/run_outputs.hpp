@@ -45,6 +45,15 @@ class MapSaveSink final : public pipeline::FrameSink {
   bool last_failed_ = false;
 };
 
+/// Removes what an earlier run left in OUT of the files a run writes (frames/frame_*.png,
+/// debug_stereo/*.png, drive.avi, metrics.csv, plots/, trajectory.csv, map/ rasters, the map
+/// images, and eval.json / eval_fused_errors.png, which scored that earlier map), so that nothing
+/// in OUT is taken for this run's when this run does not write it (fewer frames, video or metrics
+/// off, stopped early). Called once everything that can refuse the run has been read. Kept:
+/// OUT/map.evigmap (it may be this run's --map; each save replaces it atomically), run.yaml and
+/// config.yaml (the manifest's), and anything else in OUT. Returns what it removed.
+std::vector<std::filesystem::path> remove_previous_run_outputs(const std::filesystem::path& out_dir);
+
 /// The sinks the config asks for, in the order they run.
 class RunOutputs {
  public:

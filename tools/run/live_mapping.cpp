@@ -16,6 +16,7 @@
 #include "drivers/common/robotcar_format.hpp"
 #include "drivers/gige/stereo_driver.hpp"
 #include "drivers/ldmrs/client.hpp"
+#include "tools/output/run_outputs.hpp"
 #include "tools/run/mapping_session.hpp"
 #include "tools/run/stereo_rectification.hpp"
 
@@ -128,6 +129,9 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   std::optional<StoredMap> stored;
   if (o.map_file) stored = load_map(*o.map_file, cfg.grid.global);
   if (o.manifest) output::write_run_manifest(o.out_dir, *o.manifest);
+  if (const std::size_t n = output::remove_previous_run_outputs(o.out_dir).size(); n > 0) {
+    spdlog::info("removed {} files an earlier run left in {}", n, o.out_dir.string());
+  }
   MappingSession session(cfg, pipeline::Mode::kLive, sensors, o.out_dir);
   if (stored) session.continue_from(std::move(*stored), *o.map_file);
   session.start();

@@ -11,6 +11,7 @@
 
 #include "drivers/replay/replay_config.hpp"
 #include "tools/output/stereo_debug.hpp"
+#include "tools/output/run_outputs.hpp"
 #include "tools/replay_pass.hpp"
 #include "tools/run/stereo_rectification.hpp"
 
@@ -57,6 +58,9 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
   if (o.map_file) stored = load_map(*o.map_file, cfg.grid.global);
   const SensorSetup sensors = sensors_from_calibration(log.calibration(), cfg.stereo);
   if (o.manifest) output::write_run_manifest(o.out_dir, *o.manifest);
+  if (const std::size_t n = output::remove_previous_run_outputs(o.out_dir).size(); n > 0) {
+    spdlog::info("removed {} files an earlier run left in {}", n, o.out_dir.string());
+  }
   MappingSession session(cfg, pipeline::Mode::kReplay, sensors, o.out_dir);
   if (stored) session.continue_from(std::move(*stored), *o.map_file);
   for (pipeline::FrameSink* sink : o.extra_sinks) session.add_sink(sink);

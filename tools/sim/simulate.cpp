@@ -7,6 +7,9 @@
 #include <cmath>
 #include <deque>
 #include <exception>
+#include <filesystem>
+#include <stdexcept>
+#include <system_error>
 #include <thread>
 #include <utility>
 
@@ -114,6 +117,14 @@ SimSummary write_simulation(const Scene& scene, const std::filesystem::path& out
   wo.png_compression = png_compression;
   wo.utm_zone = scene.utm_zone;
   wo.utm_band = scene.utm_band;
+  // A folder holding an earlier simulated drive (evigrid sim run again into it): that drive goes,
+  // its ground truth with it, so no file of it is left to be taken for this one's.
+  wo.replace_existing = true;
+  {
+    std::error_code ec;
+    std::filesystem::remove_all(out_dir / "ground_truth", ec);
+    if (ec) throw std::runtime_error((out_dir / "ground_truth").string() + ": cannot remove the earlier drive's truth: " + ec.message());
+  }
   drivers::record::RobotcarWriter writer(out_dir, wo);
   drivers::record::write_robotcar_calibration(out_dir, scene.calib.ldmrs, scene.calib.ins, left_camera_model(scene),
                                               right_camera_model(scene));

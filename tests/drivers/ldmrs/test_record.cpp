@@ -74,6 +74,15 @@ TEST(LdmrsRecord, RecordedLogReadsBackWithTheSentPointsWithinOneCentimetre) {
       EXPECT_GT(log.ldmrs_stamps()[i], log.ldmrs_stamps()[i - 1]);
     }
   }
+  // A second recording into the same folder is refused: it would overwrite this one's index and
+  // leave its scans unlisted. The log stays as it was.
+  const std::string index = evigrid::test::file_bytes(out / "ldmrs.timestamps");
+  EXPECT_EQ(run_cli({"record", "--out", out.string(), "--ldmrs", "127.0.0.1:9", "--duration", "1"}, cli_log), 1);
+  EXPECT_NE(evigrid::test::file_bytes(cli_log).find(out.string() + ": already holds a log (ldmrs.timestamps)"),
+            std::string::npos)
+      << evigrid::test::file_bytes(cli_log);
+  EXPECT_EQ(evigrid::test::file_bytes(out / "ldmrs.timestamps"), index);
+  fs::remove(cli_log);
   fs::remove_all(out);
 }
 

@@ -1,6 +1,7 @@
 // RobotCar-format writer: the exact bytes and lines it writes, crash-safe renames, errors naming files.
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -51,6 +52,48 @@ TEST(RobotcarWriter, WritesLdmrsAsFloat64TriplesAndTimestampLines) {
   EXPECT_EQ(file_bytes(dir / "ldmrs.timestamps"), "1400000000000001 1\n1400000000080001 1\n");
   EXPECT_FALSE(has_tmp_files(dir));
   fs::remove_all(dir);
+}
+
+TEST(RobotcarWriter, AFolderHoldingALogIsRefusedOrReplacedAsAskedAndNothingElseIsTouched) {
+  const fs::path dir = fresh_dir("existing");
+  const std::vector<Eigen::Vector3d> pts = {{1.0, 2.0, 3.0}};
+  {
+    RobotcarWriter first(dir);
+    first.write_ldmrs(from_micros(1400000000000001), pts);
+    first.write_ldmrs(from_micros(1400000000080001), pts);
+    first.close();
+  }
+  std::ofstream(dir / "notes.txt") << "the user's";
+  const std::string index = file_bytes(dir / "ldmrs.timestamps");
+  // A second recording into it would overwrite the index and leave the first's scans unlisted.
+  try {
+    RobotcarWriter second(dir);
+    FAIL() << "expected WriteError";
+  } catch (const WriteError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir.string() + ": already holds a log (ldmrs.timestamps)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(file_bytes(dir / "ldmrs.timestamps"), index);
+  EXPECT_TRUE(fs::exists(dir / "ldmrs/1400000000080001.bin"));
+  // Asked to replace it (the simulator's drive written again): that log goes, the rest stays.
+  {
+    RobotcarWriter::Options o;
+    o.replace_existing = true;
+    RobotcarWriter again(dir, o);
+    again.write_ldmrs(from_micros(1500000000000001), pts);
+    again.close();
+  }
+  EXPECT_EQ(file_bytes(dir / "ldmrs.timestamps"), "1500000000000001 1\n");
+  EXPECT_FALSE(fs::exists(dir / "ldmrs/1400000000080001.bin"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir / "ldmrs"), fs::directory_iterator{}), 1);
+  EXPECT_EQ(file_bytes(dir / "notes.txt"), "the user's");
+  // A folder with anything else in it is no log: written into as it is.
+  const fs::path other = fresh_dir("other");
+  fs::create_directories(other);
+  std::ofstream(other / "readme.txt") << "x";
+  EXPECT_NO_THROW(RobotcarWriter{other});
+  fs::remove_all(dir);
+  fs::remove_all(other);
 }
 
 TEST(RobotcarWriter, WritesStereoPngsThatDecodeToTheSamePixels) {
