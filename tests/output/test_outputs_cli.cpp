@@ -212,7 +212,7 @@ TEST_F(OutputsCli, ARunIntoAnEarlierRunsFolderLeavesNothingOfItThatItDoesNotWrit
   fs::create_directories(out / "debug_stereo");
   for (const fs::path& p : {out / "frames" / "frame_999999.png", out / "debug_stereo" / "000004_left.png",
                             out / "drive.avi", out / "eval.json", out / "eval_fused_errors.png",
-                            out / "frames" / "notes.txt", out / "my_notes.txt"}) {
+                            out / "frames" / "notes.txt", out / "my_notes.txt", out / "map.evigmap"}) {
     std::ofstream(p) << "earlier";
   }
   ASSERT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", out.string(), "--config", (dir_ / "small.yaml").string(),
@@ -230,6 +230,20 @@ TEST_F(OutputsCli, ARunIntoAnEarlierRunsFolderLeavesNothingOfItThatItDoesNotWrit
   EXPECT_NE(file_bytes(dir_ / "rerun.log").find("removed 5 files an earlier run left in " + out.string()),
             std::string::npos)
       << file_bytes(dir_ / "rerun.log");
+  // The earlier map, not continued (no --map of it), is kept aside, not replaced by this run's.
+  EXPECT_EQ(file_bytes(out / "map.evigmap.previous"), "earlier");
+  EXPECT_NE(file_bytes(out / "map.evigmap"), "earlier");
+  EXPECT_NE(file_bytes(dir_ / "rerun.log").find("kept as " + (out / "map.evigmap.previous").string()), std::string::npos)
+      << file_bytes(dir_ / "rerun.log");
+  // Continued in place (--map OUT/map.evigmap --out OUT): nothing is set aside.
+  const std::string this_runs = file_bytes(out / "map.evigmap");
+  ASSERT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", out.string(), "--config", (dir_ / "small.yaml").string(),
+                     "--end", "1", "--set", "output.video=false", "--map", (out / "map.evigmap").string()},
+                    dir_ / "rerun2.log"),
+            0)
+      << file_bytes(dir_ / "rerun2.log");
+  EXPECT_EQ(file_bytes(out / "map.evigmap.previous"), "earlier");
+  EXPECT_NE(file_bytes(out / "map.evigmap"), this_runs);  // continued: more evidence
 }
 
 TEST_F(OutputsCli, EvalWithoutConfigTakesTheRunsConfig) {

@@ -2,6 +2,7 @@
 #include "tools/output/run_outputs.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 #include <system_error>
 #include <utility>
 
@@ -84,6 +85,19 @@ std::vector<std::filesystem::path> remove_previous_run_outputs(const std::filesy
     for (const fs::path& p : images) remove_file(p);
   }
   return removed;
+}
+
+std::filesystem::path keep_previous_map(const std::filesystem::path& out_dir,
+                                        const std::optional<std::filesystem::path>& map_file) {
+  namespace fs = std::filesystem;
+  const fs::path map = out_dir / "map.evigmap";
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(map, ec))) return {};
+  if (map_file && fs::equivalent(*map_file, map, ec)) return {};  // continued in place
+  const fs::path previous = out_dir / "map.evigmap.previous";
+  fs::rename(map, previous, ec);
+  if (ec) throw std::runtime_error(map.string() + ": cannot keep the earlier run's map as " + previous.string() + ": " + ec.message());
+  return previous;
 }
 
 RunOutputs::RunOutputs(const pipeline::CoreMapStage& map, const OutputConfig& config,

@@ -54,6 +54,13 @@ class MapSaveSink final : public pipeline::FrameSink {
 /// config.yaml (the manifest's), and anything else in OUT. Returns what it removed.
 std::vector<std::filesystem::path> remove_previous_run_outputs(const std::filesystem::path& out_dir);
 
+/// OUT/map.evigmap of an earlier run that this run does not continue (`map_file`, this run's --map,
+/// is not that file): renamed OUT/map.evigmap.previous (replacing an older one), since this run's
+/// first save would replace it, and a life-long map of many drives is not lost to a forgotten
+/// --map. Returns the new name, or empty when there was nothing to keep.
+std::filesystem::path keep_previous_map(const std::filesystem::path& out_dir,
+                                        const std::optional<std::filesystem::path>& map_file);
+
 /// The sinks the config asks for, in the order they run.
 class RunOutputs {
  public:

@@ -132,6 +132,10 @@ int map_live(const config::Config& cfg_in, const LiveMapOptions& o) {
   if (const std::size_t n = output::remove_previous_run_outputs(o.out_dir).size(); n > 0) {
     spdlog::info("removed {} files an earlier run left in {}", n, o.out_dir.string());
   }
+  if (const auto kept = output::keep_previous_map(o.out_dir, o.map_file); !kept.empty()) {
+    spdlog::warn("{}: an earlier run's map, not continued (no --map of it): kept as {}",
+                 (o.out_dir / "map.evigmap").string(), kept.string());
+  }
   MappingSession session(cfg, pipeline::Mode::kLive, sensors, o.out_dir);
   if (stored) session.continue_from(std::move(*stored), *o.map_file);
   session.start();

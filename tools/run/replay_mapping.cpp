@@ -61,6 +61,10 @@ int map_replay(const config::Config& cfg, const ReplayMapOptions& o, std::FILE* 
   if (const std::size_t n = output::remove_previous_run_outputs(o.out_dir).size(); n > 0) {
     spdlog::info("removed {} files an earlier run left in {}", n, o.out_dir.string());
   }
+  if (const auto kept = output::keep_previous_map(o.out_dir, o.map_file); !kept.empty()) {
+    spdlog::warn("{}: an earlier run's map, not continued (no --map of it): kept as {}",
+                 (o.out_dir / "map.evigmap").string(), kept.string());
+  }
   MappingSession session(cfg, pipeline::Mode::kReplay, sensors, o.out_dir);
   if (stored) session.continue_from(std::move(*stored), *o.map_file);
   for (pipeline::FrameSink* sink : o.extra_sinks) session.add_sink(sink);
