@@ -17,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "tools/output/raster_geometry.hpp"
+#include "tools/output/run_outputs.hpp"
 #include "tools/output/render.hpp"
 #include "tests/support/cli_process.hpp"
 #include "tests/support/files.hpp"
@@ -244,6 +245,30 @@ TEST_F(OutputsCli, ARunIntoAnEarlierRunsFolderLeavesNothingOfItThatItDoesNotWrit
       << file_bytes(dir_ / "rerun2.log");
   EXPECT_EQ(file_bytes(out / "map.evigmap.previous"), "earlier");
   EXPECT_NE(file_bytes(out / "map.evigmap"), this_runs);  // continued: more evidence
+}
+
+TEST_F(OutputsCli, EveryFileARunAndItsEvalWriteIsOneAnEarlierRunsCleanupKnows) {
+  // A run with every output on (the video, frames, debug images) and eval in its folder: what a
+  // later run's cleanup leaves of it is only what a run keeps (the manifest, the map). A new output
+  // file not added to remove_previous_run_outputs() fails here.
+  const fs::path out = dir_ / "everything";
+  ASSERT_EQ(run_cli({"replay", (dir_ / "sim").string(), "--out", out.string(), "--config", (dir_ / "small.yaml").string(),
+                     "--end", "1", "--set", "output.video=true", "--debug-stereo=4"},
+                    dir_ / "everything.log"),
+            0)
+      << file_bytes(dir_ / "everything.log");
+  ASSERT_EQ(run_cli({"eval", out.string(), "--truth", (dir_ / "sim").string()}, dir_ / "everything_eval.log"), 0)
+      << file_bytes(dir_ / "everything_eval.log");
+  ASSERT_TRUE(fs::exists(out / "drive.avi"));
+  ASSERT_TRUE(fs::exists(out / "eval_fused_errors.png"));
+  ASSERT_FALSE(fs::is_empty(out / "debug_stereo"));
+  EXPECT_GT(remove_previous_run_outputs(out).size(), 10U);
+  std::vector<std::string> left;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (e.is_regular_file()) left.push_back(fs::relative(e.path(), out).string());
+  }
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"config.yaml", "map.evigmap", "run.yaml"}));
 }
 
 TEST_F(OutputsCli, EvalWithoutConfigTakesTheRunsConfig) {
