@@ -1,7 +1,6 @@
 // RobotCar distortion LUTs (see distortion_lut.hpp).
 #include "drivers/common/distortion_lut.hpp"
 
-#include <bit>
 #include <cstddef>
 #include <fstream>
 #include <stdexcept>
@@ -9,15 +8,9 @@
 #include <system_error>
 #include <vector>
 
-namespace evigrid::drivers {
+#include "drivers/common/robotcar_format.hpp"
 
-namespace {
-double f64_le(const unsigned char* p) {
-  std::uint64_t bits = 0;
-  for (int i = 7; i >= 0; --i) bits = (bits << 8U) | p[i];
-  return std::bit_cast<double>(bits);
-}
-}  // namespace
+namespace evigrid::drivers {
 
 void read_distortion_lut(const std::filesystem::path& file, cv::Size size, cv::Mat& map_x, cv::Mat& map_y) {
   std::error_code ec;
@@ -40,8 +33,8 @@ void read_distortion_lut(const std::filesystem::path& file, cv::Size size, cv::M
   auto* px = map_x.ptr<float>();
   auto* py = map_y.ptr<float>();
   for (std::size_t i = 0; i < n; ++i) {
-    px[i] = static_cast<float>(f64_le(raw.data() + 8 * i));
-    py[i] = static_cast<float>(f64_le(raw.data() + 8 * (n + i)));
+    px[i] = static_cast<float>(robotcar::f64_le(raw.data() + 8 * i));
+    py[i] = static_cast<float>(robotcar::f64_le(raw.data() + 8 * (n + i)));
   }
 }
 

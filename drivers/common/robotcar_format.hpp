@@ -3,6 +3,9 @@
 // records, and the SDK's calibration values. See /work/shared/reference/robotcar-format.md.
 #pragma once
 
+#include <bit>
+#include <cstddef>
+#include <cstdint>
 #include <string_view>
 
 #include <Eigen/Core>
@@ -35,6 +38,13 @@ inline constexpr int kVoColumns = 8;
 
 /// Bytes per LD-MRS point in a .bin file: float64 x, y, z, little-endian.
 inline constexpr std::size_t kLdmrsPointBytes = 24;
+
+/// A little-endian float64 of the log's binary files (scans, distortion LUTs), whatever the host.
+[[nodiscard]] inline double f64_le(const unsigned char* p) {
+  std::uint64_t bits = 0;
+  for (int i = 7; i >= 0; --i) bits = (bits << 8U) | p[i];
+  return std::bit_cast<double>(bits);
+}
 
 // --- calibration records ------------------------------------------------------------------------
 

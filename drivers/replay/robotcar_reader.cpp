@@ -3,7 +3,6 @@
 #include "drivers/replay/robotcar_reader.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -105,11 +104,7 @@ std::size_t split(std::string_view line, char sep, std::string_view* fields, std
   return n;
 }
 
-double f64_le(const unsigned char* p) {
-  std::uint64_t bits = 0;
-  for (int i = 7; i >= 0; --i) bits = (bits << 8U) | p[i];
-  return std::bit_cast<double>(bits);
-}
+using robotcar::f64_le;
 
 std::string loc(const fs::path& file, std::size_t line) { return file.string() + ":" + std::to_string(line); }
 

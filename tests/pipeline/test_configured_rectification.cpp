@@ -1,8 +1,6 @@
 // The rectification the config asks for, as evigrid run and replay build it at start-up
 // (tools/run/stereo_rectification.hpp): the RobotCar LUT files become the remap planes, a stereo
 // calibration file the OpenCV maps and the rectified camera; nothing asked, nothing changed.
-#include <bit>
-#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -13,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "drivers/record/robotcar_writer.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/run/stereo_rectification.hpp"
 
@@ -24,20 +23,16 @@ using ::testing::HasSubstr;
 constexpr int kW = 64;
 constexpr int kH = 32;
 
-/// A LUT whose source column of pixel (r, c) is c + dx and source row r + dy, little-endian.
+/// A LUT whose source column of pixel (r, c) is c + dx and source row r + dy, as the recorder writes one.
 void write_lut(const std::filesystem::path& file, double dx, double dy) {
-  std::string bytes;
-  const auto put = [&](double v) {
-    const auto bits = std::bit_cast<std::uint64_t>(v);
-    for (int i = 0; i < 8; ++i) bytes.push_back(static_cast<char>((bits >> (8U * static_cast<unsigned>(i))) & 0xFFU));
-  };
+  std::vector<double> xs, ys;
   for (int r = 0; r < kH; ++r) {
-    for (int c = 0; c < kW; ++c) put(c + dx);
+    for (int c = 0; c < kW; ++c) {
+      xs.push_back(c + dx);
+      ys.push_back(r + dy);
+    }
   }
-  for (int r = 0; r < kH; ++r) {
-    for (int c = 0; c < kW; ++c) put(r + dy);
-  }
-  std::ofstream(file, std::ios::binary) << bytes;
+  drivers::record::write_distortion_lut(file, xs, ys);
 }
 
 SensorSetup setup() {

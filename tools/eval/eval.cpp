@@ -531,13 +531,19 @@ EvalResult evaluate(const std::filesystem::path& out, const std::filesystem::pat
   return r;
 }
 
+namespace {
+/// A ratio for the tables, in percent; "-" when nothing was there to score.
+std::string percent(double value, std::uint64_t denominator) {
+  return denominator == 0 ? std::string("-") : fmt::format("{:.1f}%", 100 * value);
+}
+}  // namespace
+
 std::string compare_table(const EvalResult& baseline, const EvalResult& run, const EvalParams& params) {
   std::string t = fmt::format("{:<50} {:>10} {:>10} {:>9}\n", "figure", "baseline", "this run", "change");
   // A ratio in percent with its change in points; "-" where there was nothing to score.
   const auto ratio_row = [&t](const std::string& name, double a, std::uint64_t a_den, double b, std::uint64_t b_den) {
-    const auto cell = [](double v, std::uint64_t den) { return den == 0 ? std::string("-") : fmt::format("{:.1f}%", 100 * v); };
     const std::string change = a_den == 0 || b_den == 0 ? std::string("-") : fmt::format("{:+.1f}", 100 * (b - a));
-    t += fmt::format("{:<50} {:>10} {:>10} {:>9}\n", name, cell(a, a_den), cell(b, b_den), change);
+    t += fmt::format("{:<50} {:>10} {:>10} {:>9}\n", name, percent(a, a_den), percent(b, b_den), change);
   };
   const auto count_row = [&t](const std::string& name, std::uint64_t a, std::uint64_t b) {
     t += fmt::format("{:<50} {:>10} {:>10} {:>+9}\n", name, a, b, static_cast<std::int64_t>(b) - static_cast<std::int64_t>(a));
@@ -692,10 +698,6 @@ std::string to_table(const EvalResult& r, const EvalParams& params) {
   const std::string near = fmt::format("unhit<={:g}m", params.unhit_near_m);
   t += fmt::format("{:<8} {:>9} {:>10} {:>14} {:>14} {:>10} {:>8}\n", "grid", "recall", "precision", "recall(unhit)",
                    near, "predicted", "trail");
-  // "-" where nothing was there to score.
-  const auto percent = [](double value, std::uint64_t denominator) {
-    return denominator == 0 ? std::string("-") : fmt::format("{:.1f}%", 100 * value);
-  };
   auto row = [&](const char* name, const DetectionScore& s) {
     t += fmt::format("{:<8} {:>9} {:>10} {:>14} {:>14} {:>10} {:>8}\n", name, percent(s.recall, s.surface_cells),
                      percent(s.precision, s.true_positive + s.false_positive),

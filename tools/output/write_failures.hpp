@@ -90,7 +90,6 @@ class LineFile {
     fd_ = -1;
     if (::close(fd) != 0 && !failed_) fail(errno, into);
   }
-  [[nodiscard]] const std::string& file() const { return file_; }
 
  private:
   void flush(WriteFailures& into) {
@@ -106,7 +105,7 @@ class LineFile {
         // The line the failed byte belongs to: the lines written out before it, plus one.
         const std::uint64_t buffered_lines =
             static_cast<std::uint64_t>(std::count(buffer_.begin() + static_cast<std::ptrdiff_t>(done), buffer_.end(), '\n'));
-        fail(n < 0 ? errno : ENOSPC, into, lines_ - buffered_lines + 1);
+        fail(n < 0 ? errno : 0, into, lines_ - buffered_lines + 1);  // 0 bytes written: no errno to say
         break;
       }
     }

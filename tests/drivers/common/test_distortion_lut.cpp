@@ -19,7 +19,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-/// `values` as little-endian float64, whatever the host's order.
+/// `values` as little-endian float64, whatever the host's order: encoded here, not by the
+/// recorder's writer, so that the reader is checked against the format, and any value count.
 void write_lut(const std::filesystem::path& file, const std::vector<double>& values) {
   std::string bytes;
   for (const double v : values) {
